@@ -1,0 +1,277 @@
+//! Reading numbers exactly: `0.001`, `1/1000`, `1e-3`, `2.5E-4`, `-3`, `.5` all become the
+//! exact [`BigRational`] they denote, never passing through `f64`.
+//!
+//! ```text
+//! number   := sign? literal ( '/' sign? literal )?
+//! literal  := digits ( '.' digits? )? exponent? | '.' digits exponent?
+//! exponent := ('e' | 'E') sign? digits
+//! ```
+//!
+//! Inputs are bounded so that no string can make us allocate without limit: at most
+//! [`MAX_DIGITS`] digits in a literal and a decimal exponent of magnitude at most
+//! [`MAX_EXPONENT`].
+
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use num_traits::{One, Zero};
+use std::fmt;
+
+/// Largest number of digits accepted in one literal.
+pub const MAX_DIGITS: usize = 4096;
+/// Largest magnitude of a decimal exponent accepted in one literal.
+pub const MAX_EXPONENT: i64 = 4096;
+
+/// Why a string is not an exact number.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ParseNumberError {
+    /// Nothing but white space.
+    Empty,
+    /// A character that cannot appear at that place.
+    Invalid {
+        /// The offending input.
+        input: String,
+        /// What was wrong.
+        reason: &'static str,
+    },
+    /// `p/0`.
+    ZeroDenominator,
+    /// Too many digits or too large an exponent.
+    TooLong,
+    /// Not an integer where an integer is required.
+    NotInteger,
+    /// Negative where a natural number is required.
+    Negative,
+}
+
+impl fmt::Display for ParseNumberError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Empty => write!(f, "empty number"),
+            Self::Invalid { input, reason } => write!(f, "'{input}' is not a number ({reason})"),
+            Self::ZeroDenominator => write!(f, "division by zero"),
+            Self::TooLong => write!(
+                f,
+                "number too long (at most {MAX_DIGITS} digits and |exponent| <= {MAX_EXPONENT})"
+            ),
+            Self::NotInteger => write!(f, "not an integer"),
+            Self::Negative => write!(f, "negative"),
+        }
+    }
+}
+
+impl std::error::Error for ParseNumberError {}
+
+/// Parse a decimal, scientific or fractional literal into the exact rational it denotes.
+///
+/// # Example
+/// ```
+/// use jamcheck::exact::parse_rational;
+/// use num_rational::BigRational;
+/// let r = |p: i64, q: i64| BigRational::new(p.into(), q.into());
+/// assert_eq!(parse_rational("0.001").unwrap(), r(1, 1000));
+/// assert_eq!(parse_rational("1/1000").unwrap(), r(1, 1000));
+/// assert_eq!(parse_rational("1e-3").unwrap(), r(1, 1000));
+/// assert_eq!(parse_rational("2.5E-4").unwrap(), r(1, 4000));
+/// assert!(parse_rational("1/0").is_err());
+/// assert!(parse_rational("NaN").is_err());
+/// ```
+///
+/// # Errors
+/// [`ParseNumberError`] for empty, malformed, over-long input and zero denominators.
+pub fn parse_rational(s: &str) -> Result<BigRational, ParseNumberError> {
+    let t = s.trim();
+    if t.is_empty() {
+        return Err(ParseNumberError::Empty);
+    }
+    if t.len() > 2 * MAX_DIGITS + 64 {
+        return Err(ParseNumberError::TooLong);
+    }
+    match t.split_once('/') {
+        Some((num, den)) => {
+            let n = parse_literal(num.trim(), t)?;
+            let d = parse_literal(den.trim(), t)?;
+            if d.is_zero() {
+                return Err(ParseNumberError::ZeroDenominator);
+            }
+            Ok(n / d)
+        }
+        None => parse_literal(t, t),
+    }
+}
+
+/// Parse a natural number given in any exact form (`1000`, `1e3`, `2000/2`).
+///
+/// # Errors
+/// [`ParseNumberError::NotInteger`] / [`ParseNumberError::Negative`] besides the parse errors.
+pub fn parse_natural(s: &str) -> Result<num_bigint::BigUint, ParseNumberError> {
+    let r = parse_rational(s)?;
+    if !r.is_integer() {
+        return Err(ParseNumberError::NotInteger);
+    }
+    r.to_integer()
+        .to_biguint()
+        .ok_or(ParseNumberError::Negative)
+}
+
+fn invalid(input: &str, reason: &'static str) -> ParseNumberError {
+    ParseNumberError::Invalid {
+        input: input.to_string(),
+        reason,
+    }
+}
+
+fn parse_literal(s: &str, whole: &str) -> Result<BigRational, ParseNumberError> {
+    let bytes = s.as_bytes();
+    let mut i = 0;
+    let mut negative = false;
+    if i < bytes.len() && (bytes[i] == b'+' || bytes[i] == b'-') {
+        negative = bytes[i] == b'-';
+        i += 1;
+    }
+    let mut digits = String::new();
+    let mut frac_len: i64 = 0;
+    let mut seen_digit = false;
+    while i < bytes.len() && bytes[i].is_ascii_digit() {
+        digits.push(bytes[i] as char);
+        seen_digit = true;
+        i += 1;
+    }
+    if i < bytes.len() && bytes[i] == b'.' {
+        i += 1;
+        while i < bytes.len() && bytes[i].is_ascii_digit() {
+            digits.push(bytes[i] as char);
+            frac_len += 1;
+            seen_digit = true;
+            i += 1;
+        }
+    }
+    if !seen_digit {
+        return Err(invalid(whole, "expected digits"));
+    }
+    let mut exp: i64 = 0;
+    if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
+        i += 1;
+        let mut eneg = false;
+        if i < bytes.len() && (bytes[i] == b'+' || bytes[i] == b'-') {
+            eneg = bytes[i] == b'-';
+            i += 1;
+        }
+        let start = i;
+        while i < bytes.len() && bytes[i].is_ascii_digit() {
+            i += 1;
+        }
+        if start == i {
+            return Err(invalid(whole, "expected exponent digits"));
+        }
+        let etext = s[start..i].trim_start_matches('0');
+        if etext.len() > 6 {
+            return Err(ParseNumberError::TooLong);
+        }
+        exp = if etext.is_empty() {
+            0
+        } else {
+            etext
+                .parse::<i64>()
+                .map_err(|_| ParseNumberError::TooLong)?
+        };
+        if eneg {
+            exp = -exp;
+        }
+    }
+    if i != bytes.len() {
+        return Err(invalid(whole, "unexpected character"));
+    }
+    let significant = digits.trim_start_matches('0');
+    if significant.len() > MAX_DIGITS {
+        return Err(ParseNumberError::TooLong);
+    }
+    let exp10 = exp - frac_len;
+    if exp.abs() > MAX_EXPONENT || exp10.abs() > MAX_EXPONENT + MAX_DIGITS as i64 {
+        return Err(ParseNumberError::TooLong);
+    }
+    let mant: BigInt = if significant.is_empty() {
+        BigInt::zero()
+    } else {
+        significant
+            .parse()
+            .map_err(|_| invalid(whole, "bad digits"))?
+    };
+    let mant = if negative { -mant } else { mant };
+    let ten = BigInt::from(10u32);
+    let value = if exp10 >= 0 {
+        BigRational::from_integer(mant * num_traits::pow(ten, exp10 as usize))
+    } else {
+        BigRational::new(mant, num_traits::pow(ten, (-exp10) as usize))
+    };
+    Ok(value)
+}
+
+/// Render a rational as `"p/q"`, or `"n"` for integers (the JSON form of exact values).
+pub fn rational_string(r: &BigRational) -> String {
+    if r.denom().is_one() {
+        r.numer().to_string()
+    } else {
+        format!("{}/{}", r.numer(), r.denom())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn r(p: i64, q: i64) -> BigRational {
+        BigRational::new(p.into(), q.into())
+    }
+
+    #[test]
+    fn the_same_number_in_every_notation() {
+        for s in [
+            "0.001", "1/1000", "1e-3", "1E-3", "0.1e-2", ".001", "10/10000", "1.0e-3",
+        ] {
+            assert_eq!(parse_rational(s).unwrap(), r(1, 1000), "{s}");
+        }
+        assert_eq!(parse_rational("2.5E-4").unwrap(), r(1, 4000));
+        assert_eq!(parse_rational("-3").unwrap(), r(-3, 1));
+        assert_eq!(parse_rational("5.").unwrap(), r(5, 1));
+        assert_eq!(parse_rational("+0.8").unwrap(), r(4, 5));
+        assert_eq!(parse_rational("1/-2").unwrap(), r(-1, 2));
+        assert_eq!(parse_rational(" 0.2 ").unwrap(), r(1, 5));
+        assert_eq!(parse_rational("0.1").unwrap(), r(1, 10));
+    }
+
+    #[test]
+    fn garbage_is_refused_without_panicking() {
+        for s in [
+            "", " ", "NaN", "nan", "inf", "-inf", "1/0", "0/0", "1e", "e3", ".", "1..2", "1/2/3",
+            "0x10", "1,5", "--1", "1e+", "½", "1 2",
+        ] {
+            assert!(parse_rational(s).is_err(), "{s:?} accepted");
+        }
+        assert_eq!(
+            parse_rational("1e999999999"),
+            Err(ParseNumberError::TooLong)
+        );
+        assert_eq!(
+            parse_rational(&"9".repeat(MAX_DIGITS + 1)),
+            Err(ParseNumberError::TooLong)
+        );
+        assert_eq!(
+            parse_rational(&"9".repeat(100_000)),
+            Err(ParseNumberError::TooLong)
+        );
+    }
+
+    #[test]
+    fn naturals() {
+        assert_eq!(parse_natural("1e3").unwrap(), 1000u32.into());
+        assert_eq!(parse_natural("2000/2").unwrap(), 1000u32.into());
+        assert_eq!(parse_natural("1.5"), Err(ParseNumberError::NotInteger));
+        assert_eq!(parse_natural("-1"), Err(ParseNumberError::Negative));
+    }
+
+    #[test]
+    fn rational_strings() {
+        assert_eq!(rational_string(&r(1, 5010)), "1/5010");
+        assert_eq!(rational_string(&r(4, 2)), "2");
+    }
+}

@@ -1,0 +1,12 @@
+//! jamcheck: the mathematics of *Randomized Transmission Protocols for Protection against
+//! Jamming Attacks in Multi-Agent Consensus* (Cetinkaya, Kikuchi, Hayakawa, Ishii), executable
+//! and checkable.
+//!
+//! - [`exact`]: exact parsing of numbers and certified enclosures;
+//! - [`params`]: validated inputs (Assumption 1, Def:Communication, Theorem:consensus);
+//! - [`bounds`]: γ, Δ̂, Δ̲, Δ̃, q and the probability bounds of Lemma 2, Proposition 1 and
+//!   Proposition 3, exactly.
+#![deny(missing_docs)]
+
+pub mod exact;
+pub mod params;
