@@ -10,3 +10,10 @@
 
 pub mod exact;
 pub mod params;
+pub mod bounds;
+
+pub mod attack;
+pub mod graph;
+pub mod protocol;
+pub mod scenario;
+pub mod sim;

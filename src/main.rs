@@ -1,1 +1,45 @@
-fn main() {}
+//! The `jamcheck` command line: parses arguments, calls the library, prints, and maps
+//! outcomes to exit codes (0 fine, 1 a claim was violated, 2 bad input or error).
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod bounds_cmd;
+mod simulate_cmd;
+
+/// Executable, checkable mathematics for randomized transmission under jamming.
+#[derive(Parser)]
+#[command(name = "jamcheck", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Exact and certified values of the paper's bounds (γ, Δ̂, q, Lemma 2, Propositions 1 and 3).
+    Bounds(bounds_cmd::BoundsArgs),
+    /// Run the instrumented event-driven simulator on a scenario.
+    Simulate(simulate_cmd::SimulateArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Bounds(args) => bounds_cmd::run(args),
+        Command::Simulate(args) => simulate_cmd::run(args),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

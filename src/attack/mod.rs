@@ -1,0 +1,1 @@
+//! Attackers and the budget of Assumption 1 (being written).

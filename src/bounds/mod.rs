@@ -1,0 +1,1 @@
+//! The analytic bounds (being written).

@@ -1,0 +1,1 @@
+//! The instrumented event-driven simulator (being written).
