@@ -1,11 +1,75 @@
-//! `jamcheck bounds` (placeholder).
+//! `jamcheck bounds`: the paper's analytic quantities, exactly or as certified enclosures.
+use anyhow::Result;
+use jamcheck::bounds::report::{BoundsReport, Query};
+use jamcheck::exact::parse_natural;
+use jamcheck::params::{parse_param, ParamError, Params};
+use num_traits::ToPrimitive;
 use std::process::ExitCode;
 
-/// Arguments of `jamcheck bounds`.
-#[derive(clap::Args)]
-pub struct BoundsArgs {}
+/// Arguments of `jamcheck bounds`. Defaults: the paper's communication-aware example
+/// (κ = 0.2, ρ = 0.8, Δ = 0.001; subsec:Communication-Aware-Attacks).
+#[derive(clap::Args, Debug)]
+pub struct BoundsArgs {
+    /// κ ≥ 0 of Assumption 1 (exact: 0.2, 1/5, 2e-1 …).
+    #[arg(long, default_value = "0.2", allow_hyphen_values = true)]
+    kappa: String,
+    /// ρ ∈ (0, 1) of Assumption 1.
+    #[arg(long, default_value = "0.8", allow_hyphen_values = true)]
+    rho: String,
+    /// Slot length Δ, or one per agent separated by commas (Δⁱ).
+    #[arg(long, default_value = "0.001", allow_hyphen_values = true)]
+    delta: String,
+    /// Number N of Δ̂-windows for the tails of Proposition 3.
+    #[arg(long, allow_hyphen_values = true)]
+    windows: Option<String>,
+    /// Number M of successful windows (default 1).
+    #[arg(long, allow_hyphen_values = true)]
+    successes: Option<String>,
+    /// Confidence c ∈ (0, 1): print the smallest N whose tail bound reaches c.
+    #[arg(long, allow_hyphen_values = true)]
+    confidence: Option<String>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn natural(name: &str, s: &str) -> Result<num_bigint::BigUint, ParamError> {
+    parse_natural(s).map_err(|source| ParamError::Parse {
+        name: name.into(),
+        input: s.into(),
+        source,
+    })
+}
 
 /// Run the command.
-pub fn run(_args: BoundsArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("bounds is not implemented yet")
+pub fn run(args: BoundsArgs) -> Result<ExitCode> {
+    let params = Params::parse(&args.kappa, &args.rho, &args.delta)?;
+    let m = match &args.successes {
+        Some(s) => {
+            let m = natural("successes", s)?;
+            m.to_u64().ok_or_else(|| ParamError::Inconsistent {
+                name: "successes".into(),
+                message: format!("M = {m} is too large"),
+            })?
+        }
+        None => 1,
+    };
+    if args.successes.is_some() && args.windows.is_none() && args.confidence.is_none() {
+        anyhow::bail!("--successes needs --windows N or --confidence C");
+    }
+    let windows = match &args.windows {
+        Some(s) => Some((natural("windows", s)?, m)),
+        None => None,
+    };
+    let confidence = match &args.confidence {
+        Some(s) => Some((parse_param("confidence", s)?, m)),
+        None => None,
+    };
+    let report = BoundsReport::compute(params, Query { windows, confidence })?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+    } else {
+        print!("{}", report.to_human());
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,414 @@
+//! Proposition 3 (PropositionLowerBound) and the tighter binomial tail, with horizon inversion.
+//!
+//! ```text
+//! paper:     P[Σ_{k<N} φ̂ₖ ≥ M] ≥ 1 − Σ_{m<M} C(N,m)(1 − p)^(N−m)           eq:LowerBoundResult
+//! binomial:  P[Σ_{k<N} φ̂ₖ ≥ M] ≥ P[Bin(N,p) ≥ M]
+//!                              = 1 − Σ_{m<M} C(N,m) p^m (1 − p)^(N−m)       (beyond the paper)
+//! ```
+//!
+//! The binomial form holds because every conditional window success probability is ≥ p, so
+//! Σφ̂ stochastically dominates Binomial(N, p) (`proofs/binomial-tail.md`); it is never below
+//! the paper's form (each subtracted term carries the extra factor p^m ≤ 1).
+//!
+//! The binomial tail is increasing in N and decreasing in M. The paper's form is decreasing in
+//! M but *not* monotone in N for M ≥ 2: with S_M(N) = Σ_{m<M} C(N,m)(1−p)^(N−m),
+//! S_M(N+1) − S_M(N) = S_{M−1}(N) − p·S_M(N), so it first decreases and then increases
+//! (S_{M−1}/S_M decreases in N). Hence, for c > 0, {N : tail(N) ≥ c} is still an up-set and
+//! "the smallest N with tail ≥ c" is found by bisection for both forms.
+//!
+//! N may be astronomically large (for p = 2·5010^(−1001) the 99 % horizon is ≈ 10^3704 windows):
+//! such N are dyadic integers m·2^e and the horizon is then a certified enclosure.
+
+use super::certified::{rational_bits, Certified, MAX_EXACT_BITS, PREC};
+use crate::exact::enclosure::{Dyadic, Interval};
+use crate::params::ParamError;
+use num_bigint::{BigInt, BigUint};
+use num_rational::BigRational;
+use num_traits::{One, ToPrimitive, Zero};
+
+/// Largest M accepted (the tails are sums of M terms).
+pub const MAX_SUCCESSES: u64 = 1_000_000;
+/// Largest M for which tails are computed exactly.
+const MAX_EXACT_SUCCESSES: u64 = 10_000;
+
+/// Which lower bound on P[Σ_{k<N} φ̂ₖ ≥ M].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TailKind {
+    /// The paper's eq:LowerBoundResult, 1 − Σ_{m<M} C(N,m)(1−p)^(N−m).
+    Paper,
+    /// P[Bin(N,p) ≥ M].
+    Binomial,
+}
+
+/// Validate (N, M): 0 ≤ M ≤ N, N ≥ 1, M ≤ [`MAX_SUCCESSES`] (PropositionLowerBound).
+///
+/// # Errors
+/// [`ParamError::Inconsistent`].
+pub fn check_windows(n: &BigUint, m: &BigUint) -> Result<u64, ParamError> {
+    if n.is_zero() {
+        return Err(ParamError::Inconsistent {
+            name: "windows".into(),
+            message: "N = 0; Proposition 3 (PropositionLowerBound) needs N ∈ ℕ = {1, 2, …}".into(),
+        });
+    }
+    if m > n {
+        return Err(ParamError::Inconsistent {
+            name: "successes".into(),
+            message: format!(
+                "M = {m} exceeds N = {n}; Proposition 3 (PropositionLowerBound) needs M ∈ {{0, …, N}}"
+            ),
+        });
+    }
+    match m.to_u64() {
+        Some(m) if m <= MAX_SUCCESSES => Ok(m),
+        _ => Err(ParamError::Inconsistent {
+            name: "successes".into(),
+            message: format!("M = {m} is above the supported maximum {MAX_SUCCESSES}"),
+        }),
+    }
+}
+
+/// The tail bound of `kind` for success probability `p` per window, N windows and M successes.
+///
+/// Exact when the numbers stay small, a certified enclosure otherwise.
+///
+/// # Example
+/// ```
+/// use jamcheck::bounds::{tail, Certified, TailKind};
+/// use num_rational::BigRational;
+/// let p = Certified::exact(BigRational::new(2.into(), 5.into()));
+/// // N = 2, M = 1: paper 1 − (3/5)² = 16/25, binomial the same (m = 0 term has p⁰ = 1).
+/// let t = tail(TailKind::Paper, &p, &2u32.into(), 1).unwrap();
+/// assert_eq!(t.exact_value(), Some(&BigRational::new(16.into(), 25.into())));
+/// // N = 2, M = 2: paper 1 − (9/25 + 2·3/5) = −14/25 (vacuous), binomial (2/5)² = 4/25.
+/// let t = tail(TailKind::Paper, &p, &2u32.into(), 2).unwrap();
+/// assert_eq!(t.exact_value(), Some(&BigRational::new((-14).into(), 25.into())));
+/// let t = tail(TailKind::Binomial, &p, &2u32.into(), 2).unwrap();
+/// assert_eq!(t.exact_value(), Some(&BigRational::new(4.into(), 25.into())));
+/// ```
+///
+/// # Errors
+/// [`ParamError`] when (N, M) break the hypotheses of Proposition 3.
+#[doc(alias = "Proposition 3")]
+#[doc(alias = "PropositionLowerBound")]
+pub fn tail(kind: TailKind, p: &Certified, n: &BigUint, m: u64) -> Result<Certified, ParamError> {
+    check_windows(n, &BigUint::from(m))?;
+    if let (Some(pe), Some(nn)) = (p.exact_value(), n.to_u64()) {
+        if m <= MAX_EXACT_SUCCESSES && nn.saturating_mul(rational_bits(pe)) <= MAX_EXACT_BITS {
+            return Ok(Certified::exact(tail_exact(kind, pe, nn, m)));
+        }
+    }
+    let nd = Dyadic::from_bigint(&BigInt::from(n.clone()));
+    Ok(Certified::enclosed(super::certified::refine(|prec| {
+        tail_interval(kind, p, &nd, m, prec)
+    })))
+}
+
+/// The tail bound in exact rational arithmetic (0 < p < 1, M ≤ N).
+pub fn tail_exact(kind: TailKind, p: &BigRational, n: u64, m: u64) -> BigRational {
+    let one = BigRational::one();
+    if m == 0 {
+        return one;
+    }
+    let fail = &one - p;
+    // term_j = C(N, j)(1−p)^(N−j) [· p^j for the binomial form], j = 0, 1, …, M−1.
+    let ratio_factor = match kind {
+        TailKind::Paper => one.clone() / &fail,
+        TailKind::Binomial => p / &fail,
+    };
+    let mut term = num_traits::pow(fail.clone(), n as usize);
+    let mut sum = BigRational::zero();
+    for j in 0..m {
+        sum += &term;
+        if j + 1 < m {
+            let f = BigRational::new(BigInt::from(n - j), BigInt::from(j + 1));
+            term = term * f * &ratio_factor;
+        }
+    }
+    one - sum
+}
+
+fn small(v: u64, prec: u32) -> Interval {
+    Interval::from_bigint(&BigInt::from(v), prec)
+}
+
+/// The tail bound as a certified enclosure at `prec` bits, for an integer-valued dyadic N ≥ M.
+pub fn tail_interval(kind: TailKind, p: &Certified, n: &Dyadic, m: u64, prec: u32) -> Interval {
+    let one = Interval::point(Dyadic::one());
+    if m == 0 {
+        return one;
+    }
+    let p = p.interval(prec);
+    let n_i = Interval::point(n.clone());
+    let fail = one.sub(&p, prec);
+    let ln_fail = Interval::ln_one_minus(&p, prec).expect("0 < p < 1");
+    // (1−p)^(N−j) = exp((N−j)·ln(1−p)).
+    let pow_fail = |j: u64| -> Interval {
+        n_i.sub(&small(j, prec), prec).mul(&ln_fail, prec).exp(prec)
+    };
+    if m == 1 {
+        // 1 − (1−p)^N for both forms, without cancellation.
+        return Interval::one_minus_exp(&n_i.mul(&ln_fail, prec), prec);
+    }
+    match kind {
+        TailKind::Paper => {
+            let mut term = pow_fail(0);
+            let mut sum = term.clone();
+            for j in 0..m - 1 {
+                // C(N,j+1)/C(N,j) = (N−j)/(j+1), and one less factor (1−p).
+                let f = n_i
+                    .sub(&small(j, prec), prec)
+                    .div(&small(j + 1, prec).mul(&fail, prec), prec)
+                    .expect("positive denominator");
+                term = term.mul(&f, prec);
+                sum = sum.add(&term, prec);
+            }
+            one.sub(&sum, prec)
+        }
+        TailKind::Binomial => binomial_tail_interval(&p, &fail, &n_i, n, m, &pow_fail, prec),
+    }
+}
+
+/// C(N, j) p^j (1−p)^(N−j) as an enclosure.
+fn pmf(p: &Interval, n_i: &Interval, j: u64, pow_fail: &dyn Fn(u64) -> Interval, prec: u32) -> Interval {
+    let mut c = Interval::point(Dyadic::one());
+    for i in 0..j {
+        c = c
+            .mul(&n_i.sub(&small(i, prec), prec), prec)
+            .div(&small(i + 1, prec), prec)
+            .expect("positive");
+    }
+    c.mul(&p.powu(&BigUint::from(j), prec), prec)
+        .mul(&pow_fail(j), prec)
+}
+
+fn binomial_tail_interval(
+    p: &Interval,
+    fail: &Interval,
+    n_i: &Interval,
+    n: &Dyadic,
+    m: u64,
+    pow_fail: &dyn Fn(u64) -> Interval,
+    prec: u32,
+) -> Interval {
+    let one = Interval::point(Dyadic::one());
+    let odds = p.div(fail, prec).expect("1 − p > 0");
+    // Approximate log2 of the mean Np decides which side of the distribution to sum, so that
+    // the sum we form is the small one and 1 − sum never cancels catastrophically.
+    let log2_mean = n.log2_floor().unwrap_or(0) as f64 + p.mid_approx().log2().max(-1e300);
+    let log2_mean = if p.mid_approx() > 0.0 {
+        log2_mean
+    } else {
+        // p underflows f64: use the dyadic exponent.
+        n.log2_floor().unwrap_or(0) as f64 + p.lo().log2_floor().unwrap_or(i64::MIN / 4) as f64
+    };
+    let stop = |term: &Interval, r: &Interval, sum: &Interval| -> Option<Interval> {
+        // Remaining terms ≤ term·r/(1−r) when every later ratio is ≤ r < 1.
+        if r.hi() >= &Dyadic::one() {
+            return None;
+        }
+        let rest = term
+            .mul(r, prec)
+            .div(&one.sub(r, prec), prec)?;
+        let negligible = rest.hi().mul_pow2(prec as i64 + 8) < *sum.lo();
+        negligible.then(|| Interval::new(Dyadic::zero(), rest.hi().clone()))
+    };
+    if ((m - 1) as f64) < log2_mean.exp2() {
+        // Lower sum Σ_{j<M} pmf(j), from j = M−1 downwards; ratios pmf(j−1)/pmf(j) =
+        // j(1−p)/((N−j+1)p) decrease as j decreases.
+        let mut term = pmf(p, n_i, m - 1, pow_fail, prec);
+        let mut sum = term.clone();
+        let mut j = m - 1;
+        while j > 0 {
+            let r = small(j, prec)
+                .div(&n_i.sub(&small(j - 1, prec), prec).mul(&odds, prec), prec)
+                .expect("positive");
+            term = term.mul(&r, prec);
+            sum = sum.add(&term, prec);
+            j -= 1;
+            if j > 0 {
+                let r_next = small(j, prec)
+                    .div(&n_i.sub(&small(j - 1, prec), prec).mul(&odds, prec), prec)
+                    .expect("positive");
+                if let Some(rest) = stop(&term, &r_next, &sum) {
+                    sum = sum.add(&rest, prec);
+                    break;
+                }
+            }
+        }
+        one.sub(&sum, prec)
+    } else {
+        // Upper sum Σ_{j≥M} pmf(j); ratios pmf(j+1)/pmf(j) = (N−j)p/((j+1)(1−p)) decrease in j.
+        let n_int = n.floor_to_bigint();
+        let mut term = pmf(p, n_i, m, pow_fail, prec);
+        let mut sum = term.clone();
+        let mut j = m;
+        loop {
+            if let Some(nn) = &n_int {
+                if BigInt::from(j) >= *nn {
+                    break;
+                }
+            }
+            let s = n_i
+                .sub(&small(j, prec), prec)
+                .mul(&odds, prec)
+                .div(&small(j + 1, prec), prec)
+                .expect("positive");
+            if let Some(rest) = stop(&term, &s, &sum) {
+                sum = sum.add(&rest, prec);
+                break;
+            }
+            term = term.mul(&s, prec);
+            sum = sum.add(&term, prec);
+            j += 1;
+        }
+        // Each term is ≤ 1, the sum is a probability: clip the enclosure to [0, 1].
+        Interval::min_of(&sum, &one)
+    }
+}
+
+/// The smallest N ≥ max(M, 1) with tail ≥ c, and the corresponding time N·Δ̂.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Horizon {
+    /// N: exact when the bisection could pin it down, else a certified enclosure.
+    pub windows: Certified,
+    /// N·Δ̂ in seconds (same exactness as `windows`).
+    pub seconds: Certified,
+}
+
+/// Find the smallest number of windows N for which the tail bound of `kind` reaches the
+/// confidence `c` ∈ (0, 1) for `m` successes.
+///
+/// # Errors
+/// [`ParamError`] when c ∉ (0, 1) or M is too large.
+pub fn horizon(
+    kind: TailKind,
+    p: &Certified,
+    m: u64,
+    c: &BigRational,
+    delta_hat: &BigRational,
+) -> Result<Horizon, ParamError> {
+    if *c <= BigRational::zero() || *c >= BigRational::one() {
+        return Err(ParamError::Hypothesis {
+            name: "confidence".into(),
+            value: crate::exact::rational_string(c),
+            requirement: "must be in (0, 1)".into(),
+        });
+    }
+    if m > MAX_SUCCESSES {
+        return Err(ParamError::Inconsistent {
+            name: "successes".into(),
+            message: format!("M = {m} is above the supported maximum {MAX_SUCCESSES}"),
+        });
+    }
+    // Some(true): certainly ≥ c; Some(false): certainly < c; None: undecided.
+    let pred = |n: &Dyadic| -> Option<bool> {
+        let mut prec = PREC;
+        loop {
+            let t = tail_interval(kind, p, n, m, prec);
+            let ci = Interval::from_rational(c, prec);
+            if t.lo() >= ci.hi() {
+                return Some(true);
+            }
+            if t.hi() < ci.lo() {
+                return Some(false);
+            }
+            if prec >= 512 {
+                return None;
+            }
+            prec *= 2;
+        }
+    };
+    let start = Dyadic::from_i64(m.max(1) as i64);
+    let exact_windows = |n: &Dyadic| -> Horizon {
+        let int = n.floor_to_bigint().expect("small integer");
+        let r = BigRational::from_integer(int);
+        Horizon {
+            seconds: Certified::exact(&r * delta_hat),
+            windows: Certified::exact(r),
+        }
+    };
+    if pred(&start) == Some(true) {
+        return Ok(exact_windows(&start));
+    }
+    // Invariant: tail(lo) < c certainly (lo = start − 1 < M gives tail 0 when M ≥ 1).
+    let mut lo = Dyadic::from_i64(m.max(1) as i64 - 1);
+    let mut hi: Option<Dyadic> = None;
+    // Gallop on the exponent: N = 2^k with k = bitlen(start), 2k, 4k, …
+    // Every candidate 2^k is > start: k_lo = ⌊log2 start⌋, first k = k_lo + 1.
+    let mut k_lo: i64 = 63 - (m.max(1)).leading_zeros() as i64;
+    let mut k: i64 = k_lo + 1;
+    while hi.is_none() {
+        let cand = Dyadic::new(BigInt::one(), k);
+        match pred(&cand) {
+            Some(true) => hi = Some(cand),
+            Some(false) => {
+                lo = cand;
+                k_lo = k;
+            }
+            None => {}
+        }
+        if hi.is_none() {
+            if k > (1i64 << 56) {
+                return Err(ParamError::Inconsistent {
+                    name: "confidence".into(),
+                    message: "the horizon exceeds 2^(2^56) windows".into(),
+                });
+            }
+            k *= 2;
+        }
+    }
+    let mut k_hi = k;
+    // Bisect the exponent while the bracket spans more than a factor 4.
+    while k_hi - k_lo > 1 {
+        let km = k_lo + (k_hi - k_lo) / 2;
+        let cand = Dyadic::new(BigInt::one(), km);
+        match pred(&cand) {
+            Some(true) => {
+                hi = Some(cand);
+                k_hi = km;
+            }
+            Some(false) => {
+                lo = cand;
+                k_lo = km;
+            }
+            None => break,
+        }
+    }
+    let mut hi = hi.expect("bracketed");
+    // Bisect N itself.
+    let wide = 256 + 2 * PREC;
+    loop {
+        let gap = Interval::point(hi.clone())
+            .sub(&Interval::point(lo.clone()), wide)
+            .lo()
+            .clone();
+        if gap <= Dyadic::one() {
+            return Ok(exact_windows(&hi));
+        }
+        if gap.mul_pow2(PREC as i64 - 16) < hi {
+            break;
+        }
+        let sum = Interval::point(hi.clone())
+            .add(&Interval::point(lo.clone()), wide)
+            .lo()
+            .mul_pow2(-1);
+        let mid = if sum.exponent() >= 0 {
+            sum
+        } else {
+            Dyadic::from_bigint(&sum.floor_to_bigint().expect("small"))
+        };
+        match pred(&mid) {
+            Some(true) => hi = mid,
+            Some(false) => lo = mid,
+            None => break,
+        }
+    }
+    // N* ∈ (lo, hi]; lo itself is a valid (non-strict) lower end.
+    let windows = Interval::new(lo, hi);
+    let seconds = windows.mul(&Interval::from_rational(delta_hat, PREC), PREC);
+    Ok(Horizon {
+        windows: Certified::enclosed(windows),
+        seconds: Certified::enclosed(seconds),
+    })
+}

@@ -1,0 +1,224 @@
+//! The number type of the engine: `f64` for the fast path, [`BigRational`] for exact replay.
+//!
+//! Every quantity of the simulation (times, states, aveⁱ, budgets, V, G) is an `S: Scalar`.
+//! The engine never converts to `f64` except for reporting, so a run in `BigRational` with the
+//! same attempt times is the exact trajectory of the paper's model.
+//!
+//! ```text
+//! from_dyadic(m, e) = m / 2^e      (exact in both types for |m| < 2^53)
+//! ```
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use num_traits::{One, Signed, ToPrimitive, Zero};
+use std::cmp::Ordering;
+use std::fmt::Debug;
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// An ordered field the engine can compute in.
+pub trait Scalar:
+    Clone
+    + Debug
+    + PartialOrd
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// Whether arithmetic is exact (monitors then use no tolerance).
+    const EXACT: bool;
+    /// 0.
+    fn zero() -> Self;
+    /// 1.
+    fn one() -> Self;
+    /// An integer.
+    fn from_i64(v: i64) -> Self;
+    /// A rational (rounded to nearest for `f64`).
+    fn from_ratio(r: &BigRational) -> Self;
+    /// m / 2^e, exact in both implementations for |m| < 2^53.
+    fn from_dyadic(m: i64, e: u32) -> Self;
+    /// A float, converted exactly (every finite `f64` is a dyadic rational).
+    ///
+    /// # Panics
+    /// If `v` is not finite.
+    fn from_f64_exact(v: f64) -> Self;
+    /// Nearest `f64` (for reports and for drawing random durations).
+    fn to_f64(&self) -> f64;
+    /// Exact rational value (for `f64`, the exact value of the float).
+    ///
+    /// # Panics
+    /// If the `f64` is not finite.
+    fn to_ratio(&self) -> BigRational;
+    /// |x|.
+    fn abs(&self) -> Self;
+    /// ⌊x⌋ as an integer (saturating for `f64`).
+    fn floor_i64(&self) -> i64;
+    /// A total order (IEEE total order for `f64`).
+    fn total_cmp(&self, other: &Self) -> Ordering;
+    /// The tolerance `abs` for inexact types, 0 for exact ones.
+    fn tolerance(abs: f64) -> Self {
+        if Self::EXACT {
+            Self::zero()
+        } else {
+            Self::from_f64_exact(abs)
+        }
+    }
+    /// Whether the value is 0.
+    fn is_zero_value(&self) -> bool {
+        self.total_cmp(&Self::zero()) == Ordering::Equal
+    }
+    /// min(self, other).
+    fn min_of(self, other: Self) -> Self {
+        if other < self {
+            other
+        } else {
+            self
+        }
+    }
+    /// max(self, other).
+    fn max_of(self, other: Self) -> Self {
+        if other > self {
+            other
+        } else {
+            self
+        }
+    }
+}
+
+impl Scalar for f64 {
+    const EXACT: bool = false;
+    #[inline]
+    fn zero() -> Self {
+        0.0
+    }
+    #[inline]
+    fn one() -> Self {
+        1.0
+    }
+    #[inline]
+    fn from_i64(v: i64) -> Self {
+        v as f64
+    }
+    fn from_ratio(r: &BigRational) -> Self {
+        ratio_to_f64(r)
+    }
+    #[inline]
+    fn from_dyadic(m: i64, e: u32) -> Self {
+        (m as f64) * (-(e as f64)).exp2()
+    }
+    fn from_f64_exact(v: f64) -> Self {
+        assert!(v.is_finite(), "non-finite value {v}");
+        v
+    }
+    #[inline]
+    fn to_f64(&self) -> f64 {
+        *self
+    }
+    fn to_ratio(&self) -> BigRational {
+        BigRational::from_float(*self).expect("finite f64")
+    }
+    #[inline]
+    fn abs(&self) -> Self {
+        f64::abs(*self)
+    }
+    #[inline]
+    fn floor_i64(&self) -> i64 {
+        self.floor() as i64
+    }
+    #[inline]
+    fn total_cmp(&self, other: &Self) -> Ordering {
+        // -0.0 and 0.0 must compare equal so that ties are ties.
+        if self == other {
+            Ordering::Equal
+        } else {
+            f64::total_cmp(self, other)
+        }
+    }
+}
+
+impl Scalar for BigRational {
+    const EXACT: bool = true;
+    fn zero() -> Self {
+        Zero::zero()
+    }
+    fn one() -> Self {
+        One::one()
+    }
+    fn from_i64(v: i64) -> Self {
+        BigRational::from_integer(v.into())
+    }
+    fn from_ratio(r: &BigRational) -> Self {
+        r.clone()
+    }
+    fn from_dyadic(m: i64, e: u32) -> Self {
+        BigRational::new(BigInt::from(m), BigInt::one() << e as usize)
+    }
+    fn from_f64_exact(v: f64) -> Self {
+        BigRational::from_float(v).expect("finite f64")
+    }
+    fn to_f64(&self) -> f64 {
+        ratio_to_f64(self)
+    }
+    fn to_ratio(&self) -> BigRational {
+        self.clone()
+    }
+    fn abs(&self) -> Self {
+        Signed::abs(self)
+    }
+    fn floor_i64(&self) -> i64 {
+        self.floor().to_integer().to_i64().unwrap_or(if self.is_negative() {
+            i64::MIN
+        } else {
+            i64::MAX
+        })
+    }
+    fn total_cmp(&self, other: &Self) -> Ordering {
+        self.cmp(other)
+    }
+}
+
+/// The `f64` nearest to a rational (close enough for reporting; exact for dyadics).
+pub fn ratio_to_f64(r: &BigRational) -> f64 {
+    if let (Some(n), Some(d)) = (r.numer().to_f64(), r.denom().to_f64()) {
+        if n.is_finite() && d.is_finite() && n.abs() < 9.0e15 && d < 9.0e15 {
+            return n / d;
+        }
+    }
+    // Scale so that numerator and denominator fit.
+    let nb = r.numer().bits() as i64;
+    let db = r.denom().bits() as i64;
+    let shift = 60 - (nb - db);
+    let scaled = if shift >= 0 {
+        (r.numer() << shift as usize) / r.denom()
+    } else {
+        r.numer() / (r.denom() << (-shift) as usize)
+    };
+    scaled.to_f64().unwrap_or(f64::NAN) * (-(shift as f64)).exp2()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dyadics_are_exact_in_both() {
+        let m = (1i64 << 53) - 1;
+        assert_eq!(
+            <f64 as Scalar>::from_dyadic(m, 53).to_ratio(),
+            <BigRational as Scalar>::from_dyadic(m, 53)
+        );
+        assert_eq!(<f64 as Scalar>::from_dyadic(3, 2), 0.75);
+    }
+
+    #[test]
+    fn conversions() {
+        let r = BigRational::new(1.into(), 1000.into());
+        assert_eq!(<f64 as Scalar>::from_ratio(&r), 0.001);
+        assert_eq!(ratio_to_f64(&BigRational::new(1.into(), 3.into())), 1.0 / 3.0);
+        assert_eq!(<BigRational as Scalar>::floor_i64(&BigRational::new((-3).into(), 2.into())), -2);
+        assert_eq!(Scalar::total_cmp(&-0.0f64, &0.0), Ordering::Equal);
+    }
+}
