@@ -1,1 +1,221 @@
-//! Attackers and the budget of Assumption 1 (being written).
+//! Jamming attackers and the budget of Assumption 1.
+//!
+//! An attack is a sequence of closed intervals 𝒜ₖ = [aₖ, aₖ + τₖ] (subsec:Jamming-Attacks);
+//! an attempt at a time inside one of them fails (φ = 0, eq:phi-i-k-def). Every attacker exposes
+//! its **budget** (a token bucket of capacity κ, refilled at rate ρ, drained at rate 1 while
+//! jamming):
+//!
+//! ```text
+//! b(t) = min_{τ≤t} [κ + ρ(t − τ) − |Ā(τ, t)|]      Assumption 1 ⇔ b(t) ≥ 0 for all t
+//! ```
+//!
+//! | kind | paper | module |
+//! |---|---|---|
+//! | `none` | — | [`none`] |
+//! | `schedule` (explicit intervals) | Assumption:deterministic_sync | [`schedule`] |
+//! | `periodic` | eq:example_attacks | [`periodic`] |
+//! | `random` (budget-clipped on/off) | fig:agent-states-deterministic-attack | [`random`] |
+//! | `aware` | eq:wiser-h-tau-1 | [`aware`] |
+//! | `clairvoyant` (negative control, outside the model) | — | [`clairvoyant`] |
+//!
+//! The engine asks [`Attack::jammed`] and [`Attack::budget`] with nondecreasing times, so
+//! lazily generated attacks keep a cursor and never look back.
+pub mod aware;
+pub mod budget;
+pub mod clairvoyant;
+mod lazy;
+pub mod none;
+pub mod periodic;
+pub mod random;
+pub mod schedule;
+
+pub use aware::Aware;
+pub use budget::{first_budget_violation, Bucket};
+pub use clairvoyant::Clairvoyant;
+pub use none::NoAttack;
+pub use periodic::Periodic;
+pub use random::RandomOnOff;
+pub use schedule::{Schedule, ScheduleError};
+
+use crate::exact::rational_string;
+use crate::params::DurationBound;
+use crate::sim::Scalar;
+use num_rational::BigRational;
+
+/// What the attacker may see when an attempt is made.
+#[derive(Debug)]
+pub struct AttemptContext<'a, S> {
+    /// The attempting agent (0-based).
+    pub agent: usize,
+    /// Its slot k (the attempt lies in [kΔⁱ, (k+1)Δⁱ)).
+    pub slot: u64,
+    /// Every agent's pending (already drawn, not yet made) attempt time; the attempting agent's
+    /// entry is the current attempt. `None` when an agent makes no more attempts.
+    pub pending: &'a [Option<S>],
+}
+
+/// The budget went negative at the end of an attack interval (Assumption 1 broken).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BudgetViolation<S> {
+    /// The end of the interval, aₖ + τₖ.
+    pub time: S,
+    /// b(aₖ + τₖ) < 0.
+    pub budget: S,
+    /// k, 0-based.
+    pub interval: u64,
+}
+
+/// A jamming attacker.
+pub trait Attack<S: Scalar>: Send {
+    /// The scenario name of the kind (`periodic`, …).
+    fn kind(&self) -> &'static str;
+    /// Whether an attempt at `t` falls in an attack interval. Times are nondecreasing.
+    fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool;
+    /// b(t). Times are nondecreasing (and not before the last [`Attack::jammed`] call).
+    fn budget(&mut self, t: &S) -> S;
+    /// Assumption 1 violations found since the last call (b < 0 at an interval end, beyond the
+    /// budget tolerance for inexact S).
+    fn take_violations(&mut self) -> Vec<BudgetViolation<S>>;
+    /// Check Assumption 1 at every interval end ≤ `until` not yet checked (end of a run).
+    fn finish(&mut self, until: &S);
+    /// Start keeping the generated intervals (for traces).
+    fn record(&mut self);
+    /// The intervals [a, a + τ] with a ≤ `until` known so far (at most `cap` of them).
+    fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)>;
+}
+
+/// An attack as written in a scenario, in exact numbers; [`AttackSpec::build`] makes the
+/// attacker in any number type.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AttackSpec {
+    /// No jamming.
+    None {
+        /// (κ, ρ), used only for the analysis windows (γ) when given.
+        bound: Option<DurationBound>,
+    },
+    /// Explicit intervals (start, duration).
+    Schedule {
+        /// (κ, ρ).
+        bound: DurationBound,
+        /// (aₖ, τₖ), increasing, aₖ₊₁ > aₖ + τₖ.
+        intervals: Vec<(BigRational, BigRational)>,
+    },
+    /// eq:example_attacks: aₖ = k/σ + (1 − ρ)/σ, τₖ = ρ/σ.
+    Periodic {
+        /// (κ, ρ).
+        bound: DurationBound,
+        /// σ, the number of attack intervals per unit time.
+        sigma: BigRational,
+    },
+    /// Alternating exponential off/on durations, each on-duration clipped by the budget.
+    Random {
+        /// (κ, ρ).
+        bound: DurationBound,
+        /// Target number of attack intervals per unit time.
+        frequency: BigRational,
+        /// Target fraction of time jammed before clipping (≤ ρ to stay mostly unclipped).
+        duty: BigRational,
+    },
+    /// eq:wiser-h-tau-1 (common Δ).
+    Aware {
+        /// (κ, ρ).
+        bound: DurationBound,
+    },
+    /// Jams exactly each attempt instant with [t, t] (measure zero): every attempt fails.
+    Clairvoyant {
+        /// (κ, ρ), for the windows only.
+        bound: Option<DurationBound>,
+    },
+}
+
+impl AttackSpec {
+    /// The scenario name of the kind.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::None { .. } => "none",
+            Self::Schedule { .. } => "schedule",
+            Self::Periodic { .. } => "periodic",
+            Self::Random { .. } => "random",
+            Self::Aware { .. } => "aware",
+            Self::Clairvoyant { .. } => "clairvoyant",
+        }
+    }
+
+    /// (κ, ρ) when the attack has them.
+    pub fn bound(&self) -> Option<&DurationBound> {
+        match self {
+            Self::None { bound } | Self::Clairvoyant { bound } => bound.as_ref(),
+            Self::Schedule { bound, .. }
+            | Self::Periodic { bound, .. }
+            | Self::Random { bound, .. }
+            | Self::Aware { bound } => Some(bound),
+        }
+    }
+
+    /// The parameters as exact strings, for reports.
+    pub fn describe(&self) -> Vec<(&'static str, String)> {
+        let mut v = Vec::new();
+        if let Some(b) = self.bound() {
+            v.push(("kappa", rational_string(b.kappa())));
+            v.push(("rho", rational_string(b.rho())));
+        }
+        match self {
+            Self::Periodic { sigma, .. } => v.push(("sigma", rational_string(sigma))),
+            Self::Random {
+                frequency, duty, ..
+            } => {
+                v.push(("frequency", rational_string(frequency)));
+                v.push(("duty", rational_string(duty)));
+            }
+            Self::Schedule { intervals, .. } => v.push(("intervals", intervals.len().to_string())),
+            _ => {}
+        }
+        v
+    }
+
+    /// Make the attacker. `seed` is the run's seed (only `random` uses it, through its own
+    /// stream); `delta` is the common Δ (only `aware` uses it).
+    ///
+    /// # Panics
+    /// For `aware` without a common Δ (the scenario refuses that before).
+    pub fn build<S: Scalar>(&self, seed: u64, delta: Option<&BigRational>) -> Box<dyn Attack<S>> {
+        let kr = |b: &Option<DurationBound>| {
+            b.as_ref()
+                .map(|b| S::from_ratio(b.kappa()))
+                .unwrap_or_else(S::zero)
+        };
+        match self {
+            Self::None { bound } => Box::new(NoAttack::new(kr(bound))),
+            Self::Clairvoyant { bound } => Box::new(Clairvoyant::new(kr(bound))),
+            Self::Schedule { bound, intervals } => Box::new(Schedule::new(
+                S::from_ratio(bound.kappa()),
+                S::from_ratio(bound.rho()),
+                intervals
+                    .iter()
+                    .map(|(a, tau)| (S::from_ratio(a), S::from_ratio(&(a + tau))))
+                    .collect(),
+            )),
+            Self::Periodic { bound, sigma } => Box::new(Periodic::new(
+                S::from_ratio(bound.kappa()),
+                S::from_ratio(bound.rho()),
+                S::from_ratio(sigma),
+            )),
+            Self::Random {
+                bound,
+                frequency,
+                duty,
+            } => Box::new(RandomOnOff::new(
+                S::from_ratio(bound.kappa()),
+                S::from_ratio(bound.rho()),
+                crate::sim::scalar::ratio_to_f64(frequency),
+                crate::sim::scalar::ratio_to_f64(duty),
+                seed,
+            )),
+            Self::Aware { bound } => Box::new(Aware::new(
+                S::from_ratio(bound.kappa()),
+                S::from_ratio(bound.rho()),
+                S::from_ratio(delta.expect("aware attack needs a common delta")),
+            )),
+        }
+    }
+}

@@ -1,0 +1,134 @@
+//! The communication-aware attack of eq:wiser-h-tau-1 (subsec:Consensus-Under-Communication-Aw):
+//! with a common Δ, in each slot [kΔ, (k+1)Δ) jam from kΔ until the last agent has attempted,
+//! or until the budget runs out, whichever comes first.
+//!
+//! ```text
+//! t̄ₖ = maxᵢ tₖⁱ,   sₖ = min(Δ, b(kΔ)/(1 − ρ)),   s̲ₖ = min(t̄ₖ − kΔ, sₖ),   𝒜ₖ = [kΔ, kΔ + s̲ₖ]
+//! ```
+//! sₖ is the paper's max{s ∈ [0, Δ] : |Ā(τ, kΔ)| + s ≤ κ + ρ(kΔ + s − τ), τ ≤ kΔ}: the bucket
+//! drains at rate 1 − ρ while jamming. All slot-k attempt times are known at kΔ (each agent
+//! draws tₖ₊₁ at tₖ), so the engine hands them over as the pending attempts.
+use super::{Attack, AttemptContext, Bucket, BudgetViolation};
+use crate::sim::{tolerance, Scalar};
+
+/// The communication-aware attacker.
+#[derive(Debug, Clone)]
+pub struct Aware<S> {
+    bucket: Bucket<S>,
+    delta: S,
+    one_minus_rho: S,
+    slot: Option<u64>,
+    current: Option<(S, S, S)>,
+    tol: S,
+    violations: Vec<BudgetViolation<S>>,
+    recording: bool,
+    recorded: Vec<(S, S)>,
+}
+
+impl<S: Scalar> Aware<S> {
+    /// Common slot length Δ.
+    pub fn new(kappa: S, rho: S, delta: S) -> Self {
+        Self {
+            one_minus_rho: S::one() - rho.clone(),
+            bucket: Bucket::new(kappa, rho),
+            delta,
+            slot: None,
+            current: None,
+            tol: S::tolerance(tolerance::BUDGET_ABS),
+            violations: Vec::new(),
+            recording: false,
+            recorded: Vec::new(),
+        }
+    }
+
+    /// Finish the current interval if it ends before `t` (at `t` when `inclusive`).
+    fn pass(&mut self, t: &S, inclusive: bool) {
+        if let Some((a, e, _)) = &self.current {
+            if *e < *t || (inclusive && *e <= *t) {
+                let (a, e) = (a.clone(), e.clone());
+                let b = self.bucket.jam(&a, &e);
+                if b < -self.tol.clone() {
+                    self.violations.push(BudgetViolation {
+                        time: e,
+                        budget: b,
+                        interval: self.slot.unwrap_or(0),
+                    });
+                }
+                self.current = None;
+            }
+        }
+    }
+
+    /// The interval of slot k: [kΔ, kΔ + s̲ₖ] given t̄ₖ.
+    pub fn slot_interval(&self, k: u64, t_bar: &S) -> (S, S) {
+        let start = S::from_i64(k as i64) * self.delta.clone();
+        let b0 = self.bucket.at(&start).max_of(S::zero());
+        let s = if self.one_minus_rho > S::zero() {
+            (b0 / self.one_minus_rho.clone()).min_of(self.delta.clone())
+        } else {
+            self.delta.clone()
+        };
+        // End exactly at t̄ₖ when the budget allows it (no rounding in f64 either).
+        let end = if t_bar.clone() - start.clone() <= s {
+            t_bar.clone().max_of(start.clone())
+        } else {
+            start.clone() + s
+        };
+        (start, end)
+    }
+}
+
+impl<S: Scalar> Attack<S> for Aware<S> {
+    fn kind(&self) -> &'static str {
+        "aware"
+    }
+    fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
+        if self.slot.map_or(true, |s| ctx.slot > s) {
+            let start = S::from_i64(ctx.slot as i64) * self.delta.clone();
+            self.pass(&start, false);
+            if let Some((a, e, _)) = self.current.take() {
+                // A slot without attempts cannot happen with a common Δ; finish it anyway.
+                self.bucket.jam(&a, &e);
+            }
+            let next = start.clone() + self.delta.clone();
+            let mut t_bar = t.clone();
+            for p in ctx.pending.iter().flatten() {
+                if *p < next && *p > t_bar {
+                    t_bar = p.clone();
+                }
+            }
+            let (a, e) = self.slot_interval(ctx.slot, &t_bar);
+            let b_a = self.bucket.at(&a);
+            if self.recording {
+                self.recorded.push((a.clone(), e.clone()));
+            }
+            self.current = Some((a, e, b_a));
+            self.slot = Some(ctx.slot);
+        }
+        matches!(&self.current, Some((a, e, _)) if a <= t && t <= e)
+    }
+    fn budget(&mut self, t: &S) -> S {
+        self.pass(t, false);
+        match &self.current {
+            Some((a, _, b_a)) if a <= t => self.bucket.during(b_a, a, t),
+            _ => self.bucket.at(t),
+        }
+    }
+    fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+        std::mem::take(&mut self.violations)
+    }
+    fn finish(&mut self, until: &S) {
+        self.pass(until, true);
+    }
+    fn record(&mut self) {
+        self.recording = true;
+    }
+    fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.recorded
+            .iter()
+            .filter(|(a, _)| a <= until)
+            .take(cap)
+            .cloned()
+            .collect()
+    }
+}

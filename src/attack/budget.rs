@@ -1,0 +1,116 @@
+//! The attacker's budget of Assumption 1 as a token bucket.
+//!
+//! ```text
+//! b(t) = min_{τ≤t} [κ + ρ(t − τ) − |Ā(τ, t)|]
+//! off:  b' = ρ  (capped at κ)        on:  b' = ρ − 1  (capped at κ when ρ ≥ 1)
+//! ```
+//! Assumption 1 (eq:attack-duration-condition) holds iff b(t) ≥ 0 for all t; since b decreases
+//! only while jamming, checking the end of every attack interval suffices.
+use crate::sim::Scalar;
+use num_rational::BigRational;
+
+/// The budget after the last finished attack interval.
+#[derive(Debug, Clone)]
+pub struct Bucket<S> {
+    kappa: S,
+    rho: S,
+    last_end: S,
+    b_end: S,
+}
+
+impl<S: Scalar> Bucket<S> {
+    /// A full bucket (b(0) = κ).
+    pub fn new(kappa: S, rho: S) -> Self {
+        Self {
+            b_end: kappa.clone(),
+            kappa,
+            rho,
+            last_end: S::zero(),
+        }
+    }
+
+    /// κ.
+    pub fn kappa(&self) -> &S {
+        &self.kappa
+    }
+
+    /// ρ.
+    pub fn rho(&self) -> &S {
+        &self.rho
+    }
+
+    /// b(t) for t after the last interval, with no jamming in between.
+    #[inline]
+    pub fn at(&self, t: &S) -> S {
+        (self.b_end.clone() + self.rho.clone() * (t.clone() - self.last_end.clone()))
+            .min_of(self.kappa.clone())
+    }
+
+    /// b at `t` inside an interval that started at `a` with b(a) = `b_a`.
+    #[inline]
+    pub fn during(&self, b_a: &S, a: &S, t: &S) -> S {
+        (b_a.clone() + (self.rho.clone() - S::one()) * (t.clone() - a.clone()))
+            .min_of(self.kappa.clone())
+    }
+
+    /// Record the interval [a, end] (a ≥ the previous end); returns b(end).
+    pub fn jam(&mut self, a: &S, end: &S) -> S {
+        let b_a = self.at(a);
+        let b = self.during(&b_a, a, end);
+        self.last_end = end.clone();
+        self.b_end = b.clone();
+        b
+    }
+}
+
+/// The first interval (0-based) whose end makes the budget negative, with that budget, checked
+/// exactly. Intervals are (aₖ, τₖ) in increasing order.
+///
+/// # Example
+/// ```
+/// use jamcheck::attack::first_budget_violation;
+/// use num_rational::BigRational;
+/// let r = |p: i64, q: i64| BigRational::new(p.into(), q.into());
+/// // κ = 1/5, ρ = 4/5: [0, 1] uses exactly the budget (b = 0); the bucket refills to κ by
+/// // 1.5, and [1.5, 2.6] (longer than κ/(1 − ρ) = 1) breaks it: b = 1/5 − (1/5)(11/10).
+/// let iv = [(r(0, 1), r(1, 1)), (r(3, 2), r(11, 10))];
+/// assert_eq!(first_budget_violation(&r(1, 5), &r(4, 5), &iv), Some((1, r(-1, 50))));
+/// ```
+pub fn first_budget_violation(
+    kappa: &BigRational,
+    rho: &BigRational,
+    intervals: &[(BigRational, BigRational)],
+) -> Option<(usize, BigRational)> {
+    let mut bucket = Bucket::new(kappa.clone(), rho.clone());
+    for (k, (a, tau)) in intervals.iter().enumerate() {
+        let b = bucket.jam(a, &(a + tau));
+        if b < BigRational::from_integer(0.into()) {
+            return Some((k, b));
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn r(p: i64, q: i64) -> BigRational {
+        BigRational::new(p.into(), q.into())
+    }
+
+    #[test]
+    fn bucket_drains_and_refills() {
+        let mut b = Bucket::new(r(1, 5), r(4, 5));
+        assert_eq!(b.jam(&r(0, 1), &r(1, 2)), r(1, 10));
+        // refill at 4/5 for 1/20 → 1/10 + 1/25 = 7/50, capped at 1/5 later
+        assert_eq!(b.at(&r(11, 20)), r(7, 50));
+        assert_eq!(b.at(&r(10, 1)), r(1, 5));
+        let mut b = Bucket::new(r(1, 5), r(4, 5));
+        assert_eq!(b.jam(&r(0, 1), &r(1, 1)), r(0, 1));
+        assert_eq!(
+            first_budget_violation(&r(1, 5), &r(4, 5), &[(r(0, 1), r(11, 10))]),
+            Some((0, r(-1, 50)))
+        );
+    }
+}

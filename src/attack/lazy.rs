@@ -1,0 +1,112 @@
+//! A cursor over lazily generated attack intervals, shared by `schedule` and `random`.
+use super::{BudgetViolation, Bucket};
+use crate::sim::{tolerance, Scalar};
+
+/// Produces the next interval [a, end] (a > previous end) given the budget so far.
+pub(crate) trait IntervalGen<S>: Send {
+    fn next(&mut self, bucket: &Bucket<S>) -> Option<(S, S)>;
+}
+
+pub(crate) struct Lazy<S, G> {
+    gen: G,
+    bucket: Bucket<S>,
+    /// The first interval not yet passed: (a, end, b(a)).
+    current: Option<(S, S, S)>,
+    exhausted: bool,
+    k: u64,
+    tol: S,
+    violations: Vec<BudgetViolation<S>>,
+    recording: bool,
+    recorded: Vec<(S, S)>,
+}
+
+impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
+    pub(crate) fn new(gen: G, kappa: S, rho: S) -> Self {
+        Self {
+            gen,
+            bucket: Bucket::new(kappa, rho),
+            current: None,
+            exhausted: false,
+            k: 0,
+            tol: S::tolerance(tolerance::BUDGET_ABS),
+            violations: Vec::new(),
+            recording: false,
+            recorded: Vec::new(),
+        }
+    }
+
+    /// Pass every interval that ends before `t` (or at `t` when `inclusive`).
+    fn advance(&mut self, t: &S, inclusive: bool) {
+        loop {
+            if self.current.is_none() {
+                if self.exhausted {
+                    return;
+                }
+                match self.gen.next(&self.bucket) {
+                    None => {
+                        self.exhausted = true;
+                        return;
+                    }
+                    Some((a, e)) => {
+                        let b_a = self.bucket.at(&a);
+                        if self.recording {
+                            self.recorded.push((a.clone(), e.clone()));
+                        }
+                        self.current = Some((a, e, b_a));
+                    }
+                }
+            }
+            let (a, e, _) = self.current.as_ref().expect("current interval");
+            let passed = if inclusive { e <= t } else { e < t };
+            if !passed {
+                return;
+            }
+            let (a, e) = (a.clone(), e.clone());
+            let b = self.bucket.jam(&a, &e);
+            if b < -self.tol.clone() {
+                self.violations.push(BudgetViolation {
+                    time: e,
+                    budget: b,
+                    interval: self.k,
+                });
+            }
+            self.k += 1;
+            self.current = None;
+        }
+    }
+
+    pub(crate) fn jammed(&mut self, t: &S) -> bool {
+        self.advance(t, false);
+        matches!(&self.current, Some((a, e, _)) if a <= t && t <= e)
+    }
+
+    pub(crate) fn budget(&mut self, t: &S) -> S {
+        self.advance(t, false);
+        match &self.current {
+            Some((a, _, b_a)) if a <= t => self.bucket.during(b_a, a, t),
+            _ => self.bucket.at(t),
+        }
+    }
+
+    pub(crate) fn finish(&mut self, until: &S) {
+        self.advance(until, true);
+    }
+
+    pub(crate) fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+        std::mem::take(&mut self.violations)
+    }
+
+    pub(crate) fn record(&mut self) {
+        self.recording = true;
+    }
+
+    pub(crate) fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        // The engine's queries generate every interval that starts before the end of a run.
+        self.recorded
+            .iter()
+            .filter(|(a, _)| a <= until)
+            .take(cap)
+            .cloned()
+            .collect()
+    }
+}

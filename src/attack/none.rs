@@ -1,0 +1,36 @@
+//! No jamming: every attempt succeeds; the budget stays at κ.
+use super::{Attack, AttemptContext, BudgetViolation};
+use crate::sim::Scalar;
+
+/// The attacker that never jams.
+#[derive(Debug, Clone)]
+pub struct NoAttack<S> {
+    kappa: S,
+}
+
+impl<S: Scalar> NoAttack<S> {
+    /// Budget κ forever.
+    pub fn new(kappa: S) -> Self {
+        Self { kappa }
+    }
+}
+
+impl<S: Scalar> Attack<S> for NoAttack<S> {
+    fn kind(&self) -> &'static str {
+        "none"
+    }
+    fn jammed(&mut self, _: &S, _: &AttemptContext<'_, S>) -> bool {
+        false
+    }
+    fn budget(&mut self, _: &S) -> S {
+        self.kappa.clone()
+    }
+    fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+        Vec::new()
+    }
+    fn finish(&mut self, _: &S) {}
+    fn record(&mut self) {}
+    fn intervals(&mut self, _: &S, _: usize) -> Vec<(S, S)> {
+        Vec::new()
+    }
+}

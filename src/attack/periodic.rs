@@ -1,0 +1,147 @@
+//! The periodic attack of eq:example_attacks, answered by arithmetic (σ = 10⁵ over 30 s would be
+//! 3·10⁶ intervals; none is ever materialised).
+//!
+//! ```text
+//! aₖ = k/σ + (1 − ρ)/σ,  τₖ = ρ/σ        t jammed ⇔ frac(σt) ≥ 1 − ρ, or σt ∈ ℕ, σt ≥ 1
+//! b(t) = κ in the off phase, κ − (1 − ρ)(σt − k − (1 − ρ))/σ in the on phase of period k
+//! ```
+//! Each on-phase drains ρ(1 − ρ)/σ and the following off-phase (length (1 − ρ)/σ, refill rate ρ)
+//! restores exactly that, so the budget is periodic and Assumption 1 holds iff
+//! κ ≥ ρ(1 − ρ)/σ ([`Periodic::minimal_kappa`]). With ρ ≥ 1 the attack jams all the time and
+//! the bucket never drains (b = κ).
+use super::{Attack, AttemptContext, BudgetViolation};
+use crate::sim::{tolerance, Scalar};
+use num_rational::BigRational;
+use num_traits::One;
+
+/// The attacker of eq:example_attacks.
+#[derive(Debug, Clone)]
+pub struct Periodic<S> {
+    kappa: S,
+    rho: S,
+    sigma: S,
+    off: S,
+    violations: Vec<BudgetViolation<S>>,
+}
+
+impl<S: Scalar> Periodic<S> {
+    /// Period 1/σ, on for the last ρ/σ of each period. A violation of Assumption 1 (κ <
+    /// ρ(1 − ρ)/σ) is reported at the end of the first interval, t = 1/σ.
+    pub fn new(kappa: S, rho: S, sigma: S) -> Self {
+        let off = S::one() - rho.clone();
+        let mut violations = Vec::new();
+        if rho < S::one() {
+            let b_end = kappa.clone() - rho.clone() * off.clone() / sigma.clone();
+            if b_end < -S::tolerance(tolerance::BUDGET_ABS) {
+                violations.push(BudgetViolation {
+                    time: S::one() / sigma.clone(),
+                    budget: b_end,
+                    interval: 0,
+                });
+            }
+        }
+        Self {
+            kappa,
+            rho,
+            sigma,
+            off,
+            violations,
+        }
+    }
+
+    /// ρ(1 − ρ)/σ, the least κ for which eq:example_attacks satisfies Assumption 1.
+    pub fn minimal_kappa(rho: &BigRational, sigma: &BigRational) -> BigRational {
+        rho * (<BigRational as One>::one() - rho) / sigma
+    }
+
+    /// (k, frac(σt)) with k = ⌊σt⌋.
+    #[inline]
+    fn phase(&self, t: &S) -> (i64, S) {
+        let y = t.clone() * self.sigma.clone();
+        let k = y.floor_i64();
+        (k, y - S::from_i64(k))
+    }
+}
+
+impl<S: Scalar> Attack<S> for Periodic<S> {
+    fn kind(&self) -> &'static str {
+        "periodic"
+    }
+    #[inline]
+    fn jammed(&mut self, t: &S, _: &AttemptContext<'_, S>) -> bool {
+        let (k, f) = self.phase(t);
+        f >= self.off || (f.is_zero_value() && k >= 1)
+    }
+    fn budget(&mut self, t: &S) -> S {
+        if self.rho >= S::one() {
+            return self.kappa.clone();
+        }
+        let (k, f) = self.phase(t);
+        if f >= self.off {
+            self.kappa.clone() - self.off.clone() * (f - self.off.clone()) / self.sigma.clone()
+        } else if f.is_zero_value() && k >= 1 {
+            self.kappa.clone() - self.off.clone() * self.rho.clone() / self.sigma.clone()
+        } else {
+            self.kappa.clone()
+        }
+    }
+    fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+        std::mem::take(&mut self.violations)
+    }
+    fn finish(&mut self, until: &S) {
+        // The violation (if any) is at 1/σ; drop it when the run ends before that.
+        let first_end = S::one() / self.sigma.clone();
+        if *until < first_end {
+            self.violations.clear();
+        }
+    }
+    fn record(&mut self) {}
+    fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        let mut v = Vec::new();
+        let mut k = 0i64;
+        while v.len() < cap {
+            let a = (S::from_i64(k) + self.off.clone()) / self.sigma.clone();
+            if a > *until {
+                break;
+            }
+            v.push((a, S::from_i64(k + 1) / self.sigma.clone()));
+            k += 1;
+        }
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn r(p: i64, q: i64) -> BigRational {
+        BigRational::new(p.into(), q.into())
+    }
+
+    #[test]
+    fn arithmetic_membership_and_budget() {
+        // ρ = 4/5, σ = 10: intervals [k/10 + 1/50, (k+1)/10].
+        let mut p = Periodic::<BigRational>::new(r(2, 1), r(4, 5), r(10, 1));
+        let ctx = AttemptContext {
+            agent: 0,
+            slot: 0,
+            pending: &[],
+        };
+        assert!(!p.jammed(&r(1, 100), &ctx));
+        assert!(p.jammed(&r(1, 50), &ctx));
+        assert!(p.jammed(&r(1, 10), &ctx));
+        assert!(!p.jammed(&r(0, 1), &ctx));
+        assert!(!p.jammed(&r(11, 100), &ctx));
+        assert!(p.jammed(&r(12, 100), &ctx));
+        assert_eq!(p.budget(&r(1, 10)), r(2, 1) - r(4, 5) * r(1, 5) / r(10, 1));
+        assert_eq!(p.budget(&r(11, 100)), r(2, 1));
+        assert_eq!(Periodic::<f64>::minimal_kappa(&r(4, 5), &r(10, 1)), r(2, 125));
+        // Below the minimal κ the first interval end breaks Assumption 1.
+        let mut p = Periodic::<BigRational>::new(r(1, 125), r(4, 5), r(10, 1));
+        let v = p.take_violations();
+        assert_eq!(v.len(), 1);
+        assert_eq!(v[0].budget, r(-1, 125));
+        assert_eq!(p.intervals(&r(1, 5), 10).len(), 2);
+    }
+}

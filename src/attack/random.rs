@@ -1,0 +1,189 @@
+//! A random on/off attack that is deterministic in the sense of
+//! Assumption:deterministic_sync: drawn from its own generator (independent of the agents'
+//! streams), so it does not depend on the attempt times. It reproduces the low-frequency (≈ 7
+//! attack intervals in [0, 5]) and high-frequency (≈ 7935) attacks of
+//! fig:agent-states-deterministic-attack.
+//!
+//! ```text
+//! off ~ Exp(mean (1 − duty)/f),  on ~ Exp(mean duty/f),  on ≤ b(a)/(1 − ρ)   (so b ≥ 0 always)
+//! ```
+//! where f is the target number of attack intervals per unit time. Durations are rounded down to
+//! the grid 2⁻⁴⁰ so that interval ends are exact dyadics in both `f64` and `BigRational` (for
+//! t < 2¹³); off-durations are at least one grid step so that aₖ₊₁ > aₖ + τₖ. The generator is
+//! `ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15)`, stream 0; an exponential is
+//! −mean · ln(1 − U) with U a 53-bit dyadic.
+use super::lazy::{IntervalGen, Lazy};
+use super::{Attack, AttemptContext, Bucket, BudgetViolation};
+use crate::protocol::next_u53;
+use crate::sim::Scalar;
+use rand_chacha::rand_core::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Bits of the dyadic grid of interval ends.
+pub const GRID_BITS: u32 = 40;
+const MAX_TICKS: i64 = 1 << 52;
+
+/// The attacker's own generator for a run seed.
+pub fn attacker_rng(seed: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15);
+    rng.set_stream(0);
+    rng
+}
+
+struct OnOffGen<S> {
+    rng: ChaCha8Rng,
+    mean_off: f64,
+    mean_on: f64,
+    end_ticks: i64,
+    one_minus_rho: S,
+    clip: bool,
+}
+
+impl<S> OnOffGen<S> {
+    fn exp_ticks(&mut self, mean: f64) -> i64 {
+        let u = next_u53(&mut self.rng) as f64 * (-53f64).exp2();
+        let d = -mean * (1.0 - u).ln();
+        let ticks = (d * (GRID_BITS as f64).exp2()).floor();
+        if ticks.is_finite() {
+            (ticks as i64).clamp(0, MAX_TICKS)
+        } else {
+            MAX_TICKS
+        }
+    }
+}
+
+impl<S: Scalar> IntervalGen<S> for OnOffGen<S> {
+    fn next(&mut self, bucket: &Bucket<S>) -> Option<(S, S)> {
+        if self.end_ticks >= MAX_TICKS {
+            return None;
+        }
+        let off = self.exp_ticks(self.mean_off).max(1);
+        let a_ticks = (self.end_ticks + off).min(MAX_TICKS);
+        let a = S::from_dyadic(a_ticks, GRID_BITS);
+        let mut on = self.exp_ticks(self.mean_on);
+        if self.clip {
+            let cap = (bucket.at(&a) / self.one_minus_rho.clone()).max_of(S::zero());
+            let mut m = (cap.to_f64() * (GRID_BITS as f64).exp2())
+                .floor()
+                .clamp(0.0, MAX_TICKS as f64) as i64;
+            while m > 0 && S::from_dyadic(m, GRID_BITS) > cap {
+                m -= 1;
+            }
+            on = on.min(m);
+        }
+        self.end_ticks = (a_ticks + on).min(MAX_TICKS);
+        Some((a, S::from_dyadic(self.end_ticks, GRID_BITS)))
+    }
+}
+
+/// The random budget-clipped on/off attacker.
+pub struct RandomOnOff<S: Scalar> {
+    lazy: Lazy<S, OnOffGen<S>>,
+}
+
+impl<S: Scalar> RandomOnOff<S> {
+    /// Target `frequency` intervals per unit time and `duty` fraction of time jammed.
+    ///
+    /// # Panics
+    /// If `frequency` ≤ 0 or `duty` ∉ (0, 1).
+    pub fn new(kappa: S, rho: S, frequency: f64, duty: f64, seed: u64) -> Self {
+        assert!(frequency > 0.0, "frequency must be > 0");
+        assert!(duty > 0.0 && duty < 1.0, "duty must be in (0, 1)");
+        let clip = rho < S::one();
+        let gen = OnOffGen {
+            rng: attacker_rng(seed),
+            mean_off: (1.0 - duty) / frequency,
+            mean_on: duty / frequency,
+            end_ticks: 0,
+            one_minus_rho: S::one() - rho.clone(),
+            clip,
+        };
+        Self {
+            lazy: Lazy::new(gen, kappa, rho),
+        }
+    }
+}
+
+impl<S: Scalar> Attack<S> for RandomOnOff<S> {
+    fn kind(&self) -> &'static str {
+        "random"
+    }
+    fn jammed(&mut self, t: &S, _: &AttemptContext<'_, S>) -> bool {
+        self.lazy.jammed(t)
+    }
+    fn budget(&mut self, t: &S) -> S {
+        self.lazy.budget(t)
+    }
+    fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+        self.lazy.take_violations()
+    }
+    fn finish(&mut self, until: &S) {
+        self.lazy.finish(until)
+    }
+    fn record(&mut self) {
+        self.lazy.record()
+    }
+    fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.lazy.intervals(until, cap)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_rational::BigRational;
+
+    fn count_in(a: &mut RandomOnOff<f64>, horizon: f64) -> (usize, f64) {
+        a.record();
+        let ctx = AttemptContext {
+            agent: 0,
+            slot: 0,
+            pending: &[],
+        };
+        let mut t = 0.0;
+        let mut jammed = 0usize;
+        let steps = 200_000;
+        for _ in 0..steps {
+            if a.jammed(&t, &ctx) {
+                jammed += 1;
+            }
+            assert!(a.budget(&t) >= -1e-9);
+            t += horizon / steps as f64;
+        }
+        a.finish(&horizon);
+        assert!(a.take_violations().is_empty());
+        (a.intervals(&horizon, usize::MAX).len(), jammed as f64 / steps as f64)
+    }
+
+    #[test]
+    fn low_and_high_frequency_like_the_paper() {
+        let (n, _) = count_in(&mut RandomOnOff::new(0.2, 0.8, 1.4, 0.8, 1), 5.0);
+        assert!((2..=15).contains(&n), "{n}");
+        let (n, duty) = count_in(&mut RandomOnOff::new(0.2, 0.8, 1587.0, 0.8, 1), 5.0);
+        assert!((7500..=8400).contains(&n), "{n}");
+        assert!(duty > 0.6 && duty <= 0.81, "{duty}");
+    }
+
+    #[test]
+    fn exact_and_float_ends_agree() {
+        let mut f = RandomOnOff::<f64>::new(0.2, 0.8, 100.0, 0.5, 3);
+        let mut e = RandomOnOff::<BigRational>::new(
+            BigRational::new(1.into(), 5.into()),
+            BigRational::new(4.into(), 5.into()),
+            100.0,
+            0.5,
+            3,
+        );
+        f.record();
+        e.record();
+        f.finish(&1.0);
+        e.finish(&BigRational::from_integer(1.into()));
+        let fi = f.intervals(&1.0, 1000);
+        let ei = e.intervals(&BigRational::from_integer(1.into()), 1000);
+        assert_eq!(fi.len(), ei.len());
+        for (x, y) in fi.iter().zip(&ei) {
+            assert_eq!(x.0.to_ratio(), y.0);
+            assert_eq!(x.1.to_ratio(), y.1);
+        }
+    }
+}

@@ -1,0 +1,213 @@
+//! Explicit attack intervals [aₖ, aₖ + τₖ] (inline in a scenario or from a CSV file), a
+//! deterministic attack in the sense of Assumption:deterministic_sync.
+//!
+//! At load the intervals are checked exactly: aₖ ≥ 0, τₖ ≥ 0, aₖ₊₁ > aₖ + τₖ
+//! (subsec:Jamming-Attacks), and Assumption 1 via the budget ([`first_budget_violation`]).
+//!
+//! [`first_budget_violation`]: super::first_budget_violation
+use super::lazy::{IntervalGen, Lazy};
+use super::{Attack, AttemptContext, BudgetViolation};
+use crate::exact::{parse_rational, rational_string};
+use crate::sim::Scalar;
+use num_rational::BigRational;
+use num_traits::Signed;
+use std::fmt;
+
+/// An explicit interval list that is not a valid attack.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ScheduleError {
+    /// A negative start or duration.
+    Negative {
+        /// The interval, 1-based.
+        interval: usize,
+    },
+    /// aₖ₊₁ ≤ aₖ + τₖ.
+    Overlap {
+        /// The later interval, 1-based.
+        interval: usize,
+    },
+    /// A CSV line that is not `a,tau`.
+    Csv {
+        /// The line, 1-based.
+        line: usize,
+        /// Why.
+        message: String,
+    },
+}
+
+impl fmt::Display for ScheduleError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Negative { interval } => {
+                write!(f, "interval {interval} has a negative start or duration")
+            }
+            Self::Overlap { interval } => write!(
+                f,
+                "interval {interval} starts before the previous one ends \
+                 (subsec:Jamming-Attacks requires a_(k+1) > a_k + tau_k)"
+            ),
+            Self::Csv { line, message } => write!(f, "line {line}: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for ScheduleError {}
+
+/// Check aₖ ≥ 0, τₖ ≥ 0 and aₖ₊₁ > aₖ + τₖ.
+///
+/// # Errors
+/// [`ScheduleError`] naming the first bad interval (1-based).
+pub fn check_intervals(intervals: &[(BigRational, BigRational)]) -> Result<(), ScheduleError> {
+    for (k, (a, tau)) in intervals.iter().enumerate() {
+        if a.is_negative() || tau.is_negative() {
+            return Err(ScheduleError::Negative { interval: k + 1 });
+        }
+        if k > 0 {
+            let (pa, pt) = &intervals[k - 1];
+            if *a <= pa + pt {
+                return Err(ScheduleError::Overlap { interval: k + 1 });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Read `a,tau` lines (a header line `a,tau`, blank lines and `#` comments are skipped).
+///
+/// # Errors
+/// [`ScheduleError::Csv`] naming the line.
+pub fn parse_csv(text: &str) -> Result<Vec<(BigRational, BigRational)>, ScheduleError> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != 2 {
+            return Err(ScheduleError::Csv {
+                line: i + 1,
+                message: format!("expected two fields 'a,tau', found {}", fields.len()),
+            });
+        }
+        if out.is_empty() && fields[0].eq_ignore_ascii_case("a") {
+            continue;
+        }
+        let num = |s: &str| {
+            parse_rational(s).map_err(|e| ScheduleError::Csv {
+                line: i + 1,
+                message: format!("{s:?} cannot be read: {e}"),
+            })
+        };
+        out.push((num(fields[0])?, num(fields[1])?));
+    }
+    Ok(out)
+}
+
+/// Render intervals as the CSV [`parse_csv`] reads.
+pub fn to_csv(intervals: &[(BigRational, BigRational)]) -> String {
+    let mut s = String::from("a,tau\n");
+    for (a, t) in intervals {
+        s.push_str(&format!("{},{}\n", rational_string(a), rational_string(t)));
+    }
+    s
+}
+
+struct ListGen<S> {
+    items: std::vec::IntoIter<(S, S)>,
+}
+
+impl<S: Scalar> IntervalGen<S> for ListGen<S> {
+    fn next(&mut self, _: &super::Bucket<S>) -> Option<(S, S)> {
+        self.items.next()
+    }
+}
+
+/// The attacker of an explicit schedule.
+pub struct Schedule<S: Scalar> {
+    lazy: Lazy<S, ListGen<S>>,
+}
+
+impl<S: Scalar> Schedule<S> {
+    /// From (start, end) pairs in increasing order.
+    pub fn new(kappa: S, rho: S, intervals: Vec<(S, S)>) -> Self {
+        Self {
+            lazy: Lazy::new(
+                ListGen {
+                    items: intervals.into_iter(),
+                },
+                kappa,
+                rho,
+            ),
+        }
+    }
+}
+
+impl<S: Scalar> Attack<S> for Schedule<S> {
+    fn kind(&self) -> &'static str {
+        "schedule"
+    }
+    fn jammed(&mut self, t: &S, _: &AttemptContext<'_, S>) -> bool {
+        self.lazy.jammed(t)
+    }
+    fn budget(&mut self, t: &S) -> S {
+        self.lazy.budget(t)
+    }
+    fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+        self.lazy.take_violations()
+    }
+    fn finish(&mut self, until: &S) {
+        self.lazy.finish(until)
+    }
+    fn record(&mut self) {
+        self.lazy.record()
+    }
+    fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.lazy.intervals(until, cap)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn r(p: i64, q: i64) -> BigRational {
+        BigRational::new(p.into(), q.into())
+    }
+
+    #[test]
+    fn csv_round_trip_and_checks() {
+        let iv = vec![(r(0, 1), r(1, 2)), (r(1, 1), r(1, 10))];
+        assert_eq!(parse_csv(&to_csv(&iv)).unwrap(), iv);
+        assert!(check_intervals(&iv).is_ok());
+        assert_eq!(
+            check_intervals(&[(r(0, 1), r(1, 1)), (r(1, 1), r(1, 1))]),
+            Err(ScheduleError::Overlap { interval: 2 })
+        );
+        assert!(matches!(
+            parse_csv("a,tau\n0,1\n2\n"),
+            Err(ScheduleError::Csv { line: 3, .. })
+        ));
+    }
+
+    #[test]
+    fn jammed_on_closed_intervals_and_budget() {
+        let mut s = Schedule::<BigRational>::new(
+            r(1, 5),
+            r(4, 5),
+            vec![(r(1, 1), r(2, 1)), (r(3, 1), r(3, 1))],
+        );
+        let ctx = AttemptContext {
+            agent: 0,
+            slot: 0,
+            pending: &[],
+        };
+        assert!(!s.jammed(&r(1, 2), &ctx));
+        assert!(s.jammed(&r(1, 1), &ctx));
+        assert_eq!(s.budget(&r(3, 2)), r(1, 5) - r(1, 10));
+        assert!(s.jammed(&r(2, 1), &ctx));
+        assert!(s.jammed(&r(3, 1), &ctx));
+        assert!(!s.jammed(&r(4, 1), &ctx));
+        assert!(s.take_violations().is_empty());
+    }
+}
