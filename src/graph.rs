@@ -160,9 +160,7 @@ impl Graph {
         assert!(n >= 3, "a ring needs at least 3 agents");
         Self::build(
             n,
-            (0..n)
-                .map(|i| (i as u32, ((i + 1) % n) as u32))
-                .collect(),
+            (0..n).map(|i| (i as u32, ((i + 1) % n) as u32)).collect(),
         )
     }
 

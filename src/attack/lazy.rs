@@ -1,5 +1,5 @@
 //! A cursor over lazily generated attack intervals, shared by `schedule` and `random`.
-use super::{BudgetViolation, Bucket};
+use super::{Bucket, BudgetViolation};
 use crate::sim::{tolerance, Scalar};
 
 /// Produces the next interval [a, end] (a > previous end) given the budget so far.

@@ -136,7 +136,10 @@ mod tests {
         assert!(p.jammed(&r(12, 100), &ctx));
         assert_eq!(p.budget(&r(1, 10)), r(2, 1) - r(4, 5) * r(1, 5) / r(10, 1));
         assert_eq!(p.budget(&r(11, 100)), r(2, 1));
-        assert_eq!(Periodic::<f64>::minimal_kappa(&r(4, 5), &r(10, 1)), r(2, 125));
+        assert_eq!(
+            Periodic::<f64>::minimal_kappa(&r(4, 5), &r(10, 1)),
+            r(2, 125)
+        );
         // Below the minimal κ the first interval end breaks Assumption 1.
         let mut p = Periodic::<BigRational>::new(r(1, 125), r(4, 5), r(10, 1));
         let v = p.take_violations();

@@ -152,7 +152,10 @@ mod tests {
         }
         a.finish(&horizon);
         assert!(a.take_violations().is_empty());
-        (a.intervals(&horizon, usize::MAX).len(), jammed as f64 / steps as f64)
+        (
+            a.intervals(&horizon, usize::MAX).len(),
+            jammed as f64 / steps as f64,
+        )
     }
 
     #[test]

@@ -169,11 +169,14 @@ impl Scalar for BigRational {
         Signed::abs(self)
     }
     fn floor_i64(&self) -> i64 {
-        self.floor().to_integer().to_i64().unwrap_or(if self.is_negative() {
-            i64::MIN
-        } else {
-            i64::MAX
-        })
+        self.floor()
+            .to_integer()
+            .to_i64()
+            .unwrap_or(if self.is_negative() {
+                i64::MIN
+            } else {
+                i64::MAX
+            })
     }
     fn total_cmp(&self, other: &Self) -> Ordering {
         self.cmp(other)
@@ -217,8 +220,14 @@ mod tests {
     fn conversions() {
         let r = BigRational::new(1.into(), 1000.into());
         assert_eq!(<f64 as Scalar>::from_ratio(&r), 0.001);
-        assert_eq!(ratio_to_f64(&BigRational::new(1.into(), 3.into())), 1.0 / 3.0);
-        assert_eq!(<BigRational as Scalar>::floor_i64(&BigRational::new((-3).into(), 2.into())), -2);
+        assert_eq!(
+            ratio_to_f64(&BigRational::new(1.into(), 3.into())),
+            1.0 / 3.0
+        );
+        assert_eq!(
+            <BigRational as Scalar>::floor_i64(&BigRational::new((-3).into(), 2.into())),
+            -2
+        );
         assert_eq!(Scalar::total_cmp(&-0.0f64, &0.0), Ordering::Equal);
     }
 }
