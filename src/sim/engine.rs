@@ -169,6 +169,7 @@ struct Agent<S> {
     g_on: bool,
     g_stamp: u64,
     phi_acc: bool,
+    last_sign_violation: Option<S>,
 }
 
 struct Engine<'a, S: Scalar, A> {
@@ -301,6 +302,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 g_on: false,
                 g_stamp: 0,
                 phi_acc: false,
+                last_sign_violation: None,
             });
         }
         for i in 0..n {
@@ -697,6 +699,18 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let ua = if u > 0 { ave.clone() } else { -ave.clone() };
         let d = self.sys.graph.degree(i) as i64;
         let bound = self.eps().clone() - S::from_i64(2 * d) * (t.clone() - pi.clone());
+        let ok = ua >= bound.clone() - self.tol_state.clone()
+            && !(ua < -self.tol_state.clone() || (S::EXACT && ua.is_zero_value()));
+        if ok {
+            return;
+        }
+        // One report per agent and instant (a piece end is seen from both sides).
+        if let Some(last) = &self.agents[i].last_sign_violation {
+            if last.total_cmp(t) == Ordering::Equal {
+                return;
+            }
+        }
+        self.agents[i].last_sign_violation = Some(t.clone());
         if ua < bound.clone() - self.tol_state.clone() {
             let (ave_f, bound_f) = (ave.to_f64(), bound.to_f64());
             self.record
