@@ -849,7 +849,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 self.check_piece(i, &state_end);
             }
         }
-        let attack_end = if self.opts.continue_after_settle {
+        // An explicit schedule is checked against Assumption 1 up to the horizon even when the
+        // state settled earlier (it is a property of the attack, and cheap to finish); lazily
+        // generated attacks only as far as the run went.
+        let attack_end = if self.opts.continue_after_settle || self.attack.kind() == "schedule" {
             self.opts.horizon.clone()
         } else {
             state_end.clone()
