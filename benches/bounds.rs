@@ -28,9 +28,10 @@ fn bench(c: &mut Criterion) {
             b.iter(|| prop1_improved(black_box(p.bound()), black_box(&w)))
         });
         let l2 = lemma2_bound(&w);
-        c.bench_function(&format!("prop3_binomial_tail_N1e6_M10/gamma={gamma}"), |b| {
-            b.iter(|| tail(TailKind::Binomial, &l2, &1_000_000u32.into(), 10).unwrap())
-        });
+        c.bench_function(
+            &format!("prop3_binomial_tail_N1e6_M10/gamma={gamma}"),
+            |b| b.iter(|| tail(TailKind::Binomial, &l2, &1_000_000u32.into(), 10).unwrap()),
+        );
         let conf = BigRational::new(99.into(), 100.into());
         c.bench_function(&format!("horizon_binomial_M10/gamma={gamma}"), |b| {
             b.iter(|| horizon(TailKind::Binomial, &l2, 10, &conf, w.delta_hat()).unwrap())

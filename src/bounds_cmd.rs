@@ -65,7 +65,13 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         Some(s) => Some((parse_param("confidence", s)?, m)),
         None => None,
     };
-    let report = BoundsReport::compute(params, Query { windows, confidence })?;
+    let report = BoundsReport::compute(
+        params,
+        Query {
+            windows,
+            confidence,
+        },
+    )?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report.to_json())?);
     } else {

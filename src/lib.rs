@@ -8,12 +8,13 @@
 //!   Proposition 3, exactly.
 #![deny(missing_docs)]
 
+pub mod bounds;
 pub mod exact;
 pub mod params;
-pub mod bounds;
 
 pub mod attack;
 pub mod graph;
 pub mod protocol;
 pub mod scenario;
 pub mod sim;
+pub mod stats;

@@ -22,7 +22,12 @@ fn r(p: i64, q: i64) -> BigRational {
 /// κ = a/b ≥ 0, ρ = c/d ∈ (0, 1), Δ = e/f > 0 with Δ̲/Δ moderate (γ ≤ ~400), mixing plain
 /// fractions and decimals (denominators powers of ten).
 fn params() -> impl Strategy<Value = (BigRational, BigRational, BigRational)> {
-    let frac = |lo: i64, hi: i64| (lo..hi, prop_oneof![1i64..60, Just(10), Just(100), Just(1000)]);
+    let frac = |lo: i64, hi: i64| {
+        (
+            lo..hi,
+            prop_oneof![1i64..60, Just(10), Just(100), Just(1000)],
+        )
+    };
     (frac(0, 80), (1i64..99, 100i64..101), frac(1, 60)).prop_filter_map(
         "moderate gamma",
         |((a, b), (c, d), (e, f))| {
@@ -207,7 +212,8 @@ proptest! {
 fn binom(n: u64, k: u64) -> BigRational {
     let mut c = BigRational::one();
     for i in 0..k {
-        c = c * BigRational::from_integer((n - i).into()) / BigRational::from_integer((i + 1).into());
+        c = c * BigRational::from_integer((n - i).into())
+            / BigRational::from_integer((i + 1).into());
     }
     c
 }
@@ -231,8 +237,8 @@ fn lemma3_product_bound_exhaustive() {
                 }
                 sum += prod;
             }
-            let expected =
-                binom(n as u64, m as u64) * num_traits::pow(BigRational::one() - &p, (n - m) as usize);
+            let expected = binom(n as u64, m as u64)
+                * num_traits::pow(BigRational::one() - &p, (n - m) as usize);
             assert_eq!(sum, expected, "N = {n}, m = {m}");
         }
     }
@@ -268,10 +274,22 @@ fn horizon_is_the_least_n() {
             for c in [r(1, 2), r(9, 10), r(99, 100)] {
                 for kind in [TailKind::Paper, TailKind::Binomial] {
                     let h = horizon(kind, &pc, m, &c, &BigRational::one()).unwrap();
-                    let n = h.windows.exact_value().unwrap().to_integer().to_u64().unwrap();
-                    assert!(tail_exact(kind, &p, n, m) >= c, "{kind:?} p={p} m={m} c={c}");
+                    let n = h
+                        .windows
+                        .exact_value()
+                        .unwrap()
+                        .to_integer()
+                        .to_u64()
+                        .unwrap();
+                    assert!(
+                        tail_exact(kind, &p, n, m) >= c,
+                        "{kind:?} p={p} m={m} c={c}"
+                    );
                     if n > m {
-                        assert!(tail_exact(kind, &p, n - 1, m) < c, "{kind:?} p={p} m={m} c={c} n={n}");
+                        assert!(
+                            tail_exact(kind, &p, n - 1, m) < c,
+                            "{kind:?} p={p} m={m} c={c} n={n}"
+                        );
                     }
                 }
             }
@@ -299,7 +317,10 @@ fn paper_aware_example_by_hand() {
     let log = l2.log10().unwrap();
     let lo = log.lo().to_f64_approx();
     let hi = log.hi().to_f64_approx();
-    assert!(lo <= -3703.236533597448 + 1e-9 && hi >= -3703.236533597449 - 1e-9, "{lo} {hi}");
+    assert!(
+        lo <= -3703.236533597448 + 1e-9 && hi >= -3703.236533597449 - 1e-9,
+        "{lo} {hi}"
+    );
     assert!(l2.lo_string().ends_with("e-3704"), "{}", l2.lo_string());
     // The 0.99 horizon for M = 1: N ≥ ln(100)/(−ln(1−p)) ≈ 4.605170185988091/p, so
     // log10 N ≈ log10(4.605170185988091) + 3703.2365335974490 = 3703.899785.
@@ -324,7 +345,10 @@ fn gamma_one_billion_is_certified() {
     // log10(2q^γ) = log10 2 + γ·log10 q with q = Δ̃/Δ ≈ (1/2)(Δ̂ − 2)/(10⁹+1)/Δ
     let q = w.q().to_f64().unwrap();
     let expected = 2f64.log10() + 1e9 * q.log10();
-    assert!((log - expected).abs() / expected.abs() < 1e-12, "{log} vs {expected}");
+    assert!(
+        (log - expected).abs() / expected.abs() < 1e-12,
+        "{log} vs {expected}"
+    );
     let n = BigUint::from(1000u32);
     let t = tail(TailKind::Binomial, &l2, &n, 1).unwrap();
     assert!(t.is_positive());

@@ -16,7 +16,11 @@ fn jamcheck(args: &[&str]) -> Output {
 
 fn json(args: &[&str]) -> Value {
     let out = jamcheck(args);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).expect("valid JSON")
 }
 
@@ -49,14 +53,21 @@ fn bounds_default_json_matches_hand_derivation() {
     encloses(&v["lemma2"], &l2);
     let log = v["lemma2"]["log10"].as_f64().unwrap();
     assert!((log + 3703.2365335974).abs() < 1e-9, "{log}");
-    assert!(v["lemma2"]["lo"].as_str().unwrap().starts_with("1.99999999999999"));
+    // 10^(−3703.2365335974…) = 10^0.7634664025… · 10^(−3704) = 5.8005129744710…e-3704.
+    assert!(v["lemma2"]["lo"]
+        .as_str()
+        .unwrap()
+        .starts_with("5.800512974471"));
     assert!(v["lemma2"]["lo"].as_str().unwrap().ends_with("e-3704"));
     assert_eq!(v["prop1"]["exact"], "1/5005");
     encloses(&v["prop1"], &BigRational::new(1.into(), 5005.into()));
     // p_det⁺ = 1 − (5004/5005)^1001 ≈ 1 − e^(−0.2) ≈ 0.1813 (e^(−1001/5005) = e^(−0.2)).
     let imp = v["prop1_improved"]["lo"].as_str().unwrap();
     let imp = parse_rational(imp).unwrap();
-    assert!(imp > BigRational::new(18.into(), 100.into()) && imp < BigRational::new(19.into(), 100.into()));
+    assert!(
+        imp > BigRational::new(18.into(), 100.into())
+            && imp < BigRational::new(19.into(), 100.into())
+    );
 }
 
 /// The deterministic example Δⁱ = 0.001 + 0.0001(i+1), i = 1..6 (subsec:Deterministic-Attacks):
@@ -66,15 +77,27 @@ fn bounds_default_json_matches_hand_derivation() {
 #[test]
 fn bounds_per_agent_deterministic_example() {
     let v = json(&[
-        "bounds", "--delta", "0.0012,0.0013,0.0014,0.0015,0.0016,0.0017", "--json",
+        "bounds",
+        "--delta",
+        "0.0012,0.0013,0.0014,0.0015,0.0016,0.0017",
+        "--json",
     ]);
     assert_eq!(v["lemma2_applies"], false);
     assert!(v["notes"][0].as_str().unwrap().contains("common Δ"));
     let agents = v["agents"].as_array().unwrap();
-    let gammas: Vec<u64> = agents.iter().map(|a| a["gamma"].as_u64().unwrap()).collect();
+    let gammas: Vec<u64> = agents
+        .iter()
+        .map(|a| a["gamma"].as_u64().unwrap())
+        .collect();
     assert_eq!(gammas, [834, 770, 715, 667, 626, 589]);
-    let pdet: Vec<&str> = agents.iter().map(|a| a["prop1"]["exact"].as_str().unwrap()).collect();
-    assert_eq!(pdet, ["1/6255", "1/5005", "1/5005", "1/10005", "1/3130", "13/50065"]);
+    let pdet: Vec<&str> = agents
+        .iter()
+        .map(|a| a["prop1"]["exact"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        pdet,
+        ["1/6255", "1/5005", "1/5005", "1/10005", "1/3130", "13/50065"]
+    );
     for a in agents {
         let lo = parse_rational(a["prop1_improved"]["lo"].as_str().unwrap()).unwrap();
         assert!(lo > BigRational::new(6.into(), 100.into()));
@@ -89,14 +112,35 @@ fn bounds_per_agent_deterministic_example() {
 #[test]
 fn bounds_tails_and_horizon_nonvacuous() {
     let v = json(&[
-        "bounds", "--kappa", "0.1", "--rho", "1/2", "--delta", "1", "--windows", "3",
-        "--successes", "2", "--json",
+        "bounds",
+        "--kappa",
+        "0.1",
+        "--rho",
+        "1/2",
+        "--delta",
+        "1",
+        "--windows",
+        "3",
+        "--successes",
+        "2",
+        "--json",
     ]);
     assert_eq!(v["prop3"]["paper"]["exact"], "-37/125");
     assert_eq!(v["prop3"]["paper"]["vacuous"], true);
     assert_eq!(v["prop3"]["binomial"]["exact"], "44/125");
     assert_eq!(v["prop1_tail"]["exact"], "44/125");
-    let v = json(&["bounds", "--kappa", "0.1", "--rho", "0.5", "--delta", "1", "--confidence", "0.99", "--json"]);
+    let v = json(&[
+        "bounds",
+        "--kappa",
+        "0.1",
+        "--rho",
+        "0.5",
+        "--delta",
+        "1",
+        "--confidence",
+        "0.99",
+        "--json",
+    ]);
     assert_eq!(v["horizon"]["binomial"]["windows"]["exact"], "10");
     assert_eq!(v["horizon"]["paper"]["seconds"]["exact"], "10");
 }
@@ -116,7 +160,9 @@ fn bounds_rejects_rho_outside_unit_interval() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("rho = 1 is outside (0, 1) required by Assumption 1 (eq:attack-duration-condition)"),
+        err.contains(
+            "rho = 1 is outside (0, 1) required by Assumption 1 (eq:attack-duration-condition)"
+        ),
         "{err}"
     );
 }

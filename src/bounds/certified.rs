@@ -194,9 +194,15 @@ impl Certified {
     }
 }
 
-/// Four-digit approximation of an enclosure, e.g. `1.998e-4`.
+/// Four-digit approximation of an enclosure, e.g. `1.998e-4` (rounded to nearest through f64
+/// when the value is in f64's normal range, else the four-digit lower end).
 pub fn short_sci(i: &Interval) -> String {
-    i.sci_lo(4)
+    let f = i.mid_approx();
+    if f.is_finite() && (f == 0.0 || f.abs() > 1e-300) && f.abs() < 1e300 {
+        format!("{f:.3e}")
+    } else {
+        i.sci_lo(4)
+    }
 }
 
 /// An integer-valued dyadic as an exact integer when it is small enough to print.

@@ -143,9 +143,8 @@ pub fn tail_interval(kind: TailKind, p: &Certified, n: &Dyadic, m: u64, prec: u3
     let fail = one.sub(&p, prec);
     let ln_fail = Interval::ln_one_minus(&p, prec).expect("0 < p < 1");
     // (1−p)^(N−j) = exp((N−j)·ln(1−p)).
-    let pow_fail = |j: u64| -> Interval {
-        n_i.sub(&small(j, prec), prec).mul(&ln_fail, prec).exp(prec)
-    };
+    let pow_fail =
+        |j: u64| -> Interval { n_i.sub(&small(j, prec), prec).mul(&ln_fail, prec).exp(prec) };
     if m == 1 {
         // 1 − (1−p)^N for both forms, without cancellation.
         return Interval::one_minus_exp(&n_i.mul(&ln_fail, prec), prec);
@@ -170,7 +169,13 @@ pub fn tail_interval(kind: TailKind, p: &Certified, n: &Dyadic, m: u64, prec: u3
 }
 
 /// C(N, j) p^j (1−p)^(N−j) as an enclosure.
-fn pmf(p: &Interval, n_i: &Interval, j: u64, pow_fail: &dyn Fn(u64) -> Interval, prec: u32) -> Interval {
+fn pmf(
+    p: &Interval,
+    n_i: &Interval,
+    j: u64,
+    pow_fail: &dyn Fn(u64) -> Interval,
+    prec: u32,
+) -> Interval {
     let mut c = Interval::point(Dyadic::one());
     for i in 0..j {
         c = c
@@ -207,9 +212,7 @@ fn binomial_tail_interval(
         if r.hi() >= &Dyadic::one() {
             return None;
         }
-        let rest = term
-            .mul(r, prec)
-            .div(&one.sub(r, prec), prec)?;
+        let rest = term.mul(r, prec).div(&one.sub(r, prec), prec)?;
         let negligible = rest.hi().mul_pow2(prec as i64 + 8) < *sum.lo();
         negligible.then(|| Interval::new(Dyadic::zero(), rest.hi().clone()))
     };
@@ -333,32 +336,66 @@ pub fn horizon(
     }
     // Invariant: tail(lo) < c certainly (lo = start − 1 < M gives tail 0 when M ≥ 1).
     let mut lo = Dyadic::from_i64(m.max(1) as i64 - 1);
-    let mut hi: Option<Dyadic> = None;
-    // Gallop on the exponent: N = 2^k with k = bitlen(start), 2k, 4k, …
-    // Every candidate 2^k is > start: k_lo = ⌊log2 start⌋, first k = k_lo + 1.
+    let mut hi: Option<Dyadic>;
+    // Gallop on the exponent N = 2^k, starting from the guess N ≈ 2^(−log2 p + bitlen M)
+    // (the mean Np is then of the order of M). Every candidate 2^k is > start:
+    // k_lo = ⌊log2 start⌋.
     let mut k_lo: i64 = 63 - (m.max(1)).leading_zeros() as i64;
-    let mut k: i64 = k_lo + 1;
-    while hi.is_none() {
+    let log2_p = p.interval(PREC).lo().log2_floor().unwrap_or(0);
+    let guess = (-log2_p)
+        .saturating_add(64 - (m.max(1)).leading_zeros() as i64)
+        .max(k_lo + 1);
+    let limit = 1i64 << 60;
+    let too_far = || ParamError::Inconsistent {
+        name: "confidence".into(),
+        message: "the horizon exceeds 2^(2^60) windows".into(),
+    };
+    let mut k = guess;
+    let mut step = 1i64;
+    loop {
+        if k > limit {
+            return Err(too_far());
+        }
         let cand = Dyadic::new(BigInt::one(), k);
         match pred(&cand) {
-            Some(true) => hi = Some(cand),
+            Some(true) => {
+                hi = Some(cand);
+                break;
+            }
             Some(false) => {
                 lo = cand;
                 k_lo = k;
             }
             None => {}
         }
-        if hi.is_none() {
-            if k > (1i64 << 56) {
-                return Err(ParamError::Inconsistent {
-                    name: "confidence".into(),
-                    message: "the horizon exceeds 2^(2^56) windows".into(),
-                });
-            }
-            k *= 2;
-        }
+        k = k.saturating_add(step);
+        step = step.saturating_mul(2);
     }
     let mut k_hi = k;
+    // If the very first guess succeeded, gallop downwards for a failing exponent.
+    if k_hi == guess {
+        let mut step = 1i64;
+        loop {
+            let kd = k_hi - step;
+            if kd <= k_lo {
+                break;
+            }
+            let cand = Dyadic::new(BigInt::one(), kd);
+            match pred(&cand) {
+                Some(true) => {
+                    hi = Some(cand);
+                    k_hi = kd;
+                }
+                Some(false) => {
+                    lo = cand;
+                    k_lo = kd;
+                    break;
+                }
+                None => break,
+            }
+            step = step.saturating_mul(2);
+        }
+    }
     // Bisect the exponent while the bracket spans more than a factor 4.
     while k_hi - k_lo > 1 {
         let km = k_lo + (k_hi - k_lo) / 2;
@@ -386,7 +423,8 @@ pub fn horizon(
         if gap <= Dyadic::one() {
             return Ok(exact_windows(&hi));
         }
-        if gap.mul_pow2(PREC as i64 - 16) < hi {
+        // 2^−60 relative: beyond the 17 significant digits we print.
+        if gap.mul_pow2(60) < hi {
             break;
         }
         let sum = Interval::point(hi.clone())

@@ -168,7 +168,12 @@ impl BoundsReport {
         top.insert("rho".into(), json!(rational_string(self.params.rho())));
         top.insert(
             "delta".into(),
-            json!(self.params.deltas().iter().map(rational_string).collect::<Vec<_>>()),
+            json!(self
+                .params
+                .deltas()
+                .iter()
+                .map(rational_string)
+                .collect::<Vec<_>>()),
         );
         top.insert("lemma2_applies".into(), json!(self.lemma2_applies()));
         if let Some((n, m)) = &self.query.windows {
@@ -227,10 +232,19 @@ impl BoundsReport {
             }
             let w = &a.window;
             let mut rows: Vec<(String, String)> = vec![
-                ("Δ̲ = κ/(1−ρ)".into(), Certified::exact(w.delta_low().clone()).human()),
+                (
+                    "Δ̲ = κ/(1−ρ)".into(),
+                    Certified::exact(w.delta_low().clone()).human(),
+                ),
                 ("γ (eq:gamma-def)".into(), w.gamma().to_string()),
-                ("Δ̂ = γΔ".into(), Certified::exact(w.delta_hat().clone()).human()),
-                ("Δ̃ (eq:qdef)".into(), Certified::exact(w.delta_tilde().clone()).human()),
+                (
+                    "Δ̂ = γΔ".into(),
+                    Certified::exact(w.delta_hat().clone()).human(),
+                ),
+                (
+                    "Δ̃ (eq:qdef)".into(),
+                    Certified::exact(w.delta_tilde().clone()).human(),
+                ),
                 ("q = Δ̃/Δ".into(), Certified::exact(w.q().clone()).human()),
                 ("Lemma 2: 2q^γ".into(), with_log(&a.lemma2)),
                 ("Prop. 1: p_det = 1−ρ−κ/Δ̂".into(), with_log(&a.prop1)),
@@ -239,9 +253,12 @@ impl BoundsReport {
             if let (Some(t), Some((n, m))) = (&a.tails, &self.query.windows) {
                 let tag = format!("N = {n}, M = {m}");
                 rows.push((format!("Prop. 3 paper ({tag})"), vacuity(&t.paper)));
-                rows.push((format!("P[Bin(N,2q^γ) ≥ M]"), vacuity(&t.binomial)));
-                rows.push((format!("P[Bin(N,p_det) ≥ M]"), vacuity(&t.prop1)));
-                rows.push((format!("P[Bin(N,p_det⁺) ≥ M]"), vacuity(&t.prop1_improved)));
+                rows.push(("P[Bin(N,2q^γ) ≥ M]".to_string(), vacuity(&t.binomial)));
+                rows.push(("P[Bin(N,p_det) ≥ M]".to_string(), vacuity(&t.prop1)));
+                rows.push((
+                    "P[Bin(N,p_det⁺) ≥ M]".to_string(),
+                    vacuity(&t.prop1_improved),
+                ));
             }
             if let (Some(h), Some((c, m))) = (&a.horizons, &self.query.confidence) {
                 let tag = format!("c = {}, M = {m}", rational_string(c));
@@ -257,7 +274,11 @@ impl BoundsReport {
                     ));
                 }
             }
-            let width = rows.iter().map(|(k, _)| k.chars().count()).max().unwrap_or(0);
+            let width = rows
+                .iter()
+                .map(|(k, _)| k.chars().count())
+                .max()
+                .unwrap_or(0);
             for (k, v) in rows {
                 let pad = width - k.chars().count();
                 out.push_str(&format!("  {k}{}  {v}\n", " ".repeat(pad)));
@@ -307,7 +328,10 @@ fn agent_json(a: &AgentBounds) -> Map<String, Value> {
     );
     m.insert("delta_low".into(), json!(rational_string(w.delta_low())));
     m.insert("delta_hat".into(), json!(rational_string(w.delta_hat())));
-    m.insert("delta_tilde".into(), json!(rational_string(w.delta_tilde())));
+    m.insert(
+        "delta_tilde".into(),
+        json!(rational_string(w.delta_tilde())),
+    );
     m.insert("q".into(), json!(rational_string(w.q())));
     m.insert("lemma2".into(), a.lemma2.to_json());
     m.insert("prop1".into(), a.prop1.to_json());

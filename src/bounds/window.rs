@@ -44,17 +44,19 @@ impl Window {
     /// # Panics
     /// If `delta` ≤ 0 (impossible for a validated [`crate::params::Params`]).
     pub fn new(bound: &DurationBound, delta: &BigRational) -> Self {
-        assert!(*delta > BigRational::from_integer(0.into()), "Δ must be > 0");
+        assert!(
+            *delta > BigRational::from_integer(0.into()),
+            "Δ must be > 0"
+        );
         let delta_low = bound.longest_jam();
         // γ = ⌊Δ̲/Δ⌋ + 1: the least k with kΔ > Δ̲ (for k = ⌊Δ̲/Δ⌋, kΔ ≤ Δ̲).
         let ratio = &delta_low / delta;
-        let gamma_int = ratio.floor().to_integer() + 1;
+        let gamma_int: num_bigint::BigInt = ratio.floor().to_integer() + 1;
         let gamma = gamma_int.to_biguint().expect("γ ≥ 1");
         let gamma_r = BigRational::from_integer(gamma_int);
         let delta_hat = &gamma_r * delta;
         let one = BigRational::one();
-        let delta_tilde =
-            (&one - bound.rho()) * (&delta_hat - &delta_low) / (&gamma_r + &one);
+        let delta_tilde = (&one - bound.rho()) * (&delta_hat - &delta_low) / (&gamma_r + &one);
         let q = &delta_tilde / delta;
         Self {
             delta: delta.clone(),

@@ -1,5 +1,6 @@
 //! Exact numbers: parsing literals into rationals, and (in `enclosure`) certified enclosures
 //! [lo, hi] for values too large to keep exactly.
+pub mod enclosure;
 mod parse;
 
 pub use parse::{
