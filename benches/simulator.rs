@@ -1,0 +1,104 @@
+//! Criterion benches of the event-driven engine (f64 hot path).
+//!
+//! - the paper's deterministic setting with the periodic attack σ = 10⁵ until settle (target
+//!   ≤ 1 ms per run on one core), plus the paper presets;
+//! - scaling on rings (d = 2) and grids (d = 4) with n = 10²…10⁵ agents for a fixed number of
+//!   attempts (≈ 2·10⁵): the time per attempt should grow at most like O(d + log n).
+//!
+//! Throughput is reported in attempts per second.
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use jamcheck::attack::Periodic;
+use jamcheck::graph::Graph;
+use jamcheck::protocol::RandomizedAttempts;
+use jamcheck::scenario::{Scenario, PRESETS};
+use jamcheck::sim::{run_f64, simulate, RunConfig, RunOptions, System};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+
+fn periodic_paper_deterministic() -> Scenario {
+    let text = PRESETS
+        .iter()
+        .find(|(n, _)| *n == "paper-deterministic")
+        .unwrap()
+        .1
+        .replace(
+            "kind = \"random\"\nkappa = \"0.2\"\nrho = \"0.8\"\n# mean number of attack intervals per unit time: 7935 / 5\nfrequency = \"1587\"\nduty = \"0.8\"",
+            "kind = \"periodic\"\nkappa = \"0.2\"\nrho = \"0.8\"\nsigma = \"100000\"",
+        );
+    Scenario::parse(&text, None, false).expect("valid scenario")
+}
+
+fn presets(c: &mut Criterion) {
+    let mut g = c.benchmark_group("until-settle");
+    let cfg = RunConfig::default();
+    let mut cases = vec![(
+        "paper-deterministic-periodic-1e5".to_string(),
+        periodic_paper_deterministic(),
+    )];
+    for name in ["paper-deterministic", "paper-aware"] {
+        cases.push((name.to_string(), Scenario::preset(name, false).unwrap()));
+    }
+    for (name, s) in &cases {
+        let o = run_f64(s, 1, &cfg);
+        assert!(o.t_settle.is_some() && o.record.total() == 0, "{name}");
+        g.throughput(Throughput::Elements(o.attempts.iter().sum()));
+        g.bench_function(name.as_str(), |b| {
+            let mut seed = 0;
+            b.iter(|| {
+                seed += 1;
+                black_box(run_f64(s, seed % 16 + 1, &cfg))
+            })
+        });
+    }
+    g.finish();
+}
+
+fn scaling(c: &mut Criterion) {
+    let mut g = c.benchmark_group("scaling");
+    g.sample_size(10);
+    let target_attempts = 200_000u64;
+    for (family, make) in [
+        ("ring", (|n: usize| Graph::ring(n)) as fn(usize) -> Graph),
+        ("grid", |n: usize| {
+            let side = (n as f64).sqrt().round() as usize;
+            Graph::grid(side, side)
+        }),
+    ] {
+        for n in [100usize, 1_000, 10_000, 100_000] {
+            let graph = make(n);
+            let n = graph.n();
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(42);
+            let x0: Vec<f64> = (0..n)
+                .map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0)
+                .collect();
+            let delta = 0.001;
+            let sys = System {
+                graph,
+                x0,
+                deltas: vec![delta; n],
+                holds: vec![delta / 1.01; n],
+                epsilon: 0.02,
+                gammas: vec![1; n],
+            };
+            let horizon = target_attempts as f64 * delta / n as f64;
+            let opts = RunOptions::new(horizon);
+            let once = || {
+                let mut attack = Periodic::new(0.2, 0.8, 100_000.0);
+                simulate(
+                    &sys,
+                    RandomizedAttempts::new(1, sys.deltas.clone()),
+                    &mut attack,
+                    &opts,
+                )
+            };
+            let attempts: u64 = once().attempts.iter().sum();
+            g.throughput(Throughput::Elements(attempts));
+            g.bench_with_input(BenchmarkId::new(family, n), &n, |b, _| {
+                b.iter(|| black_box(once()))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, presets, scaling);
+criterion_main!(benches);
