@@ -20,13 +20,13 @@
 //! which is exactly inf{t : x(t) ∈ D_ε} (subsec:Deterministic-Attacks). The run *settles* at the
 //! first instant with every agent inside and every uⁱ = 0: an absorbing state.
 use super::monitor::{Claim, Record};
+use super::queue::EventQueue;
 use super::window::Windows;
 use super::{tolerance, Scalar};
 use crate::attack::{Attack, AttemptContext};
 use crate::graph::Graph;
 use crate::protocol::AttemptTimes;
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 /// The deterministic data of a run, in the engine's number type.
 #[derive(Debug, Clone)]
@@ -114,40 +114,13 @@ pub struct Outcome<S> {
     pub events: u64,
 }
 
-const K_WINDOW: u8 = 0;
-const K_EXPIRY: u8 = 1;
-const K_GEND: u8 = 2;
-const K_ATTEMPT: u8 = 3;
-const K_CROSS: u8 = 4;
-
-#[derive(Debug, Clone)]
-struct Ev<S> {
-    t: S,
-    kind: u8,
-    agent: u32,
-    stamp: u64,
-}
-
-impl<S: Scalar> PartialEq for Ev<S> {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
-}
-impl<S: Scalar> Eq for Ev<S> {}
-impl<S: Scalar> PartialOrd for Ev<S> {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl<S: Scalar> Ord for Ev<S> {
-    // Reversed: BinaryHeap is a max-heap and we want the earliest event first.
-    fn cmp(&self, o: &Self) -> Ordering {
-        o.t.total_cmp(&self.t)
-            .then(o.kind.cmp(&self.kind))
-            .then(o.agent.cmp(&self.agent))
-            .then(o.stamp.cmp(&self.stamp))
-    }
-}
+// Event kinds, in their same-time order.
+const K_WINDOW: usize = 0;
+const K_EXPIRY: usize = 1;
+const K_GEND: usize = 2;
+const K_ATTEMPT: usize = 3;
+const K_CROSS: usize = 4;
+const KINDS: usize = 5;
 
 #[derive(Debug, Clone)]
 struct Agent<S> {
@@ -162,12 +135,10 @@ struct Agent<S> {
     // protocol
     slot: u64,
     prev: Option<(S, i8)>,
-    hold_stamp: u64,
-    cross_stamp: u64,
+    next_window: u64,
     // monitors
     pi: Option<S>,
     g_on: bool,
-    g_stamp: u64,
     phi_acc: bool,
     last_sign_violation: Option<S>,
 }
@@ -179,7 +150,7 @@ struct Engine<'a, S: Scalar, A> {
     attack: &'a mut dyn Attack<S>,
     agents: Vec<Agent<S>>,
     pending: Vec<Option<S>>,
-    heap: BinaryHeap<Ev<S>>,
+    queue: EventQueue<S>,
     inside: usize,
     moving: usize,
     frozen: bool,
@@ -239,7 +210,7 @@ pub fn simulate<S: Scalar, A: AttemptTimes<S>>(
         attack,
         agents: Vec::with_capacity(n),
         pending: vec![None; n],
-        heap: BinaryHeap::with_capacity(4 * n + 16),
+        queue: EventQueue::new(KINDS * n),
         inside: 0,
         moving: 0,
         frozen: false,
@@ -296,11 +267,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 inside: false,
                 slot: 0,
                 prev: None,
-                hold_stamp: u64::MAX,
-                cross_stamp: 0,
+                next_window: 0,
                 pi: None,
                 g_on: false,
-                g_stamp: 0,
                 phi_acc: false,
                 last_sign_violation: None,
             });
@@ -309,10 +278,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             self.refresh_status(i, &zero);
             if let Some(t0) = self.times.attempt(i, 0) {
                 self.pending[i] = Some(t0.clone());
-                self.push(t0, K_ATTEMPT, i, 0);
+                self.push(t0, K_ATTEMPT, i);
             }
             if self.windows.is_some() {
-                self.push(S::zero(), K_WINDOW, i, 0);
+                self.push(S::zero(), K_WINDOW, i);
             }
             if let Some(tr) = &mut self.trace {
                 tr.states
@@ -326,55 +295,47 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     }
 
     #[inline]
-    fn push(&mut self, t: S, kind: u8, agent: usize, stamp: u64) {
-        self.heap.push(Ev {
-            t,
-            kind,
-            agent: agent as u32,
-            stamp,
-        });
+    fn push(&mut self, t: S, kind: usize, agent: usize) {
+        self.queue.set(kind * self.agents.len() + agent, t);
     }
 
-    fn valid(&self, ev: &Ev<S>) -> bool {
-        let a = &self.agents[ev.agent as usize];
-        match ev.kind {
-            K_ATTEMPT => ev.stamp == a.slot,
-            K_EXPIRY => ev.stamp == a.hold_stamp && !self.frozen,
-            K_CROSS => ev.stamp == a.cross_stamp && !self.frozen,
-            K_GEND => ev.stamp == a.g_stamp && !self.frozen,
-            _ => true,
-        }
+    #[inline]
+    fn cancel(&mut self, kind: usize, agent: usize) {
+        self.queue.remove(kind * self.agents.len() + agent);
     }
 
     fn run(&mut self) {
         if self.t_settle.is_some() && !self.opts.continue_after_settle {
             return;
         }
-        let n = self.sys.graph.n();
-        while let Some(ev) = self.heap.pop() {
-            if ev.t > self.opts.horizon {
+        let n = self.agents.len();
+        while let Some((t, _)) = self.queue.peek() {
+            if *t > self.opts.horizon {
                 break;
             }
-            if !self.valid(&ev) {
-                continue;
-            }
+            let (t, slot) = self.queue.pop().expect("peeked");
+            let (kind, i) = (slot / n, slot % n);
             self.events += 1;
-            let t = ev.t.clone();
-            let i = ev.agent as usize;
             if !self.frozen {
                 self.advance_integrals(&t);
-            }
-            match ev.kind {
-                K_ATTEMPT => self.attempt(i, &t),
-                K_EXPIRY => self.expiry(i, &t),
-                K_GEND => self.g_end(i),
-                K_CROSS => self.crossing(i, &t),
-                _ => self.window_start(i, ev.stamp, &t),
+                match kind {
+                    K_ATTEMPT => self.attempt(i, &t),
+                    K_EXPIRY => self.expiry(i, &t),
+                    K_GEND => self.g_end(i),
+                    K_CROSS => self.crossing(i, &t),
+                    _ => self.window_start(i, &t),
+                }
+            } else {
+                match kind {
+                    K_ATTEMPT => self.attempt(i, &t),
+                    K_WINDOW => self.window_start(i, &t),
+                    _ => {}
+                }
             }
             let instant_over = self
-                .heap
+                .queue
                 .peek()
-                .map_or(true, |next| next.t.total_cmp(&t) != Ordering::Equal);
+                .map_or(true, |(next, _)| next.total_cmp(&t) != Ordering::Equal);
             if instant_over && !self.frozen {
                 self.end_of_instant(&t);
                 if self.t_settle.is_some() {
@@ -383,12 +344,6 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                     }
                     self.frozen = true;
                 }
-            }
-            if self.heap.len() > 8 * n + 1024 {
-                let heap = std::mem::take(&mut self.heap);
-                let mut v = heap.into_vec();
-                v.retain(|e| self.valid(e));
-                self.heap = BinaryHeap::from(v);
             }
         }
     }
@@ -459,9 +414,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 self.inside -= 1;
             }
         }
-        let a = &mut self.agents[i];
-        a.cross_stamp += 1;
         if m == 0 {
+            self.cancel(K_CROSS, i);
             return;
         }
         let target = if inside {
@@ -475,12 +429,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else if ave <= -eps.clone() && m > 0 {
             -eps
         } else {
+            self.cancel(K_CROSS, i);
             return;
         };
         let dt = (target - ave) / S::from_i64(m);
         let tc = t.clone() + dt.max_of(S::zero());
-        let stamp = a.cross_stamp;
-        self.push(tc, K_CROSS, i, stamp);
+        self.push(tc, K_CROSS, i);
     }
 
     fn crossing(&mut self, i: usize, t: &S) {
@@ -590,7 +544,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.pending[i] = next.clone();
         self.agents[i].slot = k + 1;
         if let Some(tn) = &next {
-            self.push(tn.clone(), K_ATTEMPT, i, k + 1);
+            self.push(tn.clone(), K_ATTEMPT, i);
         }
         if self.frozen {
             return;
@@ -627,11 +581,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         self.set_u(i, u_hat, t);
         self.check_piece(i, t);
-        let a = &mut self.agents[i];
-        a.prev = Some((t.clone(), u_tilde));
-        a.hold_stamp = k;
+        self.agents[i].prev = Some((t.clone(), u_tilde));
         if u_hat != 0 && next.as_ref().map_or(true, |tn| t_tilde < *tn) {
-            self.push(t_tilde, K_EXPIRY, i, k);
+            self.push(t_tilde, K_EXPIRY, i);
+        } else {
+            self.cancel(K_EXPIRY, i);
         }
     }
 
@@ -648,13 +602,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let hold = self.sys.holds[i].clone();
         let a = &mut self.agents[i];
         a.pi = Some(t.clone());
-        a.g_stamp += 1;
-        let stamp = a.g_stamp;
         if !a.g_on {
             a.g_on = true;
             self.g_on += 1;
         }
-        self.push(t.clone() + hold, K_GEND, i, stamp);
+        self.push(t.clone() + hold, K_GEND, i);
     }
 
     fn g_end(&mut self, i: usize) {
@@ -823,13 +775,15 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
     }
 
-    fn window_start(&mut self, i: usize, w: u64, t: &S) {
+    fn window_start(&mut self, i: usize, t: &S) {
+        let w = self.agents[i].next_window;
+        self.agents[i].next_window = w + 1;
         let b = self.attack.budget(t);
         if let Some(win) = &mut self.windows {
             win.push_budget(i, b);
         }
         let next = S::from_i64(((w + 1) * self.sys.gammas[i]) as i64) * self.sys.deltas[i].clone();
-        self.push(next, K_WINDOW, i, w + 1);
+        self.push(next, K_WINDOW, i);
     }
 
     fn finish(mut self) -> Outcome<S> {

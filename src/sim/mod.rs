@@ -10,6 +10,7 @@
 //! `BigRational`, so a float run whose monitors fired can be replayed exactly with [`run_exact`].
 pub mod engine;
 pub mod monitor;
+mod queue;
 mod runner;
 pub mod scalar;
 pub mod tolerance;
