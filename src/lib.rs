@@ -9,6 +9,7 @@
 #![deny(missing_docs)]
 
 pub mod bounds;
+pub mod check;
 pub mod exact;
 pub mod params;
 

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod bounds_cmd;
+mod check_cmd;
 mod simulate_cmd;
 
 /// Executable, checkable mathematics for randomized transmission under jamming.
@@ -18,6 +19,8 @@ struct Cli {
 enum Command {
     /// Exact and certified values of the paper's bounds (γ, Δ̂, q, Lemma 2, Propositions 1 and 3).
     Bounds(bounds_cmd::BoundsArgs),
+    /// Check every claim of the paper against Monte Carlo simulation (the main job).
+    Check(check_cmd::CheckArgs),
     /// Run the instrumented event-driven simulator on a scenario.
     Simulate(simulate_cmd::SimulateArgs),
 }
@@ -33,6 +36,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Bounds(args) => bounds_cmd::run(args),
+        Command::Check(args) => check_cmd::run(args),
         Command::Simulate(args) => simulate_cmd::run(args),
     };
     match result {

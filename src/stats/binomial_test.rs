@@ -49,10 +49,38 @@ impl PValue {
 }
 
 /// P[Bin(n, b) ≤ k] for the exact or certified bound `b` (0 < b < 1).
+///
+/// When k ≥ ⌈n·b⌉ the p-value is at least 1/2 (the median of Bin(n, b) is ⌊nb⌋ or ⌈nb⌉, and
+/// P[X ≤ median] ≥ 1/2; Kaas & Buhrman 1980), and the enclosure [1/2, 1] is returned without
+/// summing the distribution: such an outcome can never reject.
+///
+/// The p-value decreases in b, so it is evaluated at the lower end b_lo of the bound's
+/// enclosure: the returned upper end is then a valid upper end for every b in the enclosure,
+/// which is all a rejection needs (the lower end is only meaningful for exact bounds).
 pub fn lower_tail_pvalue(b: &Certified, k: u64, n: u64) -> PValue {
     let one = Interval::point(Dyadic::one());
     if k >= n {
         return PValue { enclosure: one };
+    }
+    let b_lo = b.enclosure().lo().clone();
+    if b_lo.signum() <= 0 {
+        return PValue { enclosure: one };
+    }
+    if b_lo >= Dyadic::one() {
+        // b = 1 and k < n: the claim "always" is contradicted by any failure.
+        return PValue {
+            enclosure: Interval::point(Dyadic::zero()),
+        };
+    }
+    let point = Certified::enclosed(Interval::point(b_lo));
+    let b = &point;
+    let nb = Interval::from_bigint(&BigInt::from(n), PREC).mul(&b.interval(PREC), PREC);
+    if let Some(ceil) = nb.hi().ceil_to_bigint() {
+        if BigInt::from(k) >= ceil {
+            return PValue {
+                enclosure: Interval::new(Dyadic::one().mul_pow2(-1), Dyadic::one()),
+            };
+        }
     }
     let nd = Dyadic::from_bigint(&BigInt::from(n));
     let upper = tail_interval(TailKind::Binomial, b, &nd, k + 1, PREC);

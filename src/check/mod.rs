@@ -1,0 +1,561 @@
+//! `jamcheck check`: every claim of the paper next to what the simulator measures.
+//!
+//! A Monte Carlo run of R replicates (replicate r uses seed S + r, in parallel with rayon; the
+//! result does not depend on the number of threads) collects, per agent,
+//!
+//! - the frequency of φ̂ₖ = 1 over Δ̂ⁱ-windows (Lemma 2 for the communication-aware attack,
+//!   Proposition 1 and our p_det⁺ for deterministic attacks), also stratified by the
+//!   attacker's budget at the window start (Lemma 2 is conditional on ℋ_{k−1});
+//! - the frequency of Σ_{k<N} φ̂ₖ ≥ M (Proposition 3 and the binomial tail);
+//! - consensus times and the fraction of runs reaching D_ε by the horizon;
+//! - every monitor violation, replayed in exact arithmetic before it is believed.
+//!
+//! [`verdict`] decides each check; the family-wise error over all frequency checks of a report
+//! is controlled with Holm's procedure at α.
+
+pub mod report;
+pub mod verdict;
+
+use crate::bounds::prop3::{tail, TailKind};
+use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
+use crate::scenario::Scenario;
+use crate::sim::{run_exact, run_f64, Claim, RunConfig};
+use crate::stats::{holm_reject, Summary};
+use num_bigint::BigUint;
+use rayon::prelude::*;
+pub use report::{CheckReport, ScenarioReport};
+pub use verdict::{Check, Counterexample, Kind, Verdict};
+
+/// Number of budget strata (quarters of κ).
+pub const STRATA: usize = 4;
+/// At most this many runs with float monitor violations are replayed exactly per claim.
+pub const MAX_REPLAYS: usize = 3;
+/// Replicates per batch in sequential mode.
+pub const BATCH: u64 = 50;
+
+/// How to run the checks.
+#[derive(Debug, Clone)]
+pub struct CheckConfig {
+    /// R, the number of replicates (the maximum in sequential mode).
+    pub replicates: u64,
+    /// Family-wise level α.
+    pub alpha: f64,
+    /// Base seed S (replicate r uses S + r); `None`: the scenario's seed.
+    pub seed: Option<u64>,
+    /// (N, M) for the Proposition 3 checks; `None`: N = the windows every replicate has, M = 1.
+    pub windows: Option<(u64, u64)>,
+    /// Threads (`None`: all cores).
+    pub threads: Option<usize>,
+    /// Stop as soon as every check is decided (UPPAAL-style sequential testing).
+    pub until_decided: bool,
+    /// Show a progress bar on stderr when it is a terminal.
+    pub progress: bool,
+}
+
+impl Default for CheckConfig {
+    fn default() -> Self {
+        Self {
+            replicates: 200,
+            alpha: crate::stats::DEFAULT_ALPHA,
+            seed: None,
+            windows: None,
+            threads: None,
+            until_decided: false,
+            progress: true,
+        }
+    }
+}
+
+/// Per-agent window statistics of one replicate.
+#[derive(Debug, Clone, Default)]
+struct AgentData {
+    windows: u64,
+    hits: u64,
+    strata: [(u64, u64); STRATA],
+    /// The φ̂ bits (needed for the prefix sums of Proposition 3).
+    prefix: Vec<bool>,
+}
+
+/// What one replicate contributes.
+#[derive(Debug, Clone)]
+struct Replicate {
+    agents: Vec<AgentData>,
+    t_consensus: Option<f64>,
+    total_successes: u64,
+    violations: [u64; 6],
+}
+
+fn stratum_of(budget: f64, kappa: f64) -> usize {
+    if kappa <= 0.0 {
+        return STRATA - 1;
+    }
+    let f = (budget / kappa).clamp(0.0, 1.0);
+    ((f * STRATA as f64) as usize).min(STRATA - 1)
+}
+
+/// The label of stratum s: "b/κ ∈ [0, 1/4)" etc.
+pub fn stratum_label(s: usize) -> String {
+    let lo = s as f64 / STRATA as f64;
+    let hi = (s + 1) as f64 / STRATA as f64;
+    if s + 1 == STRATA {
+        format!("b/κ ∈ [{lo}, {hi}]")
+    } else {
+        format!("b/κ ∈ [{lo}, {hi})")
+    }
+}
+
+fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate {
+    let cfg = RunConfig {
+        record_windows: true,
+        continue_after_settle: true,
+        ..RunConfig::default()
+    };
+    let out = run_f64(scenario, seed, &cfg);
+    let kappa = scenario
+        .attack
+        .bound()
+        .map(|b| crate::scenario::approx(b.kappa()))
+        .unwrap_or(0.0);
+    let mut agents = vec![AgentData::default(); scenario.n()];
+    if let Some(w) = &out.windows {
+        for (i, a) in agents.iter_mut().enumerate() {
+            let bits = &w.phi_hat[i];
+            a.windows = bits.len() as u64;
+            a.hits = bits.count_ones() as u64;
+            for (k, b) in bits.iter().enumerate() {
+                let s = stratum_of(w.budgets[i][k], kappa);
+                a.strata[s].1 += 1;
+                if b {
+                    a.strata[s].0 += 1;
+                }
+                if k < prefix_len {
+                    a.prefix.push(b);
+                }
+            }
+        }
+    }
+    let mut violations = [0u64; 6];
+    for (j, c) in Claim::ALL.iter().enumerate() {
+        violations[j] = out.record.count(*c);
+    }
+    Replicate {
+        agents,
+        t_consensus: out.t_consensus,
+        total_successes: out.successes.iter().sum(),
+        violations,
+    }
+}
+
+/// Run the replicates `range` of `scenario` (seeds base + r) in parallel, in order.
+fn run_batch(
+    scenario: &Scenario,
+    base: u64,
+    range: std::ops::Range<u64>,
+    prefix_len: usize,
+    bar: Option<&indicatif::ProgressBar>,
+) -> Vec<Replicate> {
+    range
+        .into_par_iter()
+        .map(|r| {
+            let rep = run_replicate(scenario, base.wrapping_add(r), prefix_len);
+            if let Some(b) = bar {
+                b.inc(1);
+            }
+            rep
+        })
+        .collect()
+}
+
+/// Check one scenario.
+pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
+    let base = cfg.seed.unwrap_or(scenario.seed);
+    // Windows per replicate that every run completes (the horizon fixes them).
+    let horizon = crate::scenario::approx(&scenario.horizon);
+    let gammas = scenario.gammas();
+    let min_windows = scenario
+        .deltas
+        .iter()
+        .zip(&gammas)
+        .map(|(d, g)| (horizon / (crate::scenario::approx(d) * *g as f64)).floor() as u64)
+        .min()
+        .unwrap_or(0)
+        .saturating_sub(1);
+    let (n_windows, m_successes) = cfg.windows.unwrap_or((min_windows.max(1), 1));
+    let prefix_len = n_windows as usize;
+    let bar = (cfg.progress && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
+        let b = indicatif::ProgressBar::new(cfg.replicates);
+        b.set_message(scenario.name.clone());
+        b
+    });
+    let mut reps: Vec<Replicate> = Vec::new();
+    let mut report;
+    loop {
+        let done = reps.len() as u64;
+        let next = if cfg.until_decided {
+            (done + BATCH.max(done)).min(cfg.replicates)
+        } else {
+            cfg.replicates
+        };
+        reps.extend(run_batch(
+            scenario,
+            base,
+            done..next,
+            prefix_len,
+            bar.as_ref(),
+        ));
+        report = evaluate(scenario, cfg, base, &reps, (n_windows, m_successes));
+        let decided = report.checks.iter().all(|c| match c.verdict {
+            Verdict::Violated | Verdict::Vacuous => true,
+            Verdict::Holds => {
+                c.ci.zip(c.bound().map(|b| b.approx()))
+                    .is_none_or(|(ci, b)| ci.0 > b)
+            }
+            Verdict::Inconclusive => false,
+        });
+        if !cfg.until_decided || decided || reps.len() as u64 >= cfg.replicates {
+            break;
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    report
+}
+
+fn evaluate(
+    scenario: &Scenario,
+    cfg: &CheckConfig,
+    base: u64,
+    reps: &[Replicate],
+    (n_windows, m_successes): (u64, u64),
+) -> ScenarioReport {
+    let name = scenario.name.as_str();
+    let n = scenario.n();
+    let mut checks: Vec<Check> = Vec::new();
+    let kind = scenario.attack.kind();
+    let aware_like = matches!(kind, "aware" | "clairvoyant") && scenario.common_delta().is_some();
+    let deterministic_like = !matches!(kind, "aware");
+    if let Some(bound) = scenario.attack.bound() {
+        if bound.within_assumption1() {
+            for i in 0..n {
+                let w = Window::new(bound, &scenario.deltas[i]);
+                let (windows, hits): (u64, u64) = reps
+                    .iter()
+                    .map(|r| (r.agents[i].windows, r.agents[i].hits))
+                    .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+                let prefix_hits = |r: &Replicate| -> Option<u64> {
+                    let a = &r.agents[i];
+                    (a.prefix.len() as u64 >= n_windows)
+                        .then(|| a.prefix.iter().filter(|b| **b).count() as u64)
+                };
+                let (prefix_ok, prefix_trials) = reps
+                    .iter()
+                    .filter_map(prefix_hits)
+                    .fold((0u64, 0u64), |(ok, t), h| {
+                        (ok + (h >= m_successes) as u64, t + 1)
+                    });
+                let nm = (BigUint::from(n_windows), m_successes);
+                if aware_like {
+                    let l2 = lemma2_bound(&w);
+                    checks.push(Check::frequency(
+                        name,
+                        "lemma2",
+                        Some(i + 1),
+                        None,
+                        l2.clone(),
+                        hits,
+                        windows,
+                        "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ 2q^γ (Lemma:Positive-prob)",
+                    ));
+                    for s in 0..STRATA {
+                        let (k, t) = reps
+                            .iter()
+                            .map(|r| r.agents[i].strata[s])
+                            .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+                        checks.push(Check::frequency(
+                            name,
+                            "lemma2_stratified",
+                            Some(i + 1),
+                            Some(stratum_label(s)),
+                            l2.clone(),
+                            k,
+                            t,
+                            "windows starting with this attacker budget",
+                        ));
+                    }
+                    if let Ok(paper) = tail(TailKind::Paper, &l2, &nm.0, nm.1) {
+                        checks.push(Check::frequency(
+                            name,
+                            "prop3_paper",
+                            Some(i + 1),
+                            None,
+                            paper,
+                            prefix_ok,
+                            prefix_trials,
+                            format!(
+                                "P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}] (eq:LowerBoundResult)"
+                            ),
+                        ));
+                    }
+                    if let Ok(bin) = tail(TailKind::Binomial, &l2, &nm.0, nm.1) {
+                        checks.push(Check::frequency(
+                            name,
+                            "prop3_binomial",
+                            Some(i + 1),
+                            None,
+                            bin,
+                            prefix_ok,
+                            prefix_trials,
+                            format!(
+                                "P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}] ≥ P[Bin(N, 2q^γ) ≥ M]"
+                            ),
+                        ));
+                    }
+                }
+                if deterministic_like {
+                    let p = Certified::exact(prop1_bound(bound, &w));
+                    let pp = prop1_improved(bound, &w);
+                    checks.push(Check::frequency(
+                        name,
+                        "prop1",
+                        Some(i + 1),
+                        None,
+                        p.clone(),
+                        hits,
+                        windows,
+                        "P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂ (proposition:persistency_async)",
+                    ));
+                    checks.push(Check::frequency(
+                        name,
+                        "prop1_improved",
+                        Some(i + 1),
+                        None,
+                        pp.clone(),
+                        hits,
+                        windows,
+                        "P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ (proofs/prop1-improved.md)",
+                    ));
+                    if let Ok(t) = tail(TailKind::Binomial, &pp, &nm.0, nm.1) {
+                        checks.push(Check::frequency(
+                            name,
+                            "prop1_improved_tail",
+                            Some(i + 1),
+                            None,
+                            t,
+                            prefix_ok,
+                            prefix_trials,
+                            format!(
+                                "P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}] ≥ P[Bin(N, p_det⁺) ≥ M]"
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    // Family-wise error control over the frequency checks.
+    let idx: Vec<usize> = (0..checks.len())
+        .filter(|&j| checks[j].pvalue.is_some())
+        .collect();
+    let family = checks.len();
+    let pv: Vec<f64> = idx
+        .iter()
+        .map(|&j| {
+            checks[j]
+                .pvalue
+                .as_ref()
+                .map(|p| p.hi_approx())
+                .unwrap_or(1.0)
+        })
+        .collect();
+    let holm = holm_reject(&pv, cfg.alpha);
+    for (pos, &j) in idx.iter().enumerate() {
+        let (_, level) = holm[pos];
+        // Reject only when the certified enclosure is below the level.
+        let certain = checks[j]
+            .pvalue
+            .as_ref()
+            .is_some_and(|p| p.certainly_at_most(level));
+        let rejected = holm[pos].0 && certain;
+        checks[j].decide(rejected, level, cfg.alpha, family);
+    }
+    for c in checks.iter_mut().filter(|c| c.pvalue.is_none()) {
+        let level = cfg.alpha / family.max(1) as f64;
+        c.decide(false, level, cfg.alpha, family);
+    }
+    // Pathwise claims, with exact replays of runs whose float monitors fired.
+    for (j, claim) in Claim::ALL.iter().enumerate() {
+        checks.push(pathwise(scenario, base, reps, j, *claim));
+    }
+    // Consensus within the horizon (Theorems 2 and 4 say: almost surely, eventually).
+    let reached = reps.iter().filter(|r| r.t_consensus.is_some()).count() as u64;
+    let times: Vec<f64> = reps.iter().filter_map(|r| r.t_consensus).collect();
+    let summary = Summary::of(&times, cfg.alpha);
+    checks.push(consensus_check(scenario, base, reps, reached));
+    ScenarioReport::new(
+        scenario,
+        base,
+        reps.len() as u64,
+        (n_windows, m_successes),
+        checks,
+        summary,
+    )
+}
+
+fn pathwise(scenario: &Scenario, base: u64, reps: &[Replicate], j: usize, claim: Claim) -> Check {
+    let runs = reps.len() as u64;
+    let flagged: Vec<u64> = (0..runs)
+        .filter(|&r| reps[r as usize].violations[j] > 0)
+        .collect();
+    let mut confirmed = 0;
+    let mut replayed = 0;
+    let mut counterexample = None;
+    for &r in flagged.iter().take(MAX_REPLAYS) {
+        let seed = base.wrapping_add(r);
+        // Same configuration as the float run (the attack goes on after settling).
+        let cfg = RunConfig {
+            continue_after_settle: true,
+            ..RunConfig::default()
+        };
+        let out = run_exact(scenario, seed, &cfg);
+        replayed += 1;
+        if out.record.count(claim) > 0 {
+            confirmed += 1;
+            if counterexample.is_none() {
+                if let Some(v) = out.record.violations().iter().find(|v| v.claim == claim) {
+                    counterexample = Some(Counterexample {
+                        replicate: r,
+                        seed,
+                        time: crate::scenario::approx(&v.time),
+                        agent: v.agent.map(|a| a + 1),
+                        detail: v.detail.clone(),
+                    });
+                }
+            }
+        }
+    }
+    let float_violations = flagged.len() as u64;
+    let (verdict, note) = if confirmed > 0 {
+        (
+            Verdict::Violated,
+            format!(
+                "{float_violations} of {runs} runs flagged; {confirmed} of {replayed} replayed exactly confirm it"
+            ),
+        )
+    } else if float_violations == 0 {
+        (Verdict::Holds, format!("no violation on {runs} paths"))
+    } else if replayed == float_violations {
+        (
+            Verdict::Holds,
+            format!("{float_violations} float-rounding artefacts discarded by exact replay"),
+        )
+    } else {
+        (
+            Verdict::Inconclusive,
+            format!(
+                "{float_violations} runs flagged in f64, {replayed} replayed exactly without confirmation"
+            ),
+        )
+    };
+    Check {
+        scenario: scenario.name.clone(),
+        claim: claim.as_str().to_string(),
+        agent: None,
+        stratum: None,
+        kind: Kind::Pathwise {
+            float_violations,
+            confirmed,
+            replayed,
+            counterexample,
+        },
+        successes: runs - float_violations,
+        trials: runs,
+        pvalue: None,
+        level: f64::NAN,
+        ci: None,
+        verdict,
+        tightness_log10: None,
+        trials_needed: None,
+        note,
+    }
+}
+
+fn consensus_check(scenario: &Scenario, base: u64, reps: &[Replicate], reached: u64) -> Check {
+    let runs = reps.len() as u64;
+    // A run that never had a single successful attempt under an attacker that blocks every
+    // attempt by construction can never move: if x(0) ∉ D_ε, t_C = ∞ on that path.
+    let certain_failure = reps
+        .iter()
+        .enumerate()
+        .find(|(_, r)| r.t_consensus.is_none() && r.total_successes == 0)
+        .filter(|_| scenario.attack.kind() == "clairvoyant");
+    let (verdict, note, counterexample) = if let Some((r, _)) = certain_failure {
+        (
+            Verdict::Violated,
+            format!(
+                "{reached} of {runs} runs reached D_ε; the clairvoyant attacker (outside the \
+                 paper's model) blocks every attempt, so x never moves and t_C = ∞"
+            ),
+            Some(Counterexample {
+                replicate: r as u64,
+                seed: base.wrapping_add(r as u64),
+                time: crate::scenario::approx(&scenario.horizon),
+                agent: None,
+                detail: "no successful attempt by any agent; x(t) = x(0) ∉ D_ε for all t".into(),
+            }),
+        )
+    } else if reached == runs {
+        (
+            Verdict::Holds,
+            format!("all {runs} runs reached D_ε by the horizon"),
+            None,
+        )
+    } else {
+        (
+            Verdict::Inconclusive,
+            format!(
+                "{reached} of {runs} runs reached D_ε by the horizon; Theorems 2 and 4 are \
+                 asymptotic (a longer horizon may be needed)"
+            ),
+            None,
+        )
+    };
+    Check {
+        scenario: scenario.name.clone(),
+        claim: "consensus_reached".into(),
+        agent: None,
+        stratum: None,
+        kind: Kind::Pathwise {
+            float_violations: runs - reached,
+            confirmed: u64::from(counterexample.is_some()),
+            replayed: 0,
+            counterexample,
+        },
+        successes: reached,
+        trials: runs,
+        pvalue: None,
+        level: f64::NAN,
+        ci: None,
+        verdict,
+        tightness_log10: None,
+        trials_needed: None,
+        note,
+    }
+}
+
+/// Check every scenario of a suite with a dedicated thread pool.
+///
+/// # Errors
+/// When the thread pool cannot be built.
+pub fn check_suite(
+    scenarios: &[Scenario],
+    cfg: &CheckConfig,
+) -> Result<CheckReport, rayon::ThreadPoolBuildError> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = cfg.threads {
+        builder = builder.num_threads(t);
+    }
+    let pool = builder.build()?;
+    let reports = pool.install(|| scenarios.iter().map(|s| check_scenario(s, cfg)).collect());
+    Ok(CheckReport::new(cfg.alpha, reports))
+}
