@@ -204,13 +204,15 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
             bar.as_ref(),
         ));
         report = evaluate(scenario, cfg, base, &reps, (n_windows, m_successes));
-        let decided = report.checks.iter().all(|c| match c.verdict {
-            Verdict::Violated | Verdict::Vacuous => true,
-            Verdict::Holds => {
-                c.ci.zip(c.bound().map(|b| b.approx()))
-                    .is_none_or(|(ci, b)| ci.0 > b)
-            }
-            Verdict::Inconclusive => false,
+        // Decided: every frequency check that has trials is violated, vacuous, or holds with
+        // its lower confidence limit above the bound. Checks without trials (an empty budget
+        // stratum may stay empty) and pathwise claims never block the stop.
+        let decided = report.checks.iter().all(|c| match (c.bound(), c.verdict) {
+            (None, _) => true,
+            (Some(_), _) if c.trials == 0 => true,
+            (Some(_), Verdict::Violated | Verdict::Vacuous) => true,
+            (Some(b), Verdict::Holds) => c.ci.is_some_and(|ci| ci.0 > b.approx()),
+            (Some(_), Verdict::Inconclusive) => false,
         });
         if !cfg.until_decided || decided || reps.len() as u64 >= cfg.replicates {
             break;
