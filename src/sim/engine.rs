@@ -136,6 +136,9 @@ struct Agent<S> {
     slot: u64,
     prev: Option<(S, i8)>,
     next_window: u64,
+    /// The true next crossing of ±ε (the queue may hold an earlier, stale time: a crossing that
+    /// moves later is not re-sifted, it is re-queued when the stale time pops).
+    cross: Option<S>,
     // monitors
     pi: Option<S>,
     g_on: bool,
@@ -268,6 +271,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 slot: 0,
                 prev: None,
                 next_window: 0,
+                cross: None,
                 pi: None,
                 g_on: false,
                 phi_acc: false,
@@ -309,12 +313,28 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             return;
         }
         let n = self.agents.len();
-        while let Some((t, _)) = self.queue.peek() {
+        while let Some((t, slot)) = self.queue.peek() {
             if *t > self.opts.horizon {
                 break;
             }
-            let (t, slot) = self.queue.pop().expect("peeked");
+            let t = t.clone();
             let (kind, i) = (slot / n, slot % n);
+            // An attempt reschedules its own slot (tₖ₊₁ replaces tₖ at the top of the queue,
+            // one sift instead of a pop and a push); every other event is popped.
+            if kind != K_ATTEMPT {
+                self.queue.pop();
+            }
+            if kind == K_CROSS {
+                match &self.agents[i].cross {
+                    None => continue,
+                    Some(c) if *c > t => {
+                        let c = c.clone();
+                        self.queue.set(slot, c);
+                        continue;
+                    }
+                    _ => {}
+                }
+            }
             self.events += 1;
             if !self.frozen {
                 self.advance_integrals(&t);
@@ -331,6 +351,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                     K_WINDOW => self.window_start(i, &t),
                     _ => {}
                 }
+            }
+            if kind == K_ATTEMPT && self.pending[i].is_none() {
+                self.cancel(K_ATTEMPT, i);
             }
             let instant_over = self
                 .queue
@@ -415,7 +438,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             }
         }
         if m == 0 {
-            self.cancel(K_CROSS, i);
+            self.agents[i].cross = None;
             return;
         }
         let target = if inside {
@@ -429,12 +452,17 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else if ave <= -eps.clone() && m > 0 {
             -eps
         } else {
-            self.cancel(K_CROSS, i);
+            self.agents[i].cross = None;
             return;
         };
         let dt = (target - ave) / S::from_i64(m);
         let tc = t.clone() + dt.max_of(S::zero());
-        self.push(tc, K_CROSS, i);
+        let slot = K_CROSS * self.agents.len() + i;
+        let earlier = self.queue.key(slot).map_or(true, |k| tc < *k);
+        if earlier {
+            self.queue.set(slot, tc.clone());
+        }
+        self.agents[i].cross = Some(tc);
     }
 
     fn crossing(&mut self, i: usize, t: &S) {

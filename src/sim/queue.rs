@@ -108,11 +108,26 @@ impl<S: Scalar> EventQueue<S> {
         self.heap.first().map(|(t, s)| (t, *s as usize))
     }
 
+    /// The time `slot` is scheduled at, if it is.
+    #[inline]
+    pub(crate) fn key(&self, slot: usize) -> Option<&S> {
+        let p = self.pos[slot];
+        (p != NONE).then(|| &self.heap[p as usize].0)
+    }
+
     /// Remove and return the earliest slot.
+    #[inline]
     pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
-        let (t, s) = self.heap.first()?.clone();
-        self.remove(s as usize);
-        Some((t, s as usize))
+        let last = self.heap.pop()?;
+        let top = if self.heap.is_empty() {
+            last
+        } else {
+            let top = std::mem::replace(&mut self.heap[0], last);
+            self.sift_down(0);
+            top
+        };
+        self.pos[top.1 as usize] = NONE;
+        Some((top.0, top.1 as usize))
     }
 }
 

@@ -126,7 +126,12 @@ impl Scalar for f64 {
     }
     #[inline]
     fn floor_i64(&self) -> i64 {
-        self.floor() as i64
+        // Truncation is ⌊x⌋ for x ≥ 0 and avoids a libm call on baseline x86-64.
+        if *self >= 0.0 {
+            *self as i64
+        } else {
+            self.floor() as i64
+        }
     }
     #[inline]
     fn total_cmp(&self, other: &Self) -> Ordering {
