@@ -46,7 +46,7 @@ fn run_explicit(
 fn steps(o: &Outcome<BigRational>, agent: u32) -> Vec<(BigRational, i8)> {
     let mut v: Vec<(BigRational, i8)> = Vec::new();
     for (t, i, _, u) in &o.trace.as_ref().unwrap().states {
-        if *i == agent && v.last().map_or(true, |(_, p)| p != u) {
+        if *i == agent && !matches!(v.last(), Some((_, p)) if p == u) {
             v.push((t.clone(), *u));
         }
     }
@@ -488,7 +488,7 @@ fn attempt_times_are_value_stable() {
         a.attempt(0, 0).unwrap(),
         BigRational::new(
             7673342580260533i64.into(),
-            (num_bigint::BigInt::from(1000) << 53usize)
+            num_bigint::BigInt::from(1000) << 53usize,
         )
     );
 }

@@ -83,7 +83,7 @@ impl<S: Scalar> Attack<S> for Aware<S> {
         "aware"
     }
     fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
-        if self.slot.map_or(true, |s| ctx.slot > s) {
+        if !matches!(self.slot, Some(s) if ctx.slot <= s) {
             let start = S::from_i64(ctx.slot as i64) * self.delta.clone();
             self.pass(&start, false);
             if let Some((a, e, _)) = self.current.take() {

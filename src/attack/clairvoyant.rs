@@ -30,7 +30,7 @@ impl<S: Scalar> Attack<S> for Clairvoyant<S> {
         "clairvoyant"
     }
     fn jammed(&mut self, t: &S, _: &AttemptContext<'_, S>) -> bool {
-        if self.recording && self.recorded.last().map_or(true, |(a, _)| a != t) {
+        if self.recording && !matches!(self.recorded.last(), Some((a, _)) if a == t) {
             self.recorded.push((t.clone(), t.clone()));
         }
         true

@@ -358,7 +358,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             let instant_over = self
                 .queue
                 .peek()
-                .map_or(true, |(next, _)| next.total_cmp(&t) != Ordering::Equal);
+                .map(|(next, _)| next.total_cmp(&t) != Ordering::Equal)
+                .unwrap_or(true);
             if instant_over && !self.frozen {
                 self.end_of_instant(&t);
                 if self.t_settle.is_some() {
@@ -458,7 +459,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let dt = (target - ave) / S::from_i64(m);
         let tc = t.clone() + dt.max_of(S::zero());
         let slot = K_CROSS * self.agents.len() + i;
-        let earlier = self.queue.key(slot).map_or(true, |k| tc < *k);
+        let earlier = !matches!(self.queue.key(slot), Some(k) if tc >= *k);
         if earlier {
             self.queue.set(slot, tc.clone());
         }
@@ -610,7 +611,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.set_u(i, u_hat, t);
         self.check_piece(i, t);
         self.agents[i].prev = Some((t.clone(), u_tilde));
-        if u_hat != 0 && next.as_ref().map_or(true, |tn| t_tilde < *tn) {
+        if u_hat != 0 && !matches!(&next, Some(tn) if t_tilde >= *tn) {
             self.push(t_tilde, K_EXPIRY, i);
         } else {
             self.cancel(K_EXPIRY, i);
