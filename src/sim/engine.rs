@@ -168,6 +168,8 @@ struct Engine<'a, S: Scalar, A> {
     gt: S,
     alpha: S,
     changes_since_recompute: u64,
+    /// Some uⁱ, gⁱ or inside status changed in the current instant (checks are due).
+    dirty: bool,
     recompute_every: u64,
     tol_state: S,
     tol_lyap: S,
@@ -227,6 +229,7 @@ pub fn simulate<S: Scalar, A: AttemptTimes<S>>(
         gt: S::zero(),
         alpha,
         changes_since_recompute: 0,
+        dirty: false,
         recompute_every: 4 * sys.graph.edges().len() as u64 + 64,
         tol_state: S::tolerance(tolerance::STATE_ABS),
         tol_lyap: S::zero(),
@@ -337,11 +340,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             }
             self.events += 1;
             if !self.frozen {
-                self.advance_integrals(&t);
                 match kind {
                     K_ATTEMPT => self.attempt(i, &t),
                     K_EXPIRY => self.expiry(i, &t),
-                    K_GEND => self.g_end(i),
+                    K_GEND => self.g_end(i, &t),
                     K_CROSS => self.crossing(i, &t),
                     _ => self.window_start(i, &t),
                 }
@@ -360,7 +362,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 .peek()
                 .map(|(next, _)| next.total_cmp(&t) != Ordering::Equal)
                 .unwrap_or(true);
-            if instant_over && !self.frozen {
+            if instant_over && !self.frozen && self.dirty {
+                self.dirty = false;
                 self.end_of_instant(&t);
                 if self.t_settle.is_some() {
                     if !self.opts.continue_after_settle {
@@ -431,6 +434,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         a.ave = ave.clone();
         a.ave_t = t.clone();
         if inside != a.inside {
+            self.dirty = true;
             a.inside = inside;
             if inside {
                 self.inside += 1;
@@ -493,6 +497,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         if old == new_u {
             return;
         }
+        self.advance_integrals(t);
+        self.dirty = true;
         let delta = (new_u - old) as i64;
         let d = self.sys.graph.degree(i) as i64;
         // Lyapunov: P = −Σ uʲ aveʲ, Q = uᵀLu.
@@ -601,15 +607,18 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 }
             }
         };
-        // End of the current piece of agent i (old u, old π).
-        self.check_piece(i, t);
-        if u_tilde != 0 {
-            self.k_attempt(i, t);
-        } else {
-            self.lemma1_check(i, u_hat, t, "attempt");
+        // Fast path: a failed (or in-band) attempt that keeps uⁱ changes no piece.
+        if u_tilde != 0 || u_hat != self.agents[i].u {
+            // End of the current piece of agent i (old u, old π).
+            self.check_piece(i, t);
+            if u_tilde != 0 {
+                self.k_attempt(i, t);
+            } else {
+                self.lemma1_check(i, u_hat, t, "attempt");
+            }
+            self.set_u(i, u_hat, t);
+            self.check_piece(i, t);
         }
-        self.set_u(i, u_hat, t);
-        self.check_piece(i, t);
         self.agents[i].prev = Some((t.clone(), u_tilde));
         if u_hat != 0 && !matches!(&next, Some(tn) if t_tilde >= *tn) {
             self.push(t_tilde, K_EXPIRY, i);
@@ -628,6 +637,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 
     /// A successful attempt with |aveⁱ| ≥ ε: πⁱ = t, gⁱ = 1 on [t, t + Tⁱ).
     fn k_attempt(&mut self, i: usize, t: &S) {
+        self.advance_integrals(t);
+        self.dirty = true;
         let hold = self.sys.holds[i].clone();
         let a = &mut self.agents[i];
         a.pi = Some(t.clone());
@@ -638,7 +649,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.push(t.clone() + hold, K_GEND, i);
     }
 
-    fn g_end(&mut self, i: usize) {
+    fn g_end(&mut self, i: usize, t: &S) {
+        self.advance_integrals(t);
+        self.dirty = true;
         let a = &mut self.agents[i];
         if a.g_on {
             a.g_on = false;
@@ -790,6 +803,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     }
 
     fn end_of_instant(&mut self, t: &S) {
+        self.advance_integrals(t);
         self.check_integrals(t);
         let n = self.agents.len();
         if self.inside == n {
