@@ -317,10 +317,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         let n = self.agents.len();
         while let Some((t, slot)) = self.queue.peek() {
-            if *t > self.opts.horizon {
+            if t > self.opts.horizon {
                 break;
             }
-            let t = t.clone();
             let (kind, i) = (slot / n, slot % n);
             // An attempt reschedules its own slot (tₖ₊₁ replaces tₖ at the top of the queue,
             // one sift instead of a pop and a push); every other event is popped.

@@ -58,6 +58,8 @@ pub trait Scalar:
     fn floor_i64(&self) -> i64;
     /// A total order (IEEE total order for `f64`).
     fn total_cmp(&self, other: &Self) -> Ordering;
+    /// A time later than any event (∞ for `f64`, 2²⁰⁴⁸ for rationals): marks empty queue slots.
+    fn far_future() -> Self;
     /// The tolerance `abs` for inexact types, 0 for exact ones.
     fn tolerance(abs: f64) -> Self {
         if Self::EXACT {
@@ -114,6 +116,10 @@ impl Scalar for f64 {
         v
     }
     #[inline]
+    fn far_future() -> Self {
+        f64::INFINITY
+    }
+    #[inline]
     fn to_f64(&self) -> f64 {
         *self
     }
@@ -163,6 +169,9 @@ impl Scalar for BigRational {
     }
     fn from_f64_exact(v: f64) -> Self {
         BigRational::from_float(v).expect("finite f64")
+    }
+    fn far_future() -> Self {
+        BigRational::from_integer(BigInt::one() << 2048usize)
     }
     fn to_f64(&self) -> f64 {
         ratio_to_f64(self)
