@@ -16,6 +16,7 @@ pub mod params;
 pub mod attack;
 pub mod graph;
 pub mod protocol;
+pub mod reproduce;
 pub mod scenario;
 pub mod sim;
 pub mod stats;

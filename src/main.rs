@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 mod bounds_cmd;
 mod check_cmd;
+mod reproduce_cmd;
 mod simulate_cmd;
 
 /// Executable, checkable mathematics for randomized transmission under jamming.
@@ -23,6 +24,9 @@ enum Command {
     Check(check_cmd::CheckArgs),
     /// Run the instrumented event-driven simulator on a scenario.
     Simulate(simulate_cmd::SimulateArgs),
+    /// Reproduce the paper's numerical section (Table 1, Figures 5-7, the remark on T) with
+    /// JSON summaries, CSV data and SVG plots.
+    Reproduce(reproduce_cmd::ReproduceArgs),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +42,7 @@ fn main() -> ExitCode {
         Command::Bounds(args) => bounds_cmd::run(args),
         Command::Check(args) => check_cmd::run(args),
         Command::Simulate(args) => simulate_cmd::run(args),
+        Command::Reproduce(args) => reproduce_cmd::run(args),
     };
     match result {
         Ok(code) => code,
