@@ -215,7 +215,7 @@ pub fn simulate<S: Scalar, A: AttemptTimes<S>>(
         attack,
         agents: Vec::with_capacity(n),
         pending: vec![None; n],
-        queue: EventQueue::new(KINDS * n),
+        queue: EventQueue::new(KINDS * n, K_ATTEMPT * n..(K_ATTEMPT + 1) * n),
         inside: 0,
         moving: 0,
         frozen: false,

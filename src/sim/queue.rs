@@ -1,9 +1,10 @@
 //! The event queue: one slot per (kind, agent), so rescheduling an event (a new crossing time, a
 //! cancelled hold expiry) is a key update, not a stale entry. Slots are numbered kind · n + agent,
 //! so comparing (time, slot) orders same-time events by kind, then agent: the engine's
-//! deterministic tie-break. Up to 64 slots (small systems such as the paper's 6 agents) the
-//! queue is a flat array scanned for its minimum, which beats a heap at that size; beyond, an
-//! indexed binary heap (O(log n) per operation).
+//! deterministic tie-break. For small systems (such as the paper's 6 agents) the queue is two
+//! flat arrays scanned for their minimum (attempts, rescheduled at every event, apart from the
+//! rest), which beats a heap at that size; beyond 64 slots per part, an indexed binary heap
+//! (O(log n) per operation).
 use super::Scalar;
 
 const NONE: u32 = u32::MAX;
@@ -193,9 +194,11 @@ impl<S: Scalar> Scan<S> {
             // Empty slots hold far_future(), so a branch-free scan of the whole array works;
             // strict < keeps the smallest slot among equal times.
             let mut best = 0;
+            let mut best_key = &self.keys[0];
             for (s, k) in self.keys.iter().enumerate().skip(1) {
-                if *k < self.keys[best] {
+                if k < best_key {
                     best = s;
+                    best_key = k;
                 }
             }
             self.min = Some(best);
@@ -204,19 +207,86 @@ impl<S: Scalar> Scan<S> {
     }
 }
 
+/// Two flat queues: the hot slots (one kind: attempts) and all the others, so that the
+/// frequent rescheduling of an attempt rescans only n keys.
+#[derive(Debug, Clone)]
+pub(crate) struct Split<S> {
+    hot: Scan<S>,
+    cold: Scan<S>,
+    lo: usize,
+    hi: usize,
+}
+
+impl<S: Scalar> Split<S> {
+    #[inline]
+    fn place(&mut self, slot: usize) -> (&mut Scan<S>, usize) {
+        if (self.lo..self.hi).contains(&slot) {
+            (&mut self.hot, slot - self.lo)
+        } else if slot < self.lo {
+            (&mut self.cold, slot)
+        } else {
+            (&mut self.cold, slot - (self.hi - self.lo))
+        }
+    }
+
+    #[inline]
+    fn global(&self, hot: bool, local: usize) -> usize {
+        if hot {
+            local + self.lo
+        } else if local < self.lo {
+            local
+        } else {
+            local + (self.hi - self.lo)
+        }
+    }
+
+    #[inline]
+    fn key(&self, slot: usize) -> Option<&S> {
+        if (self.lo..self.hi).contains(&slot) {
+            self.hot.key(slot - self.lo)
+        } else if slot < self.lo {
+            self.cold.key(slot)
+        } else {
+            self.cold.key(slot - (self.hi - self.lo))
+        }
+    }
+
+    #[inline]
+    fn find_min(&mut self) -> Option<(bool, usize)> {
+        match (self.hot.find_min(), self.cold.find_min()) {
+            (None, None) => None,
+            (Some(h), None) => Some((true, h)),
+            (None, Some(c)) => Some((false, c)),
+            (Some(h), Some(c)) => {
+                let (kh, kc) = (&self.hot.keys[h], &self.cold.keys[c]);
+                let hot_first =
+                    kh < kc || (kh == kc && self.global(true, h) < self.global(false, c));
+                Some(if hot_first { (true, h) } else { (false, c) })
+            }
+        }
+    }
+}
+
 /// The engine's event queue.
 #[derive(Debug, Clone)]
 pub(crate) enum EventQueue<S> {
-    /// At most 64 slots.
-    Scan(Scan<S>),
+    /// At most 64 slots in each part.
+    Split(Split<S>),
     /// Any number of slots.
     Heap(Heap<S>),
 }
 
 impl<S: Scalar> EventQueue<S> {
-    pub(crate) fn new(slots: usize) -> Self {
-        if slots <= 64 {
-            Self::Scan(Scan::new(slots))
+    /// `slots` slots of which `hot` (a range) are rescheduled most often.
+    pub(crate) fn new(slots: usize, hot: std::ops::Range<usize>) -> Self {
+        let h = hot.end - hot.start;
+        if h <= 64 && slots - h <= 64 {
+            Self::Split(Split {
+                hot: Scan::new(h),
+                cold: Scan::new(slots - h),
+                lo: hot.start,
+                hi: hot.end,
+            })
         } else {
             Self::Heap(Heap::new(slots))
         }
@@ -226,7 +296,10 @@ impl<S: Scalar> EventQueue<S> {
     #[inline]
     pub(crate) fn set(&mut self, slot: usize, t: S) {
         match self {
-            Self::Scan(q) => q.set(slot, t),
+            Self::Split(q) => {
+                let (part, local) = q.place(slot);
+                part.set(local, t)
+            }
             Self::Heap(q) => q.set(slot, t),
         }
     }
@@ -235,7 +308,10 @@ impl<S: Scalar> EventQueue<S> {
     #[inline]
     pub(crate) fn remove(&mut self, slot: usize) {
         match self {
-            Self::Scan(q) => q.remove(slot),
+            Self::Split(q) => {
+                let (part, local) = q.place(slot);
+                part.remove(local)
+            }
             Self::Heap(q) => q.remove(slot),
         }
     }
@@ -244,7 +320,7 @@ impl<S: Scalar> EventQueue<S> {
     #[inline]
     pub(crate) fn key(&self, slot: usize) -> Option<&S> {
         match self {
-            Self::Scan(q) => q.key(slot),
+            Self::Split(q) => q.key(slot),
             Self::Heap(q) => q.key(slot),
         }
     }
@@ -253,7 +329,10 @@ impl<S: Scalar> EventQueue<S> {
     #[inline]
     pub(crate) fn peek(&mut self) -> Option<(S, usize)> {
         match self {
-            Self::Scan(q) => q.find_min().map(|m| (q.keys[m].clone(), m)),
+            Self::Split(q) => q.find_min().map(|(hot, m)| {
+                let t = if hot { &q.hot.keys[m] } else { &q.cold.keys[m] };
+                (t.clone(), q.global(hot, m))
+            }),
             Self::Heap(q) => q.peek().map(|(t, s)| (t.clone(), s)),
         }
     }
@@ -262,11 +341,12 @@ impl<S: Scalar> EventQueue<S> {
     #[inline]
     pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
         match self {
-            Self::Scan(q) => {
-                let m = q.find_min()?;
-                let t = q.keys[m].clone();
-                q.remove(m);
-                Some((t, m))
+            Self::Split(q) => {
+                let (hot, m) = q.find_min()?;
+                let part = if hot { &mut q.hot } else { &mut q.cold };
+                let t = part.keys[m].clone();
+                part.remove(m);
+                Some((t, q.global(hot, m)))
             }
             Self::Heap(q) => q.pop(),
         }
@@ -280,7 +360,8 @@ mod tests {
     #[test]
     fn orders_by_time_then_slot_and_updates_keys() {
         for mut q in [
-            EventQueue::<f64>::Scan(Scan::new(8)),
+            EventQueue::<f64>::new(8, 1..4),
+            EventQueue::<f64>::new(8, 0..0),
             EventQueue::<f64>::Heap(Heap::new(8)),
         ] {
             check(&mut q);
