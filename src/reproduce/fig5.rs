@@ -117,7 +117,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             shading_label: Some(if *label == "low" {
                 "jammed".into()
             } else {
-                "jammed (darker: larger share of each 0.01)".into()
+                "jammed (darker = more of each 0.01)".into()
             }),
             lines,
             rules: tc
@@ -131,7 +131,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             ..Panel::default()
         });
     }
-    let svg = panels(1000, 420, &ps).map_err(ReproduceError::Plot)?;
+    let svg = panels(1200, 420, &ps).map_err(ReproduceError::Plot)?;
     let summary = json!({
         "experiment": "fig5",
         "paper_ref": "fig:agent-states-deterministic-attack",

@@ -80,8 +80,8 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         x_range: main_range,
         y_range: y,
         shading: density(&trace.attacks, main_range, 600),
-        shading_label: Some("jammed (darker: larger share of time)".into()),
-        highlight: Some((zoom.0, zoom.1, "range of the zoomed panel".into())),
+        shading_label: Some("jammed (darker = larger share)".into()),
+        highlight: Some((zoom.0, zoom.1, "range of the zoom below".into())),
         lines,
         rules: main_rules,
         ..Panel::default()
@@ -107,7 +107,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         rules,
         ..Panel::default()
     };
-    let svg = panels(1000, 420, &[main, zpanel]).map_err(ReproduceError::Plot)?;
+    let svg = panels(1200, 420, &[main, zpanel]).map_err(ReproduceError::Plot)?;
     let text = format!(
         "Figure 6 (fig:agent-states-wiser-attack): communication-aware attack on paper-aware, seed {seed}\n  \
          first successful attempt at t = {} (agent {}; paper: all blocked in [0, {}]), {blocked_before} attempts blocked before it\n  \

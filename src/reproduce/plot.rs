@@ -23,6 +23,9 @@ pub const PALETTE: [RGBColor; 7] = [
     RGBColor(0, 0, 0),
 ];
 
+/// Pixels reserved right of a time panel for its legend.
+pub const LEGEND_WIDTH: u32 = 230;
+
 /// The shading colour of jamming.
 pub const JAM: RGBColor = RGBColor(200, 40, 40);
 
@@ -116,12 +119,23 @@ pub fn panels(width: u32, panel_height: u32, ps: &[Panel]) -> Result<String, Str
     Ok(s)
 }
 
+/// A legend entry's symbol.
+#[derive(Debug, Clone, Copy)]
+enum Key {
+    Line(RGBColor),
+    Dashed(RGBColor),
+    Fill(RGBColor, f64),
+    Outline,
+    Dot(RGBColor),
+}
+
 fn draw_panel(p: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String> {
     let (x0, x1) = p.x_range;
     let (y0, y1) = p.y_range;
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, ("sans-serif", 17))
         .margin(12)
+        .margin_right(LEGEND_WIDTH)
         .x_label_area_size(42)
         .y_label_area_size(62)
         .build_cartesian_2d(x0..x1, y0..y1)
@@ -135,21 +149,7 @@ fn draw_panel(p: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Result<()
         .axis_desc_style(("sans-serif", 14))
         .draw()
         .map_err(err)?;
-    if let Some((a, b, label)) = &p.highlight {
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(*a, y0), (*b, y1)],
-                RGBColor(255, 215, 0).mix(0.25).filled(),
-            )))
-            .map_err(err)?
-            .label(label)
-            .legend(|(x, y)| {
-                Rectangle::new(
-                    [(x, y - 6), (x + 18, y + 6)],
-                    RGBColor(255, 215, 0).mix(0.5).filled(),
-                )
-            });
-    }
+    let mut legend: Vec<(Key, String)> = Vec::new();
     if !p.shading.is_empty() {
         let rects = p
             .shading
@@ -161,20 +161,28 @@ fn draw_panel(p: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Result<()
                     JAM.mix(0.08 + 0.37 * f.clamp(0.0, 1.0)).filled(),
                 )
             });
-        let series = chart.draw_series(rects).map_err(err)?;
+        chart.draw_series(rects).map_err(err)?;
         if let Some(label) = &p.shading_label {
-            series.label(label).legend(|(x, y)| {
-                Rectangle::new([(x, y - 6), (x + 18, y + 6)], JAM.mix(0.35).filled())
-            });
+            legend.push((Key::Fill(JAM, 0.4), label.clone()));
         }
     }
-    for l in &p.lines {
-        let c = l.color;
+    if let Some((a, b, label)) = &p.highlight {
         chart
-            .draw_series(LineSeries::new(l.points.iter().copied(), c.stroke_width(2)))
-            .map_err(err)?
-            .label(&l.label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .draw_series(std::iter::once(Rectangle::new(
+                [(*a, y0), (*b, y1)],
+                BLACK.stroke_width(2),
+            )))
+            .map_err(err)?;
+        legend.push((Key::Outline, label.clone()));
+    }
+    for l in &p.lines {
+        chart
+            .draw_series(LineSeries::new(
+                l.points.iter().copied(),
+                l.color.stroke_width(2),
+            ))
+            .map_err(err)?;
+        legend.push((Key::Line(l.color), l.label.clone()));
     }
     for m in &p.markers {
         let (c, r) = (m.color, m.size);
@@ -184,31 +192,64 @@ fn draw_panel(p: &Panel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> Result<()
                     .iter()
                     .map(move |&(x, y)| Circle::new((x, y), r, c.filled())),
             )
-            .map_err(err)?
-            .label(&m.label)
-            .legend(move |(x, y)| Circle::new((x + 9, y), 4, c.filled()));
+            .map_err(err)?;
+        legend.push((Key::Dot(c), m.label.clone()));
     }
     for r in &p.rules {
-        let c = r.color;
         chart
             .draw_series(DashedLineSeries::new(
                 vec![(r.x, y0), (r.x, y1)],
                 6,
                 4,
-                c.stroke_width(2),
+                r.color.stroke_width(2),
             ))
-            .map_err(err)?
-            .label(&r.label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .map_err(err)?;
+        legend.push((Key::Dashed(r.color), r.label.clone()));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .label_font(("sans-serif", 13))
-        .draw()
+    // The legend sits in the right margin, beside the plot, so it never hides data.
+    let base = area.get_base_pixel();
+    let plot = chart.plotting_area();
+    let (pr, pt) = {
+        let (px, py) = plot.get_base_pixel();
+        (px + plot.dim_in_pixel().0 as i32 - base.0, py - base.1)
+    };
+    let font = ("sans-serif", 13).into_font().color(&BLACK);
+    for (k, (key, label)) in legend.iter().enumerate() {
+        let (x, y) = (pr + 16, pt + 8 + 19 * k as i32);
+        match *key {
+            Key::Line(c) => area.draw(&PathElement::new(
+                vec![(x, y), (x + 20, y)],
+                c.stroke_width(2),
+            )),
+            Key::Dashed(c) => area
+                .draw(&PathElement::new(
+                    vec![(x, y), (x + 7, y)],
+                    c.stroke_width(2),
+                ))
+                .and_then(|_| {
+                    area.draw(&PathElement::new(
+                        vec![(x + 13, y), (x + 20, y)],
+                        c.stroke_width(2),
+                    ))
+                }),
+            Key::Fill(c, a) => area.draw(&Rectangle::new(
+                [(x, y - 6), (x + 20, y + 6)],
+                c.mix(a).filled(),
+            )),
+            Key::Outline => area.draw(&Rectangle::new(
+                [(x, y - 6), (x + 20, y + 6)],
+                BLACK.stroke_width(2),
+            )),
+            Key::Dot(c) => area.draw(&Circle::new((x + 10, y), 4, c.filled())),
+        }
         .map_err(err)?;
+        area.draw(&Text::new(
+            label.clone(),
+            (x + 28, y),
+            font.clone().pos(Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(err)?;
+    }
     Ok(())
 }
 
