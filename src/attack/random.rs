@@ -22,6 +22,10 @@ use rand_chacha::ChaCha8Rng;
 /// Bits of the dyadic grid of interval ends.
 pub const GRID_BITS: u32 = 40;
 const MAX_TICKS: i64 = 1 << 52;
+/// 2^GRID_BITS as a float.
+const GRID: f64 = (1u64 << GRID_BITS) as f64;
+/// 2^-53 as a float.
+const U53: f64 = 1.0 / (1u64 << 53) as f64;
 
 /// The attacker's own generator for a run seed.
 pub fn attacker_rng(seed: u64) -> ChaCha8Rng {
@@ -41,9 +45,9 @@ struct OnOffGen<S> {
 
 impl<S> OnOffGen<S> {
     fn exp_ticks(&mut self, mean: f64) -> i64 {
-        let u = next_u53(&mut self.rng) as f64 * (-53f64).exp2();
+        let u = next_u53(&mut self.rng) as f64 * U53;
         let d = -mean * (1.0 - u).ln();
-        let ticks = (d * (GRID_BITS as f64).exp2()).floor();
+        let ticks = (d * GRID).floor();
         if ticks.is_finite() {
             (ticks as i64).clamp(0, MAX_TICKS)
         } else {
@@ -63,9 +67,7 @@ impl<S: Scalar> IntervalGen<S> for OnOffGen<S> {
         let mut on = self.exp_ticks(self.mean_on);
         if self.clip {
             let cap = (bucket.at(&a) / self.one_minus_rho.clone()).max_of(S::zero());
-            let mut m = (cap.to_f64() * (GRID_BITS as f64).exp2())
-                .floor()
-                .clamp(0.0, MAX_TICKS as f64) as i64;
+            let mut m = (cap.to_f64() * GRID).floor().clamp(0.0, MAX_TICKS as f64) as i64;
             while m > 0 && S::from_dyadic(m, GRID_BITS) > cap {
                 m -= 1;
             }

@@ -109,7 +109,13 @@ impl Scalar for f64 {
     }
     #[inline]
     fn from_dyadic(m: i64, e: u32) -> Self {
-        (m as f64) * (-(e as f64)).exp2()
+        // 2^-e built from its bits (no libm call; exact for e ≤ 1022).
+        let scale = if e <= 1022 {
+            f64::from_bits((1023 - e as u64) << 52)
+        } else {
+            (-(e as f64)).exp2()
+        };
+        (m as f64) * scale
     }
     fn from_f64_exact(v: f64) -> Self {
         assert!(v.is_finite(), "non-finite value {v}");
