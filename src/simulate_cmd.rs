@@ -46,7 +46,9 @@ pub struct SimulateArgs {
     /// Override the scenario's horizon (an exact number).
     #[arg(long)]
     horizon: Option<String>,
-    /// Also record φ̂ per Δ̂-window (eq:phi_hat_def) and report its summary.
+    /// Also record φ̂ per Δ̂-window (eq:phi_hat_def) and report its summary; attempts and the
+    /// attack are then simulated up to the horizon even after settling, so that every window is
+    /// complete (the counts still stop at t_settle).
     #[arg(long)]
     windows: bool,
     /// Compute in exact rationals instead of f64 (slow; the same attempt times).
@@ -223,6 +225,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let outside = scenario.outside_hypotheses();
     let cfg = |trace: bool| RunConfig {
         record_windows: args.windows,
+        continue_after_settle: args.windows,
         trace,
         horizon: horizon.clone(),
         ..RunConfig::default()

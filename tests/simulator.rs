@@ -441,6 +441,29 @@ fn float_and_exact_engines_agree() {
 }
 
 #[test]
+fn float_and_exact_engines_agree_on_the_paper_presets() {
+    // The exact replay sees the same attempt times (the same U per slot) and the same attack.
+    let cfg = RunConfig {
+        horizon: Some(r(3, 10)),
+        record_windows: true,
+        ..RunConfig::default()
+    };
+    for name in ["paper-deterministic", "paper-aware"] {
+        let s = Scenario::preset(name, false).unwrap();
+        let f = run_f64(&s, 3, &cfg);
+        let e = run_exact(&s, 3, &cfg);
+        assert_eq!(f.attempts, e.attempts, "{name}");
+        assert_eq!(f.successes, e.successes, "{name}");
+        assert_eq!(e.record.total(), 0, "{name}: {:?}", e.record.violations());
+        for (a, b) in f.final_x.iter().zip(&e.final_x) {
+            assert!((a - b.to_f64()).abs() < 1e-12, "{name}");
+        }
+        let (wf, we) = (f.windows.unwrap(), e.windows.unwrap());
+        assert_eq!(wf.phi_hat, we.phi_hat, "{name}");
+    }
+}
+
+#[test]
 fn windows_and_budgets_are_recorded_to_the_horizon() {
     // nonvacuous: γ = 1, Δ̂ = 1, horizon 2000; continuing after settle gives every window.
     let s = Scenario::preset("nonvacuous", false).unwrap();
