@@ -169,18 +169,24 @@ fn uhat_success_inside_hold_restarts_the_hold() {
 
 #[test]
 fn uhat_success_inside_the_consensus_band_gives_zero() {
-    // |ave| < ε at a successful attempt: ũ = 0, and with t₁ ≥ t₀ + T, û = 0.
-    let sys = two_agents([r(0, 1), r(1, 2)], r(1, 1), r(2, 5), r(1, 1));
-    let o = run_explicit(
-        &sys,
-        &[r(1, 10), r(15, 10)],
-        &[],
-        &mut NoAttack::new(r(0, 1)),
-        r(2, 1),
-    );
+    // Path 1–2–3 with x(0) = (0, 1/2, 10), ε = 1: agent 1 sees |ave| = 1/2 < ε at a successful
+    // attempt, so ũ = 0 and û = 0 (while agents 2 and 3, which never attempt, stay outside).
+    let sys = System {
+        graph: Graph::path(3),
+        x0: vec![r(0, 1), r(1, 2), r(10, 1)],
+        deltas: vec![r(1, 1); 3],
+        holds: vec![r(2, 5); 3],
+        epsilon: r(1, 1),
+        gammas: vec![1; 3],
+    };
+    let times = ExplicitAttempts::new(vec![vec![r(1, 10), r(15, 10)], vec![], vec![]]);
+    let mut opts = RunOptions::new(r(2, 1));
+    opts.trace = true;
+    let o = simulate(&sys, times, &mut NoAttack::new(r(0, 1)), &opts);
+    assert_eq!(o.successes, vec![2, 0, 0]);
     assert_eq!(steps(&o, 0), vec![(r(0, 1), 0)]);
-    assert_eq!(o.t_consensus, Some(r(0, 1)));
-    assert_eq!(o.t_settle, Some(r(0, 1)));
+    assert_eq!(o.t_consensus, None);
+    assert_eq!(o.record.total(), 0);
 }
 
 #[test]
