@@ -20,7 +20,7 @@ pub const TARGET_REL_WIDTH: f64 = 1e-17;
 /// Significant digits of the decimal `lo`/`hi` strings.
 pub const SIG_DIGITS: usize = 17;
 /// Largest exact result we are willing to materialise, in bits (numerator + denominator).
-pub const MAX_EXACT_BITS: u64 = 1 << 16;
+pub const MAX_EXACT_BITS: u64 = 1 << 14;
 
 /// An exact rational, or a certified enclosure when the exact value would be too large.
 #[derive(Debug, Clone, PartialEq)]
