@@ -624,12 +624,37 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else {
             self.cancel(K_EXPIRY, i);
         }
+        self.sync_g_end(i);
+    }
+
+    /// gⁱ ends at πⁱ + Tⁱ. Under the hypotheses a hold expiry is scheduled at exactly that time
+    /// and ends gⁱ too; only otherwise is a separate event needed.
+    fn sync_g_end(&mut self, i: usize) {
+        let n = self.agents.len();
+        let a = &self.agents[i];
+        match (&a.pi, a.g_on) {
+            (Some(pi), true) => {
+                let end = pi.clone() + self.sys.holds[i].clone();
+                let by_expiry = matches!(self.queue.key(K_EXPIRY * n + i), Some(k) if *k == end);
+                if by_expiry {
+                    self.cancel(K_GEND, i);
+                } else {
+                    self.push(end, K_GEND, i);
+                }
+            }
+            _ => self.cancel(K_GEND, i),
+        }
     }
 
     fn expiry(&mut self, i: usize, t: &S) {
         self.check_piece(i, t);
         self.lemma1_check(i, 0, t, "hold expiry");
+        let a = &self.agents[i];
+        if a.g_on && matches!(&a.pi, Some(pi) if pi.clone() + self.sys.holds[i].clone() == *t) {
+            self.g_end(i, t);
+        }
         self.set_u(i, 0, t);
+        self.sync_g_end(i);
     }
 
     // ---- monitors ----------------------------------------------------------------------------
@@ -638,14 +663,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     fn k_attempt(&mut self, i: usize, t: &S) {
         self.advance_integrals(t);
         self.dirty = true;
-        let hold = self.sys.holds[i].clone();
         let a = &mut self.agents[i];
         a.pi = Some(t.clone());
         if !a.g_on {
             a.g_on = true;
             self.g_on += 1;
         }
-        self.push(t.clone() + hold, K_GEND, i);
+        // gⁱ's end is scheduled by sync_g_end once the hold expiry is known.
     }
 
     fn g_end(&mut self, i: usize, t: &S) {
