@@ -209,12 +209,10 @@ pub fn rises(t: &Table) -> Vec<Vec<(f64, f64)>> {
 }
 
 fn sigma_name(s: f64) -> String {
-    match s {
-        x if x == 10.0 => "10".into(),
-        x if x == 1e3 => "10³".into(),
-        x if x == 1e5 => "10⁵".into(),
-        x => format!("{x}"),
-    }
+    [(1e1, "10"), (1e3, "10³"), (1e5, "10⁵")]
+        .iter()
+        .find(|(v, _)| *v == s)
+        .map_or_else(|| format!("{s}"), |(_, name)| (*name).to_string())
 }
 
 /// Experiment `table1`.
@@ -223,7 +221,7 @@ fn sigma_name(s: f64) -> String {
 /// [`ReproduceError`].
 pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     let table = simulate(&rhos(), &sigmas(), opts.runs, opts.seed, opts.progress)?;
-    Ok(report(&table)?)
+    report(&table)
 }
 
 /// Text, JSON, CSV and the grouped chart of a simulated table (with the paper's 3 × 3 layout).
