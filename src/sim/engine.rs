@@ -606,8 +606,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 }
             }
         };
-        // Fast path: a failed (or in-band) attempt that keeps uⁱ changes no piece.
-        if u_tilde != 0 || u_hat != self.agents[i].u {
+        // Fast path: a failed (or in-band) attempt that keeps uⁱ changes no piece, and leaves
+        // the end of gⁱ as it was (with uⁱ ≠ 0 kept, ũₖ₋₁ = uⁱ ≠ 0, so πⁱ = tₖ₋₁ and the hold
+        // expiry is at πⁱ + Tⁱ; a redundant end-of-g event would be harmless).
+        let fast = u_tilde == 0 && u_hat == self.agents[i].u;
+        if !fast {
             // End of the current piece of agent i (old u, old π).
             self.check_piece(i, t);
             if u_tilde != 0 {
@@ -624,7 +627,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else {
             self.cancel(K_EXPIRY, i);
         }
-        self.sync_g_end(i);
+        if !fast {
+            self.sync_g_end(i);
+        }
     }
 
     /// gⁱ ends at πⁱ + Tⁱ. Under the hypotheses a hold expiry is scheduled at exactly that time
