@@ -16,12 +16,15 @@ use crate::sim::Scalar;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Which protocol decides the attempt times (a later issue adds self-triggering).
+/// Which protocol decides the attempt times.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ProtocolKind {
     /// Def:Communication: tₖⁱ uniform on [kΔⁱ, (k+1)Δⁱ).
     #[default]
     Randomized,
+    /// The deterministic self-triggered baseline ([`SelfTriggered`]); the scenario's Δⁱ are the
+    /// retry intervals Δ*.
+    SelfTriggered,
 }
 
 impl ProtocolKind {
@@ -29,6 +32,7 @@ impl ProtocolKind {
     pub fn as_str(self) -> &'static str {
         match self {
             Self::Randomized => "randomized",
+            Self::SelfTriggered => "self-triggered",
         }
     }
 }
@@ -37,6 +41,21 @@ impl ProtocolKind {
 pub trait AttemptTimes<S> {
     /// tₖⁱ, or `None` when agent i makes no more attempts.
     fn attempt(&mut self, agent: usize, slot: u64) -> Option<S>;
+    /// tₖⁱ for k = `slot` ≥ 1, chosen right after attempt k − 1 with its outcome. The default
+    /// ignores the outcome: [`AttemptTimes::attempt`].
+    fn next_attempt(
+        &mut self,
+        agent: usize,
+        slot: u64,
+        _outcome: &AttemptOutcome<'_, S>,
+    ) -> Option<S> {
+        self.attempt(agent, slot)
+    }
+    /// Whether ũₖ is held until the next attempt (self-triggering) instead of the hold Tⁱ of
+    /// eq:control-input. Default: false.
+    fn holds_until_next_attempt(&self) -> bool {
+        false
+    }
 }
 
 /// The generator of agent `agent` (0-based) for `seed`.
@@ -83,6 +102,62 @@ pub fn slot_time<S: Scalar>(slot: u64, u53: u64, delta: &S) -> S {
     (S::from_i64(slot as i64) + S::from_dyadic(u53 as i64, 53)) * delta.clone()
 }
 
+/// What the engine tells the protocol right after agent i's attempt at tₖ, before it asks for
+/// tₖ₊₁ (a self-triggered protocol chooses tₖ₊₁ from it).
+#[derive(Debug)]
+pub struct AttemptOutcome<'a, S> {
+    /// tₖ.
+    pub time: &'a S,
+    /// φₖ = 1: the attempt was not jammed.
+    pub success: bool,
+    /// aveⁱ(tₖ).
+    pub ave: &'a S,
+    /// dⁱ.
+    pub degree: usize,
+    /// ε.
+    pub epsilon: &'a S,
+}
+
+/// The self-triggered ternary protocol of de_persis_ternary_2013 / senejohnny_2015 (the
+/// baseline of the paper's first Remark), with retry interval Δ* per agent:
+///
+/// ```text
+/// t₀ⁱ = 0
+/// success at tₖ:  uⁱ = sign_ε(aveⁱ(tₖ)) on [tₖ, tₖ₊₁),  tₖ₊₁ = tₖ + max(|aveⁱ(tₖ)|, ε)/(4dⁱ)
+/// jammed at tₖ:   uⁱ = 0 on [tₖ, tₖ₊₁),                 tₖ₊₁ = tₖ + Δ*
+/// ```
+/// The input is held until the next attempt ([`AttemptTimes::holds_until_next_attempt`]), not
+/// for Tⁱ. Nothing is random: the attempt times are a function of the states, which is what a
+/// knowledgeable attacker exploits (`attack.kind = "pinpoint"`).
+#[derive(Debug, Clone)]
+pub struct SelfTriggered<S> {
+    retry: Vec<S>,
+}
+
+impl<S: Scalar> SelfTriggered<S> {
+    /// Retry intervals Δ*, one per agent.
+    pub fn new(retry: Vec<S>) -> Self {
+        Self { retry }
+    }
+}
+
+impl<S: Scalar> AttemptTimes<S> for SelfTriggered<S> {
+    fn attempt(&mut self, _agent: usize, slot: u64) -> Option<S> {
+        (slot == 0).then(S::zero)
+    }
+    fn next_attempt(&mut self, agent: usize, _slot: u64, o: &AttemptOutcome<'_, S>) -> Option<S> {
+        let wait = if o.success {
+            o.ave.abs().max_of(o.epsilon.clone()) / S::from_i64(4 * o.degree.max(1) as i64)
+        } else {
+            self.retry[agent].clone()
+        };
+        Some(o.time.clone() + wait)
+    }
+    fn holds_until_next_attempt(&self) -> bool {
+        true
+    }
+}
+
 /// Explicit attempt times, per agent (for tests and hand-checked examples).
 #[derive(Debug, Clone)]
 pub struct ExplicitAttempts<S> {
@@ -106,6 +181,44 @@ impl<S: Clone> AttemptTimes<S> for ExplicitAttempts<S> {
 mod tests {
     use super::*;
     use num_rational::BigRational;
+
+    #[test]
+    fn self_triggered_waits_by_the_rule() {
+        let mut p = SelfTriggered::<BigRational>::new(vec![BigRational::new(1.into(), 100.into())]);
+        let r = |a: i64, b: i64| BigRational::new(a.into(), b.into());
+        assert_eq!(p.attempt(0, 0), Some(r(0, 1)));
+        let (t, eps) = (r(1, 1), r(1, 50));
+        // success, |ave| = 0.3 ≥ ε, d = 3: wait 0.3/12
+        let ave = r(-3, 10);
+        let o = AttemptOutcome {
+            time: &t,
+            success: true,
+            ave: &ave,
+            degree: 3,
+            epsilon: &eps,
+        };
+        assert_eq!(p.next_attempt(0, 1, &o), Some(r(1, 1) + r(1, 40)));
+        // success inside the band: wait ε/(4d)
+        let ave = r(1, 100);
+        let o = AttemptOutcome {
+            time: &t,
+            success: true,
+            ave: &ave,
+            degree: 2,
+            epsilon: &eps,
+        };
+        assert_eq!(p.next_attempt(0, 1, &o), Some(r(1, 1) + r(1, 400)));
+        // jammed: retry after Δ*
+        let o = AttemptOutcome {
+            time: &t,
+            success: false,
+            ave: &ave,
+            degree: 2,
+            epsilon: &eps,
+        };
+        assert_eq!(p.next_attempt(0, 1, &o), Some(r(101, 100)));
+        assert!(p.holds_until_next_attempt());
+    }
 
     #[test]
     fn same_u_for_both_number_types() {

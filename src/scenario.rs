@@ -8,12 +8,13 @@
 //! [initial]
 //! x = [0.5, -0.2, 0.9, 0.1, -0.7, 0.3]
 //! [protocol]
-//! kind = "randomized"          # the default (Def:Communication)
+//! kind = "randomized"          # the default (Def:Communication); or "self-triggered" with
+//!                              # retry = "Δ*" instead of delta (hold optional)
 //! delta = "0.001"              # or one value per agent
 //! hold_divisor = "1.01"        # Tⁱ = Δⁱ/1.01; or hold = one value / one per agent
 //! epsilon = "0.02"
 //! [attack]
-//! kind = "periodic"            # none | schedule | periodic | random | aware | clairvoyant
+//! kind = "periodic"            # none | schedule | periodic | random | aware | clairvoyant | pinpoint
 //! rho = "0.8"
 //! sigma = "100000"
 //! kappa = "0.2"
@@ -425,18 +426,24 @@ impl Reader {
         let mut proto = top.table("protocol")?;
         let protocol = match proto.string("kind")?.as_deref() {
             None | Some("randomized") => ProtocolKind::Randomized,
+            Some("self-triggered") => ProtocolKind::SelfTriggered,
             Some(other) => {
                 return Err(key_err(
                     "protocol.kind",
-                    format!("unknown protocol {other:?} (known: \"randomized\")"),
+                    format!(
+                        "unknown protocol {other:?} (known: \"randomized\", \"self-triggered\")"
+                    ),
                 ))
             }
         };
-        let deltas = self.per_agent(&mut proto, "delta", "delta", n)?;
+        // The self-triggered baseline has no slots: its retry interval Δ* takes their place.
+        let self_triggered = protocol == ProtocolKind::SelfTriggered;
+        let delta_key = if self_triggered { "retry" } else { "delta" };
+        let deltas = self.per_agent(&mut proto, delta_key, delta_key, n)?;
         for (i, d) in deltas.iter().enumerate() {
             Self::hard(
-                "protocol.delta",
-                check_delta(&agent_name("delta", i, n, &deltas), d),
+                &format!("protocol.{delta_key}"),
+                check_delta(&agent_name(delta_key, i, n, &deltas), d),
             )?;
         }
         let epsilon = number("protocol.epsilon", "epsilon", &proto.require("epsilon")?)?;
@@ -448,6 +455,11 @@ impl Reader {
                     "give either hold or hold_divisor, not both",
                 ))
             }
+            // Self-triggered: the input is held until the next attempt, at least ε/(4dⁱ) after
+            // a success; Tⁱ = ε/(4dⁱ) is only what the monitors read.
+            (None, None) if self_triggered => (0..n)
+                .map(|i| &epsilon / BigRational::from_integer((4 * graph.degree(i)).into()))
+                .collect(),
             (None, None) => return Err(key_err("protocol.hold", "missing key (or hold_divisor)")),
             (Some(v), None) => {
                 let list = number_list("protocol.hold", "T", &v)?;
@@ -476,8 +488,10 @@ impl Reader {
                     check_hold(&name, t, &epsilon, graph.degree(i), &deltas[i]),
                 )?;
             }
-            let r = check_hold(&name, t, &epsilon, graph.degree(i), &deltas[i]);
-            self.hypothesis("protocol.hold", r)?;
+            if !self_triggered {
+                let r = check_hold(&name, t, &epsilon, graph.degree(i), &deltas[i]);
+                self.hypothesis("protocol.hold", r)?;
+            }
         }
         proto.finish()?;
         let attack_sec = top.table("attack")?;
@@ -702,6 +716,21 @@ impl Reader {
                     duty,
                 }
             }
+            "pinpoint" => {
+                let bound = self.bound(&mut sec, None, true)?.expect("bound");
+                let width = number("attack.width", "width", &sec.require("width")?)?;
+                if width.is_negative() {
+                    return Err(ScenarioError::Param {
+                        path: "attack.width".into(),
+                        source: ParamError::Hypothesis {
+                            name: "width".into(),
+                            value: rational_string(&width),
+                            requirement: "must be >= 0".into(),
+                        },
+                    });
+                }
+                AttackSpec::Pinpoint { bound, width }
+            }
             "schedule" => {
                 let bound = self.bound(&mut sec, None, true)?.expect("bound");
                 let (intervals, path) = match (sec.take("intervals"), sec.string("file")?) {
@@ -758,7 +787,7 @@ impl Reader {
                     "attack.kind",
                     format!(
                         "unknown attack {other:?} (known: none, schedule, periodic, random, \
-                         aware, clairvoyant)"
+                         aware, clairvoyant, pinpoint)"
                     ),
                 ))
             }

@@ -17,6 +17,7 @@
 //! | `random` (budget-clipped on/off) | fig:agent-states-deterministic-attack | [`random`] |
 //! | `aware` | eq:wiser-h-tau-1 | [`aware`] |
 //! | `clairvoyant` (negative control, outside the model) | — | [`clairvoyant`] |
+//! | `pinpoint` (against the self-triggered baseline) | Remark on senejohnny_2015 | [`pinpoint`] |
 //!
 //! The engine asks [`Attack::jammed`] and [`Attack::budget`] with nondecreasing times, so
 //! lazily generated attacks keep a cursor and never look back.
@@ -26,6 +27,7 @@ pub mod clairvoyant;
 mod lazy;
 pub mod none;
 pub mod periodic;
+pub mod pinpoint;
 pub mod random;
 pub mod schedule;
 
@@ -34,6 +36,7 @@ pub use budget::{first_budget_violation, Bucket};
 pub use clairvoyant::Clairvoyant;
 pub use none::NoAttack;
 pub use periodic::Periodic;
+pub use pinpoint::Pinpoint;
 pub use random::RandomOnOff;
 pub use schedule::{Schedule, ScheduleError};
 
@@ -126,6 +129,14 @@ pub enum AttackSpec {
         /// (κ, ρ), for the windows only.
         bound: Option<DurationBound>,
     },
+    /// Jams an interval of length ≤ `width` centred on every attempt, within the budget (the
+    /// attacker of the self-triggering Remark, which knows the deterministic attempt times).
+    Pinpoint {
+        /// (κ, ρ).
+        bound: DurationBound,
+        /// w ≥ 0.
+        width: BigRational,
+    },
 }
 
 impl AttackSpec {
@@ -138,6 +149,7 @@ impl AttackSpec {
             Self::Random { .. } => "random",
             Self::Aware { .. } => "aware",
             Self::Clairvoyant { .. } => "clairvoyant",
+            Self::Pinpoint { .. } => "pinpoint",
         }
     }
 
@@ -148,7 +160,8 @@ impl AttackSpec {
             Self::Schedule { bound, .. }
             | Self::Periodic { bound, .. }
             | Self::Random { bound, .. }
-            | Self::Aware { bound } => Some(bound),
+            | Self::Aware { bound }
+            | Self::Pinpoint { bound, .. } => Some(bound),
         }
     }
 
@@ -168,6 +181,7 @@ impl AttackSpec {
                 v.push(("duty", rational_string(duty)));
             }
             Self::Schedule { intervals, .. } => v.push(("intervals", intervals.len().to_string())),
+            Self::Pinpoint { width, .. } => v.push(("width", rational_string(width))),
             _ => {}
         }
         v
@@ -210,6 +224,11 @@ impl AttackSpec {
                 crate::sim::scalar::ratio_to_f64(frequency),
                 crate::sim::scalar::ratio_to_f64(duty),
                 seed,
+            )),
+            Self::Pinpoint { bound, width } => Box::new(Pinpoint::new(
+                S::from_ratio(bound.kappa()),
+                S::from_ratio(bound.rho()),
+                S::from_ratio(width),
             )),
             Self::Aware { bound } => Box::new(Aware::new(
                 S::from_ratio(bound.kappa()),

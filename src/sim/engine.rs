@@ -25,7 +25,7 @@ use super::window::Windows;
 use super::{tolerance, Scalar};
 use crate::attack::{Attack, AttemptContext};
 use crate::graph::Graph;
-use crate::protocol::AttemptTimes;
+use crate::protocol::{AttemptOutcome, AttemptTimes};
 use std::cmp::Ordering;
 
 /// The deterministic data of a run, in the engine's number type.
@@ -573,8 +573,19 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 a.phi_acc = false;
             }
         }
-        // Draw tₖ₊₁ now (the agent selects it at tₖ).
-        let next = self.times.attempt(i, k + 1);
+        // Draw tₖ₊₁ now (the agent selects it at tₖ; a self-triggered agent from φₖ and aveⁱ(tₖ)).
+        let ave = self.ave_at(i, t);
+        let next = self.times.next_attempt(
+            i,
+            k + 1,
+            &AttemptOutcome {
+                time: t,
+                success: phi,
+                ave: &ave,
+                degree: self.sys.graph.degree(i),
+                epsilon: &self.sys.epsilon,
+            },
+        );
         self.pending[i] = next.clone();
         self.agents[i].slot = k + 1;
         if let Some(tn) = &next {
@@ -584,7 +595,6 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             return;
         }
         let hold = self.sys.holds[i].clone();
-        let ave = self.ave_at(i, t);
         let u_tilde: i8 = if phi && ave.abs() >= *self.eps() {
             if ave > S::zero() {
                 1
@@ -594,7 +604,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else {
             0
         };
+        let hold_next = self.times.holds_until_next_attempt();
         let (u_hat, t_tilde) = match (&self.agents[i].prev, u_tilde) {
+            // Self-triggering: ũₖ is held until tₖ₊₁, with no hold expiry.
+            _ if hold_next => (u_tilde, t.clone() + hold.clone()),
             (_, ut) if ut != 0 => (ut, t.clone() + hold.clone()),
             (None, _) => (0, t.clone() + hold.clone()),
             (Some((tp, utp)), _) => {
@@ -622,7 +635,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             self.check_piece(i, t);
         }
         self.agents[i].prev = Some((t.clone(), u_tilde));
-        if u_hat != 0 && !matches!(&next, Some(tn) if t_tilde >= *tn) {
+        if u_hat != 0 && !hold_next && !matches!(&next, Some(tn) if t_tilde >= *tn) {
             self.push(t_tilde, K_EXPIRY, i);
         } else {
             self.cancel(K_EXPIRY, i);

@@ -1,7 +1,7 @@
 //! Scenario-level entry points: one replicate with a seed, in `f64` or exactly.
 use super::engine::{simulate, Outcome, RunOptions, System};
 use super::Scalar;
-use crate::protocol::RandomizedAttempts;
+use crate::protocol::{ProtocolKind, RandomizedAttempts, SelfTriggered};
 use crate::scenario::Scenario;
 use num_rational::BigRational;
 
@@ -46,11 +46,11 @@ impl Scenario {
     }
 }
 
-/// One replicate of `scenario` with `seed` in the number type S: the randomized protocol with
-/// one stream per (seed, agent), the scenario's attacker, all monitors on.
+/// One replicate of `scenario` with `seed` in the number type S: the scenario's protocol (the
+/// randomized one with one stream per (seed, agent), or the deterministic self-triggered
+/// baseline with retry Δ* = the scenario's Δⁱ), the scenario's attacker, all monitors on.
 pub fn run<S: Scalar>(scenario: &Scenario, seed: u64, cfg: &RunConfig) -> Outcome<S> {
     let sys = scenario.system::<S>();
-    let times = RandomizedAttempts::new(seed, sys.deltas.clone());
     let mut attack = scenario.attack.build::<S>(seed, scenario.common_delta());
     let horizon = cfg.horizon.as_ref().unwrap_or(&scenario.horizon);
     let opts = RunOptions {
@@ -60,7 +60,16 @@ pub fn run<S: Scalar>(scenario: &Scenario, seed: u64, cfg: &RunConfig) -> Outcom
         trace: cfg.trace,
         max_violations_per_claim: cfg.max_violations_per_claim,
     };
-    simulate(&sys, times, attack.as_mut(), &opts)
+    match scenario.protocol {
+        ProtocolKind::Randomized => {
+            let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+            simulate(&sys, times, attack.as_mut(), &opts)
+        }
+        ProtocolKind::SelfTriggered => {
+            let times = SelfTriggered::new(sys.deltas.clone());
+            simulate(&sys, times, attack.as_mut(), &opts)
+        }
+    }
 }
 
 /// [`run`] in `f64` (the fast path).
