@@ -24,8 +24,8 @@ enum Command {
     Check(check_cmd::CheckArgs),
     /// Run the instrumented event-driven simulator on a scenario.
     Simulate(simulate_cmd::SimulateArgs),
-    /// Reproduce the paper's numerical section (Table 1, Figures 5-7, the remark on T) with
-    /// JSON summaries, CSV data and SVG plots.
+    /// Reproduce the paper's numerical section (Table 1, Figures 5-7, the remark on T) and the
+    /// self-triggered baseline, with JSON summaries, CSV data and SVG plots.
     Reproduce(reproduce_cmd::ReproduceArgs),
 }
 

@@ -14,7 +14,7 @@ use std::time::Instant;
 /// Arguments of `jamcheck reproduce`.
 #[derive(Args, Debug)]
 pub struct ReproduceArgs {
-    /// Which experiment: table1, fig5, fig6, fig7, hold or all.
+    /// Which experiment: table1, fig5, fig6, fig7, hold, baseline or all.
     #[arg(default_value = "all")]
     experiment: String,
     /// Monte Carlo runs per Table 1 cell (fig7 and hold use min(runs, 10) seeds).

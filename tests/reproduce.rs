@@ -1,6 +1,11 @@
 //! `jamcheck reproduce`: the shape of Table 1 on a reduced run, the figures' key numbers, and
 //! SVGs that parse as XML and contain the series they claim.
-use jamcheck::reproduce::{self, fig5, fig6, table1, Experiment, NoProgress, Options};
+use jamcheck::attack::first_budget_violation;
+use jamcheck::protocol::ProtocolKind;
+use jamcheck::reproduce::{self, baseline, fig5, fig6, table1, Experiment, NoProgress, Options};
+use jamcheck::scenario::Scenario;
+use jamcheck::sim::{run_f64, Claim, RunConfig};
+use num_rational::BigRational;
 use std::process::Command;
 
 const SEED: u64 = 1;
@@ -236,4 +241,116 @@ fn cli_writes_json_csv_and_prints_one_json_object() {
         .unwrap();
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown experiment"));
+}
+
+/// The pinpoint attacker against the deterministic self-triggered protocol: every attempt is
+/// blocked, the budget monitor stays quiet, and the exact re-check of Assumption 1 on the
+/// intervals it produced holds; its frequency breaks eq:condition-for-duration-and-freq.
+#[test]
+fn pinpoint_respects_assumption1_and_blocks_every_self_triggered_attempt() {
+    let p = baseline::pinpoint_run(5).unwrap();
+    assert!(p.attempts > 1000, "{} attempts", p.attempts);
+    assert_eq!(p.successes, 0);
+    assert!(p.log.iter().all(|l| l.jammed));
+    assert_eq!(p.t_consensus, None);
+    assert_eq!(p.monitor_violations, 0);
+    assert_eq!(p.exact_violation, None);
+    let sigma = p.intervals.len() as f64 / 5.0;
+    assert!(0.05 + sigma * 0.01 >= 1.0, "σ = {sigma}");
+}
+
+/// A budget that binds (w = Δ*: the retries would need the channel jammed all the time while
+/// ρ = 0.05): the intervals shrink, down to [t, t], but still cover every attempt, and
+/// Assumption 1 holds exactly.
+#[test]
+fn pinpoint_with_a_binding_budget_still_blocks_everything_within_assumption1() {
+    let text = r#"
+        [graph]
+        edges = [[1,2],[2,3],[3,4],[4,5],[5,6],[6,1],[1,4]]
+        [initial]
+        x = ["0.9", "-0.4", "0.6", "-0.8", "0.3", "-0.1"]
+        [protocol]
+        kind = "self-triggered"
+        retry = "0.01"
+        epsilon = "0.02"
+        [attack]
+        kind = "pinpoint"
+        kappa = "0.2"
+        rho = "0.05"
+        width = "0.01"
+        [run]
+        horizon = "10"
+        seed = 1
+    "#;
+    let s = Scenario::parse(text, None, false).unwrap();
+    assert_eq!(s.protocol, ProtocolKind::SelfTriggered);
+    // Without a hold the monitors read Tⁱ = ε/(4dⁱ).
+    assert_eq!(
+        s.holds[0],
+        s.epsilon.clone() / BigRational::from_integer(12.into())
+    );
+    let cfg = RunConfig {
+        trace: true,
+        ..RunConfig::default()
+    };
+    let o = run_f64(&s, 1, &cfg);
+    assert_eq!(o.successes.iter().sum::<u64>(), 0);
+    assert_eq!(o.t_consensus, None);
+    assert_eq!(o.record.count(Claim::Assumption1), 0);
+    let iv = &o.trace.as_ref().unwrap().attacks;
+    let lens: Vec<f64> = iv.iter().map(|(a, e)| e - a).collect();
+    assert!(
+        lens[0] > 0.009 && lens.iter().any(|l| *l < 0.001),
+        "{lens:?}"
+    );
+    let exact: Vec<(BigRational, BigRational)> = iv
+        .iter()
+        .map(|&(a, e)| {
+            let a = BigRational::from_float(a).unwrap();
+            let tau = BigRational::from_float(e).unwrap() - &a;
+            (a, tau)
+        })
+        .collect();
+    let b = baseline::pinpoint_bound();
+    // Float rounding of the clipped ends may leave the exact budget a few ulps below 0; the
+    // monitor's tolerance (tolerance::BUDGET_ABS) allows that, and so does this check.
+    if let Some((k, v)) = first_budget_violation(b.kappa(), b.rho(), &exact) {
+        assert!(
+            v > BigRational::new((-1).into(), 1_000_000_000_000i64.into()),
+            "{k}: {v}"
+        );
+    }
+}
+
+#[test]
+fn baseline_randomized_reaches_consensus_where_self_triggered_cannot() {
+    let out = baseline::run(&Options {
+        runs: 3,
+        ..Options::default()
+    })
+    .unwrap();
+    let s = &out.summary;
+    assert_eq!(s["pinpoint"]["all_blocked"], true);
+    assert!(s["pinpoint"]["rho_plus_sigma_retry"].as_f64().unwrap() >= 1.0);
+    for case in s["randomized_same_budget"].as_array().unwrap() {
+        assert_eq!(case["reached"], case["runs"], "{case}");
+    }
+    // Without attack the self-triggered protocol needs far fewer transmissions.
+    let t = s["tradeoff"].as_array().unwrap();
+    let st = t[0]["self_triggered"]["attempts"].as_f64().unwrap();
+    let rnd = t[0]["randomized"]["mean_attempts"].as_f64().unwrap();
+    assert!(st * 3.0 < rnd, "{st} vs {rnd}");
+    for name in [
+        "baseline-trajectories.svg",
+        "baseline-tc.svg",
+        "baseline-attempts.svg",
+    ] {
+        let doc = roxmltree::Document::parse(svg_of(&out, name)).expect("SVG is XML");
+        assert!(
+            texts(&doc)
+                .iter()
+                .any(|x| x.contains("self-triggered") || x.contains("Self-triggered")),
+            "{name}"
+        );
+    }
 }

@@ -8,6 +8,7 @@
 //! | `fig6` | fig:agent-states-wiser-attack | [`fig6`] |
 //! | `fig7` | figure:rho-effect | [`fig7`] |
 //! | `hold` | the last Remark: Tⁱ = Δⁱ/2.1 against Δⁱ/1.01 | [`hold`] |
+//! | `baseline` | the Remarks on self-triggering (senejohnny_2015, de_persis_ternary_2013) | [`baseline`] |
 //!
 //! Every experiment returns an [`Output`]: a JSON summary, a text report, and named files (CSV
 //! data and SVG figures) that the caller writes with [`write_atomic`]. Monte Carlo replicates
@@ -18,6 +19,7 @@
 //! Our topology and initial states stand in for the paper's fig:network_topology, which we do
 //! not have (see the presets), so absolute numbers differ from the paper's; the comparisons
 //! are about shape (how t_C moves with ρ, σ, κ and Tⁱ).
+pub mod baseline;
 pub mod fig5;
 pub mod fig6;
 pub mod fig7;
@@ -47,16 +49,19 @@ pub enum Experiment {
     Fig7,
     /// The remark on Tⁱ.
     Hold,
+    /// The self-triggered baseline and the pinpoint attacker.
+    Baseline,
 }
 
 impl Experiment {
     /// Every experiment, in the order `all` runs them.
-    pub const ALL: [Experiment; 5] = [
+    pub const ALL: [Experiment; 6] = [
         Experiment::Table1,
         Experiment::Fig5,
         Experiment::Fig6,
         Experiment::Fig7,
         Experiment::Hold,
+        Experiment::Baseline,
     ];
 
     /// The command-line name (also the file stem of its outputs).
@@ -67,6 +72,7 @@ impl Experiment {
             Self::Fig6 => "fig6",
             Self::Fig7 => "fig7",
             Self::Hold => "hold",
+            Self::Baseline => "baseline",
         }
     }
 }
@@ -204,6 +210,7 @@ pub fn run(exp: Experiment, opts: &Options<'_>) -> Result<Output, ReproduceError
         Experiment::Fig6 => fig6::run(opts),
         Experiment::Fig7 => fig7::run(opts),
         Experiment::Hold => hold::run(opts),
+        Experiment::Baseline => baseline::run(opts),
     }
 }
 

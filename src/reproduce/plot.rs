@@ -263,6 +263,8 @@ pub struct Bar {
     pub error: f64,
     /// A reference value to compare with (the paper's).
     pub reference: Option<f64>,
+    /// A short text drawn above the bar (e.g. "∞" for a run that never reached consensus).
+    pub note: Option<String>,
 }
 
 /// A grouped bar chart: `groups[g][m]` is member m of group g; `members` names (and colours)
@@ -342,7 +344,7 @@ pub fn grouped_bars(
                 });
             chart
                 .draw_series(groups.iter().enumerate().filter_map(|(g, bars)| {
-                    bars.get(m).map(|b| {
+                    bars.get(m).filter(|b| b.error > 0.0).map(|b| {
                         ErrorBar::new_vertical(
                             left(g) + w / 2.0,
                             b.value - b.error,
@@ -354,6 +356,23 @@ pub fn grouped_bars(
                     })
                 }))
                 .map_err(err)?;
+        }
+        for (g, bars) in groups.iter().enumerate() {
+            for (m, b) in bars.iter().enumerate() {
+                if let Some(note) = &b.note {
+                    let x = g as f64 + 0.1 + w * m as f64 + w / 2.0;
+                    let (px, py) = chart.backend_coord(&(x, b.value));
+                    root.draw(&Text::new(
+                        note.clone(),
+                        (px, py - 4),
+                        ("sans-serif", 15)
+                            .into_font()
+                            .color(&color(m))
+                            .pos(Pos::new(HPos::Center, VPos::Bottom)),
+                    ))
+                    .map_err(err)?;
+                }
+            }
         }
         let refs: Vec<(f64, f64)> = groups
             .iter()

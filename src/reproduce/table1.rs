@@ -432,6 +432,7 @@ pub fn report(table: &Table) -> Result<Output, ReproduceError> {
                     value: if m[i][j].is_finite() { m[i][j] } else { 0.0 },
                     error: if sd[i][j].is_finite() { sd[i][j] } else { 0.0 },
                     reference: paper_cell(i, j).map(|p| p.0),
+                    note: None,
                 })
                 .collect()
         })

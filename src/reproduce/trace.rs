@@ -6,7 +6,7 @@
 //! uniform grid of step h draws every trajectory within h of the truth.
 use super::plot::{color, Line};
 use crate::attack::{Attack, AttemptContext, BudgetViolation};
-use crate::protocol::RandomizedAttempts;
+use crate::protocol::{ProtocolKind, RandomizedAttempts, SelfTriggered};
 use crate::scenario::Scenario;
 use crate::sim::{simulate, Outcome, RunOptions, Trace};
 
@@ -72,11 +72,19 @@ impl Attack<f64> for Observed {
 /// times and attacker), with the trajectories traced and every attempt logged.
 pub fn observed_run(scenario: &Scenario, seed: u64) -> (Outcome<f64>, Vec<AttemptLog>) {
     let sys = scenario.system::<f64>();
-    let times = RandomizedAttempts::new(seed, sys.deltas.clone());
     let mut attack = Observed::new(scenario.attack.build::<f64>(seed, scenario.common_delta()));
     let mut opts = RunOptions::new(crate::sim::scalar::ratio_to_f64(&scenario.horizon));
     opts.trace = true;
-    let out = simulate(&sys, times, &mut attack, &opts);
+    let out = match scenario.protocol {
+        ProtocolKind::Randomized => {
+            let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+            simulate(&sys, times, &mut attack, &opts)
+        }
+        ProtocolKind::SelfTriggered => {
+            let times = SelfTriggered::new(sys.deltas.clone());
+            simulate(&sys, times, &mut attack, &opts)
+        }
+    };
     (out, attack.log)
 }
 
