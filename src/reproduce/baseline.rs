@@ -157,8 +157,14 @@ pub fn pinpoint_run(horizon: i64) -> Result<PinpointRun, ReproduceError> {
     })
 }
 
-/// One attack condition of the trade-off part: (label, attack, ρ, σ).
-fn conditions() -> Result<Vec<(String, AttackSpec, Option<(f64, f64)>)>, ReproduceError> {
+/// An attack condition of the trade-off part: (label, attack, (ρ, σ) when periodic).
+type Condition = (String, AttackSpec, Option<(f64, f64)>);
+
+/// (t_C, attempts) of one run.
+type RunResult = (Option<f64>, u64);
+
+/// The attack conditions of the trade-off part.
+fn conditions() -> Result<Vec<Condition>, ReproduceError> {
     let mut v = vec![(
         "no attack".to_string(),
         AttackSpec::None { bound: None },
@@ -220,7 +226,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     );
     let cfg = RunConfig::default();
     let seeds = opts.few_seeds();
-    let same_budget: Vec<(String, Vec<(Option<f64>, u64)>)> = [
+    let same_budget: Vec<(String, Vec<RunResult>)> = [
         ("randomized vs aware".to_string(), aware.clone()),
         (
             format!("randomized vs periodic σ = {}", sigma_same),
@@ -229,7 +235,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     ]
     .into_iter()
     .map(|(label, s)| {
-        let r: Vec<(Option<f64>, u64)> = (0..seeds)
+        let r: Vec<RunResult> = (0..seeds)
             .into_par_iter()
             .map(|r| {
                 let o = run_f64(&s, opts.seed + r, &cfg);
@@ -260,7 +266,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         .flat_map(|c| std::iter::once((c, true, 0)).chain((0..seeds).map(move |r| (c, false, r))))
         .collect();
     opts.progress.begin("tradeoff", tasks.len() as u64);
-    let results: Vec<(Option<f64>, u64)> = tasks
+    let results: Vec<RunResult> = tasks
         .par_iter()
         .map(|&(c, self_trig, r)| {
             let base = if self_trig { st.clone() } else { rnd.clone() };
