@@ -9,7 +9,12 @@ use std::process::ExitCode;
 
 /// The embedded default suite: the paper's two examples and a scenario where the bounds are
 /// far from vacuous.
-pub const DEFAULT_SUITE: &[&str] = &["paper-deterministic", "paper-aware", "nonvacuous"];
+pub const DEFAULT_SUITE: &[&str] = &[
+    "paper-deterministic",
+    "paper-aware",
+    "nonvacuous",
+    "nonvacuous-aware",
+];
 
 /// Arguments of `jamcheck check`.
 #[derive(clap::Args, Debug)]

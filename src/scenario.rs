@@ -57,6 +57,11 @@ pub const PRESETS: &[(&str, &str)] = &[
     ),
     ("paper-aware", include_str!("../presets/paper-aware.toml")),
     ("nonvacuous", include_str!("../presets/nonvacuous.toml")),
+    (
+        "nonvacuous-aware",
+        include_str!("../presets/nonvacuous-aware.toml"),
+    ),
+    ("aware-gamma2", include_str!("../presets/aware-gamma2.toml")),
 ];
 
 /// Why a scenario cannot be used.

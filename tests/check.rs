@@ -226,3 +226,35 @@ fn check_cli_exit_codes_and_json() {
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }
+
+/// The checker catches a wrong step in the paper's proof (proofs/lemma2.md, erratum E2): with
+/// κ = 1/5, ρ = 4/5, Δ = 3/5 (γ = 2, 2q^γ = 2/2025) Lemma 2 itself holds, but the appendix's
+/// eq:last-prob — the *last* attempt of a window succeeds with conditional probability
+/// ≥ 2q^γ — fails in the low-budget stratum, where the budget refills during the first slot and
+/// the attacker jams the whole last slot: 0 successes in ≈ 16 000 windows.
+#[test]
+fn wrong_proof_step_eq_last_prob_is_caught() {
+    let r = check_scenario(&Scenario::preset("aware-gamma2", false).unwrap(), &cfg(200));
+    assert!(verdicts(&r, "lemma2").iter().all(|v| *v == Verdict::Holds));
+    let last: Vec<_> = r
+        .checks
+        .iter()
+        .filter(|c| c.claim == "lemma2_last_attempt")
+        .collect();
+    assert_eq!(last.len(), 6 * 4);
+    for c in &last {
+        let low = c.stratum.as_deref() == Some("b/κ ∈ [0, 0.25)");
+        if low {
+            assert_eq!(
+                c.verdict,
+                Verdict::Violated,
+                "agent {:?}: {}",
+                c.agent,
+                c.note
+            );
+            assert_eq!(c.successes, 0);
+        } else {
+            assert_eq!(c.verdict, Verdict::Holds, "{:?} {:?}", c.agent, c.stratum);
+        }
+    }
+}

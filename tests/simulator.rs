@@ -278,6 +278,55 @@ fn lemma1_violated_when_hold_exceeds_delta_by_hand() {
     );
 }
 
+/// A planted violation of the Lyapunov inequality eq:integral-ineq. With T = 3/2 > Δ = 1
+/// (outside KeyLemma) agent 1 succeeds at t₀ = 0.99 with ave = 31.1 ≥ ε = 30, then its attempts
+/// at 1.2 and 2.01 are jammed, so u¹ drops to 0 at 2.01 (the Lemma 1 violation) while
+/// g¹ = 1[t − π < T] stays 1 until π + T = 2.49. By hand: α = ε − 2dT = 30 − 3 = 27,
+/// V(0) = ½·31.1² = 483.605; agent 1 moves for s = 1.02 towards agent 2 (|ave| = 30.08 ≥ ε
+/// after it, so x stays outside D_ε), hence
+/// V(2.49) = ½·30.08² = 452.4032 > V(0) − αG(2.49) = 483.605 − 27·1.5 = 443.105.
+#[test]
+fn lyapunov_violated_when_hold_exceeds_delta_by_hand() {
+    let sys = two_agents([r(0, 1), r(311, 10)], r(1, 1), r(3, 2), r(30, 1));
+    let mut a = jam(&[(r(1, 1), r(12, 10)), (r(2, 1), r(22, 10))]);
+    let o = run_explicit(
+        &sys,
+        &[r(99, 100), r(12, 10), r(201, 100), r(39, 10)],
+        &[],
+        &mut a,
+        r(3, 1),
+    );
+    assert!(o.record.count(Claim::Lemma1) >= 1);
+    assert!(
+        o.record.count(Claim::Lyapunov) >= 1,
+        "{:?} G = {} α = {} V0 = {} x = {:?} end = {}",
+        o.record.violations(),
+        o.active_time,
+        o.alpha,
+        o.v0,
+        o.final_x,
+        o.end_time
+    );
+    let v = o
+        .record
+        .violations()
+        .iter()
+        .find(|v| v.claim == Claim::Lyapunov)
+        .unwrap();
+    assert!(v.time <= r(249, 100), "{v:?}");
+    // Inside the hypotheses (T = 9/10 < Δ) the same attempts give no violation at all.
+    let sys = two_agents([r(0, 1), r(311, 10)], r(1, 1), r(9, 10), r(30, 1));
+    let mut a = jam(&[(r(1, 1), r(12, 10)), (r(2, 1), r(22, 10))]);
+    let o = run_explicit(
+        &sys,
+        &[r(99, 100), r(12, 10), r(201, 100), r(39, 10)],
+        &[],
+        &mut a,
+        r(3, 1),
+    );
+    assert_eq!(o.record.total(), 0, "{:?}", o.record.violations());
+}
+
 #[test]
 fn lemma1_violated_when_hold_exceeds_delta() {
     // The scenario-level planted violation: Tⁱ = 1.5Δⁱ is refused, and reported when allowed.
@@ -562,4 +611,121 @@ fn scenario_errors_name_the_problem() {
         e.to_string().starts_with("initial.x: expected 6 values"),
         "{e}"
     );
+}
+
+/// t_C is the exact first entry inf{t : x(t) ∈ D_ε}: on random exact scenarios (path of 3
+/// agents, random rational states, attempt times and jamming schedules) the engine's t_C equals
+/// a brute-force computation from the trajectory (on each piece between input changes every
+/// aveⁱ is linear, so {t : |aveⁱ(t)| < ε ∀i} is an open interval computed directly).
+/// Regression for a stale crossing event that skipped the end-of-instant bookkeeping.
+#[test]
+fn consensus_time_matches_brute_force_first_entry() {
+    use rand::{Rng, SeedableRng};
+    fn first_entry(
+        g: &Graph,
+        x0: &[BigRational],
+        trace: &[(BigRational, u32, BigRational, i8)],
+        eps: &BigRational,
+        end: &BigRational,
+    ) -> Option<BigRational> {
+        let n = g.n();
+        let mut times: Vec<BigRational> = trace.iter().map(|e| e.0.clone()).collect();
+        times.push(end.clone());
+        times.sort();
+        times.dedup();
+        let mut rows = trace.to_vec();
+        rows.sort_by(|a, b| a.0.cmp(&b.0));
+        let (mut u, mut x, mut idx) = (vec![0i8; n], x0.to_vec(), 0);
+        let mut t_prev = r(0, 1);
+        for w in 0..times.len() {
+            let t = &times[w];
+            for i in 0..n {
+                x[i] = &x[i] + BigRational::from_integer((u[i] as i64).into()) * (t - &t_prev);
+            }
+            t_prev = t.clone();
+            while idx < rows.len() && rows[idx].0 == *t {
+                u[rows[idx].1 as usize] = rows[idx].3;
+                idx += 1;
+            }
+            if w + 1 == times.len() {
+                break;
+            }
+            let (mut lo, mut hi, mut empty) = (t.clone(), times[w + 1].clone(), false);
+            for i in 0..n {
+                let (mut a, mut m) = (r(0, 1), 0i64);
+                for &j in g.neighbors(i) {
+                    a = a + &x[j as usize] - &x[i];
+                    m += u[j as usize] as i64 - u[i] as i64;
+                }
+                if m == 0 {
+                    empty |= a.clone().abs() >= *eps;
+                    continue;
+                }
+                let mm = BigRational::from_integer(m.into());
+                let s1 = t + (eps - &a) / &mm;
+                let s2 = t + (-eps.clone() - &a) / &mm;
+                let (l, h) = if s1 < s2 { (s1, s2) } else { (s2, s1) };
+                if l > lo {
+                    lo = l;
+                }
+                if h < hi {
+                    hi = h;
+                }
+            }
+            if !empty && lo < hi {
+                return Some(lo);
+            }
+        }
+        None
+    }
+    let mut mismatches = Vec::new();
+    for seed in 0..600u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let g = Graph::path(3);
+        let eps = r(1, 1);
+        let x0: Vec<BigRational> = (0..3).map(|_| r(rng.random_range(-12..=12), 8)).collect();
+        let slots = 12u64;
+        let times: Vec<Vec<BigRational>> = (0..3)
+            .map(|_| {
+                (0..slots)
+                    .map(|k| r(k as i64 * 20 + rng.random_range(0..20), 20))
+                    .collect()
+            })
+            .collect();
+        let sys = System {
+            graph: g.clone(),
+            x0: x0.clone(),
+            deltas: vec![r(1, 1); 3],
+            holds: vec![r(1, 5); 3],
+            epsilon: eps.clone(),
+            gammas: vec![1; 3],
+        };
+        let mut opts = RunOptions::new(r(slots as i64, 1));
+        opts.trace = true;
+        let mut att: Box<dyn Attack<BigRational>> = if seed % 2 == 0 {
+            Box::new(NoAttack::new(r(0, 1)))
+        } else {
+            let (mut iv, mut a) = (vec![], 0i64);
+            for _ in 0..6 {
+                a += rng.random_range(1..30);
+                let l = rng.random_range(0..10);
+                iv.push((r(a, 20), r(a + l, 20)));
+                a += l;
+            }
+            Box::new(Schedule::new(r(1000, 1), r(1, 2), iv))
+        };
+        let o = simulate(&sys, ExplicitAttempts::new(times), att.as_mut(), &opts);
+        let hz = r(slots as i64, 1);
+        let end = if o.t_settle.is_some() {
+            &hz + r(1, 1)
+        } else {
+            hz.clone()
+        };
+        let fe = first_entry(&g, &x0, &o.trace.as_ref().unwrap().states, &eps, &end)
+            .filter(|v| *v <= hz);
+        if fe != o.t_consensus || o.record.total() > 0 {
+            mismatches.push((seed, fe, o.t_consensus.clone()));
+        }
+    }
+    assert!(mismatches.is_empty(), "{mismatches:?}");
 }

@@ -72,6 +72,8 @@ struct AgentData {
     windows: u64,
     hits: u64,
     strata: [(u64, u64); STRATA],
+    /// (successes of the window's last attempt, windows) per budget stratum (eq:last-prob).
+    last_strata: [(u64, u64); STRATA],
     /// The φ̂ bits (needed for the prefix sums of Proposition 3).
     prefix: Vec<bool>,
 }
@@ -127,6 +129,10 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
                 a.strata[s].1 += 1;
                 if b {
                     a.strata[s].0 += 1;
+                }
+                a.last_strata[s].1 += 1;
+                if w.last_phi[i].get(k) {
+                    a.last_strata[s].0 += 1;
                 }
                 if k < prefix_len {
                     a.prefix.push(b);
@@ -187,12 +193,31 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
         b.set_message(scenario.name.clone());
         b
     });
+    // Sequential mode looks at the data after R = 50, 100, 200, … replicates; the family-wise
+    // α is split over the K planned looks (Bonferroni over looks), so stopping at the first
+    // look that decides everything keeps the error rate ≤ α.
+    let looks = if cfg.until_decided {
+        let mut k = 1u32;
+        let mut size = BATCH;
+        while size < cfg.replicates {
+            size = size.saturating_mul(2);
+            k += 1;
+        }
+        k
+    } else {
+        1
+    };
+    let look_cfg = CheckConfig {
+        alpha: cfg.alpha / f64::from(looks),
+        ..cfg.clone()
+    };
+    let cfg = &look_cfg;
     let mut reps: Vec<Replicate> = Vec::new();
     let mut report;
     loop {
         let done = reps.len() as u64;
         let next = if cfg.until_decided {
-            (done + BATCH.max(done)).min(cfg.replicates)
+            (done + if done == 0 { BATCH } else { done }).min(cfg.replicates)
         } else {
             cfg.replicates
         };
@@ -265,8 +290,7 @@ fn evaluate(
                         Some(i + 1),
                         None,
                         l2.clone(),
-                        hits,
-                        windows,
+                        (hits, windows),
                         "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ 2q^γ (Lemma:Positive-prob)",
                     ));
                     for s in 0..STRATA {
@@ -280,10 +304,30 @@ fn evaluate(
                             Some(i + 1),
                             Some(stratum_label(s)),
                             l2.clone(),
-                            k,
-                            t,
+                            (k, t),
                             "windows starting with this attacker budget",
                         ));
+                    }
+                    if w.gamma_u64().is_some_and(|g| g >= 2) {
+                        // The appendix reduces Lemma 2 to eq:last-prob: the *last* attempt of
+                        // each window succeeds with conditional probability ≥ 2q^γ. That step
+                        // is false for γ ≥ 2 (proofs/lemma2.md, E2): a low budget at the window
+                        // start refills by the last slot, which is then jammed to the end.
+                        for s in 0..STRATA {
+                            let (k, t) = reps
+                                .iter()
+                                .map(|r| r.agents[i].last_strata[s])
+                                .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+                            checks.push(Check::frequency(
+                                name,
+                                "lemma2_last_attempt",
+                                Some(i + 1),
+                                Some(stratum_label(s)),
+                                l2.clone(),
+                                (k, t),
+                                "eq:last-prob, an intermediate step of the appendix proof (false for γ ≥ 2: proofs/lemma2.md E2)",
+                            ));
+                        }
                     }
                     if let Ok(paper) = tail(TailKind::Paper, &l2, &nm.0, nm.1) {
                         checks.push(Check::frequency(
@@ -292,8 +336,7 @@ fn evaluate(
                             Some(i + 1),
                             None,
                             paper,
-                            prefix_ok,
-                            prefix_trials,
+                            (prefix_ok, prefix_trials),
                             format!(
                                 "P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}] (eq:LowerBoundResult)"
                             ),
@@ -306,8 +349,7 @@ fn evaluate(
                             Some(i + 1),
                             None,
                             bin,
-                            prefix_ok,
-                            prefix_trials,
+                            (prefix_ok, prefix_trials),
                             format!(
                                 "P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}] ≥ P[Bin(N, 2q^γ) ≥ M]"
                             ),
@@ -323,8 +365,7 @@ fn evaluate(
                         Some(i + 1),
                         None,
                         p.clone(),
-                        hits,
-                        windows,
+                        (hits, windows),
                         "P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂ (proposition:persistency_async)",
                     ));
                     checks.push(Check::frequency(
@@ -333,8 +374,7 @@ fn evaluate(
                         Some(i + 1),
                         None,
                         pp.clone(),
-                        hits,
-                        windows,
+                        (hits, windows),
                         "P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ (proofs/prop1-improved.md)",
                     ));
                     if let Ok(t) = tail(TailKind::Binomial, &pp, &nm.0, nm.1) {
@@ -344,8 +384,7 @@ fn evaluate(
                             Some(i + 1),
                             None,
                             t,
-                            prefix_ok,
-                            prefix_trials,
+                            (prefix_ok, prefix_trials),
                             format!(
                                 "P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}] ≥ P[Bin(N, p_det⁺) ≥ M]"
                             ),
@@ -360,25 +399,15 @@ fn evaluate(
         .filter(|&j| checks[j].pvalue.is_some())
         .collect();
     let family = checks.len();
+    // Holm on f64 values that are certainly ≥ the p-values, so every rejection is certain
+    // and the step-down stops at the first hypothesis that is not certainly rejected.
     let pv: Vec<f64> = idx
         .iter()
-        .map(|&j| {
-            checks[j]
-                .pvalue
-                .as_ref()
-                .map(|p| p.hi_approx())
-                .unwrap_or(1.0)
-        })
+        .map(|&j| checks[j].pvalue.as_ref().map(|p| p.hi_up()).unwrap_or(1.0))
         .collect();
     let holm = holm_reject(&pv, cfg.alpha);
     for (pos, &j) in idx.iter().enumerate() {
-        let (_, level) = holm[pos];
-        // Reject only when the certified enclosure is below the level.
-        let certain = checks[j]
-            .pvalue
-            .as_ref()
-            .is_some_and(|p| p.certainly_at_most(level));
-        let rejected = holm[pos].0 && certain;
+        let (rejected, level) = holm[pos];
         checks[j].decide(rejected, level, cfg.alpha, family);
     }
     for c in checks.iter_mut().filter(|c| c.pvalue.is_none()) {

@@ -113,15 +113,14 @@ pub struct Check {
 }
 
 impl Check {
-    /// A frequency check before the multiple-testing step.
+    /// A frequency check before the multiple-testing step: `(successes, trials)` observed.
     pub fn frequency(
         scenario: &str,
         claim: &str,
         agent: Option<usize>,
         stratum: Option<String>,
         bound: Certified,
-        successes: u64,
-        trials: u64,
+        (successes, trials): (u64, u64),
         note: impl Into<String>,
     ) -> Self {
         let pvalue = (trials > 0 && bound.is_positive())

@@ -326,31 +326,37 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             if kind != K_ATTEMPT {
                 self.queue.pop();
             }
+            // A crossing that was moved or cancelled by another event of this instant is
+            // stale: skip its handler, but still fall through to the end-of-instant block
+            // below, which may be due for the changes made earlier at this very instant.
+            let mut stale = false;
             if kind == K_CROSS {
                 match &self.agents[i].cross {
-                    None => continue,
+                    None => stale = true,
                     Some(c) if *c > t => {
                         let c = c.clone();
                         self.queue.set(slot, c);
-                        continue;
+                        stale = true;
                     }
                     _ => {}
                 }
             }
-            self.events += 1;
-            if !self.frozen {
-                match kind {
-                    K_ATTEMPT => self.attempt(i, &t),
-                    K_EXPIRY => self.expiry(i, &t),
-                    K_GEND => self.g_end(i, &t),
-                    K_CROSS => self.crossing(i, &t),
-                    _ => self.window_start(i, &t),
-                }
-            } else {
-                match kind {
-                    K_ATTEMPT => self.attempt(i, &t),
-                    K_WINDOW => self.window_start(i, &t),
-                    _ => {}
+            if !stale {
+                self.events += 1;
+                if !self.frozen {
+                    match kind {
+                        K_ATTEMPT => self.attempt(i, &t),
+                        K_EXPIRY => self.expiry(i, &t),
+                        K_GEND => self.g_end(i, &t),
+                        K_CROSS => self.crossing(i, &t),
+                        _ => self.window_start(i, &t),
+                    }
+                } else {
+                    match kind {
+                        K_ATTEMPT => self.attempt(i, &t),
+                        K_WINDOW => self.window_start(i, &t),
+                        _ => {}
+                    }
                 }
             }
             if kind == K_ATTEMPT && self.pending[i].is_none() {
@@ -569,7 +575,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             a.phi_acc |= phi;
             let gamma = self.sys.gammas[i];
             if (k + 1) % gamma == 0 {
-                w.push_bit(i, a.phi_acc);
+                w.push_bit(i, a.phi_acc, phi);
                 a.phi_acc = false;
             }
         }
@@ -885,6 +891,25 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             self.check_integrals(&state_end);
             for i in 0..self.agents.len() {
                 self.check_piece(i, &state_end);
+            }
+        } else {
+            // After settling x is constant, but gⁱ = 1[t − πⁱ < Tⁱ] may still be on (only
+            // outside KeyLemma's hypothesis Tⁱ < Δⁱ): add the rest of it to ∫Σg and check
+            // eq:integral-ineq once more, since V + αG only grows from here.
+            self.advance_integrals(&state_end);
+            let mut rest = S::zero();
+            for i in 0..self.agents.len() {
+                let a = &self.agents[i];
+                if let (true, Some(pi)) = (a.g_on, &a.pi) {
+                    let left = pi.clone() + self.sys.holds[i].clone() - state_end.clone();
+                    if left > S::zero() {
+                        rest = rest + left;
+                    }
+                }
+            }
+            if rest > S::zero() {
+                self.g = self.g.clone() + rest;
+                self.check_integrals(&state_end);
             }
         }
         // An explicit schedule is checked against Assumption 1 up to the horizon even when the

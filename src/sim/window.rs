@@ -77,6 +77,9 @@ pub struct Windows<S> {
     pub gamma: Vec<u64>,
     /// φ̂ₖⁱ for the completed windows k = 0, 1, ….
     pub phi_hat: Vec<Bits>,
+    /// φ of the last attempt of each window, φ_{(k+1)γ−1}ⁱ (the event of eq:last-prob in the
+    /// appendix proof of Lemma 2).
+    pub last_phi: Vec<Bits>,
     /// b(kΔ̂ⁱ) for the same windows.
     pub budgets: Vec<Vec<S>>,
 }
@@ -88,12 +91,14 @@ impl<S> Windows<S> {
         Self {
             gamma,
             phi_hat: vec![Bits::default(); n],
+            last_phi: vec![Bits::default(); n],
             budgets: (0..n).map(|_| Vec::new()).collect(),
         }
     }
 
-    pub(crate) fn push_bit(&mut self, i: usize, b: bool) {
+    pub(crate) fn push_bit(&mut self, i: usize, b: bool, last: bool) {
         self.phi_hat[i].push(b);
+        self.last_phi[i].push(last);
     }
 
     pub(crate) fn push_budget(&mut self, i: usize, b: S) {
@@ -105,6 +110,7 @@ impl<S> Windows<S> {
         for i in 0..self.gamma.len() {
             let k = self.phi_hat[i].len().min(self.budgets[i].len());
             self.phi_hat[i].truncate(k);
+            self.last_phi[i].truncate(k);
             self.budgets[i].truncate(k);
         }
     }

@@ -31,10 +31,16 @@ impl PValue {
     pub fn enclosure(&self) -> &Interval {
         &self.enclosure
     }
-    /// Upper end as f64 (rounded up to the next f64 is not guaranteed; use
-    /// [`PValue::certainly_at_most`] for decisions).
+    /// Upper end as f64 (approximate).
     pub fn hi_approx(&self) -> f64 {
         self.enclosure.hi().to_f64_approx().clamp(0.0, 1.0)
+    }
+
+    /// An f64 that is certainly ≥ the p-value (the upper end, nudged up past any rounding of
+    /// the conversion), for multiple-testing procedures that work on f64.
+    pub fn hi_up(&self) -> f64 {
+        let h = self.hi_approx();
+        (h * (1.0 + 4.0 * f64::EPSILON) + f64::MIN_POSITIVE).min(1.0)
     }
     /// Whether the p-value is certainly ≤ `level`.
     pub fn certainly_at_most(&self, level: f64) -> bool {
