@@ -27,7 +27,7 @@ pub struct CheckArgs {
     #[arg(long)]
     preset: Option<String>,
     /// Replicates R per scenario (the maximum with --until-decided).
-    #[arg(long, default_value = "100")]
+    #[arg(long, default_value = "200")]
     replicates: String,
     /// Family-wise significance level α (Holm).
     #[arg(long, default_value = "0.001")]
