@@ -203,6 +203,56 @@ fn fig7_and_hold_run_with_few_seeds() {
     let hold = reproduce::run(Experiment::Hold, &opts).unwrap();
     let cases = hold.summary["cases"].as_array().unwrap();
     assert!(cases[1]["t_C"].as_f64().unwrap() > 1.4 * cases[0]["t_C"].as_f64().unwrap());
+    let doc = roxmltree::Document::parse(svg_of(&hold, "hold.svg")).expect("hold.svg is XML");
+    assert!(polylines(&doc) >= 12);
+    assert!(texts(&doc).iter().any(|x| x.starts_with("Tⁱ = Δⁱ/2.1")));
+}
+
+#[test]
+fn self_triggered_scenarios_need_retry_and_pinpoint_needs_a_width() {
+    let base = |proto: &str, attack: &str| {
+        format!(
+            "[graph]\nedges = [[1,2]]\n[initial]\nx = [0, 1]\n[protocol]\n{proto}\nepsilon = \"0.1\"\n\
+             [attack]\n{attack}\n[run]\nhorizon = \"5\"\n"
+        )
+    };
+    let e = Scenario::parse(
+        &base("kind = \"self-triggered\"", "kind = \"none\""),
+        None,
+        false,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("protocol.retry: missing key"), "{e}");
+    let e = Scenario::parse(
+        &base(
+            "kind = \"self-triggered\"\nretry = \"0.1\"",
+            "kind = \"pinpoint\"\nkappa = \"0.1\"\nrho = \"0.1\"",
+        ),
+        None,
+        false,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("attack.width: missing key"), "{e}");
+    let e =
+        Scenario::parse(&base("kind = \"gossip\"", "kind = \"none\""), None, false).unwrap_err();
+    assert!(e.to_string().contains("self-triggered"), "{e}");
+    // Two agents 1 apart with ε = 0.1 and no attack: the self-triggered protocol settles.
+    let s = Scenario::parse(
+        &base(
+            "kind = \"self-triggered\"\nretry = \"0.1\"",
+            "kind = \"none\"",
+        ),
+        None,
+        false,
+    )
+    .unwrap();
+    let o = run_f64(&s, 0, &RunConfig::default());
+    assert!(
+        o.t_consensus.is_some_and(|t| t < 1.0),
+        "{:?}",
+        o.t_consensus
+    );
+    assert!(o.successes.iter().all(|&k| k >= 1));
 }
 
 #[test]

@@ -2,6 +2,8 @@
 //! preset's Tⁱ = Δⁱ/1.01 (paper: 22.92 against 12.79). Both holds satisfy
 //! Tⁱ < min(ε/(2dⁱ), Δⁱ). The same attempt times (seed S) for both, plus the mean over a few
 //! seeds.
+use super::plot::{panels, Panel, Rule};
+use super::trace::{agent_lines, observed_run, y_range};
 use super::{csv, fmt_time, paper, preset, ratio, Options, Output, ReproduceError};
 use crate::sim::{run_f64, RunConfig};
 use crate::stats::Summary;
@@ -89,6 +91,45 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         ratio_ours.map_or("-".into(), |r| format!("{r:.3}")),
         paper::HOLD_2_1_T_C / paper::FIG6_T_C
     ));
+    // Trajectories of seed S under both holds, on a common time axis.
+    let runs: Vec<_> = scenarios
+        .iter()
+        .map(|(div, s)| (*div, observed_run(s, opts.seed).0))
+        .collect();
+    let t_end = runs
+        .iter()
+        .map(|(_, o)| o.t_settle.unwrap_or(o.end_time))
+        .fold(1.0, f64::max)
+        * 1.04;
+    let mut ps = Vec::new();
+    for (c, (div, o)) in runs.iter().enumerate() {
+        let trace = o.trace.as_ref().expect("traced run");
+        let lines = agent_lines(trace, base.n(), (0.0, t_end), 1500);
+        ps.push(Panel {
+            title: format!(
+                "Tⁱ = Δⁱ/{div} (communication-aware attack, seed {}): t_C = {} (paper {})",
+                opts.seed,
+                fmt_time(o.t_consensus),
+                paper_tc[c]
+            ),
+            x_label: "time t".into(),
+            y_label: "agent state xⁱ(t)".into(),
+            x_range: (0.0, t_end),
+            y_range: y_range(&lines),
+            lines,
+            rules: o
+                .t_consensus
+                .map(|t| Rule {
+                    label: format!("t_C = {t:.2}"),
+                    x: t,
+                    color: plotters::style::BLACK,
+                })
+                .into_iter()
+                .collect(),
+            ..Panel::default()
+        });
+    }
+    let svg = panels(1200, 380, &ps).map_err(ReproduceError::Plot)?;
     let summary = json!({
         "experiment": "hold",
         "paper_ref": "last Remark of sec:Numerical-Examples",
@@ -102,9 +143,12 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         experiment: super::Experiment::Hold,
         summary,
         text,
-        files: vec![(
-            "hold.csv".into(),
-            csv("hold_divisor,seed,t_consensus", rows),
-        )],
+        files: vec![
+            (
+                "hold.csv".into(),
+                csv("hold_divisor,seed,t_consensus", rows),
+            ),
+            ("hold.svg".into(), svg),
+        ],
     })
 }
