@@ -22,6 +22,7 @@ use crate::scenario::Scenario;
 use crate::sim::{run_exact, run_f64, Claim, RunConfig};
 use crate::stats::{holm_reject, Summary};
 use num_bigint::BigUint;
+use num_rational::BigRational;
 use rayon::prelude::*;
 pub use report::{CheckReport, ScenarioReport};
 pub use verdict::{Check, Counterexample, Kind, Verdict};
@@ -106,10 +107,16 @@ pub fn stratum_label(s: usize) -> String {
     }
 }
 
-fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate {
+fn run_replicate(
+    scenario: &Scenario,
+    seed: u64,
+    prefix_len: usize,
+    horizon: &Option<BigRational>,
+) -> Replicate {
     let cfg = RunConfig {
         record_windows: true,
         continue_after_settle: true,
+        horizon: horizon.clone(),
         ..RunConfig::default()
     };
     let out = run_f64(scenario, seed, &cfg);
@@ -158,12 +165,13 @@ fn run_batch(
     base: u64,
     range: std::ops::Range<u64>,
     prefix_len: usize,
+    horizon: &Option<BigRational>,
     bar: Option<&indicatif::ProgressBar>,
 ) -> Vec<Replicate> {
     range
         .into_par_iter()
         .map(|r| {
-            let rep = run_replicate(scenario, base.wrapping_add(r), prefix_len);
+            let rep = run_replicate(scenario, base.wrapping_add(r), prefix_len, horizon);
             if let Some(b) = bar {
                 b.inc(1);
             }
@@ -188,6 +196,18 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
         .saturating_sub(1);
     let (n_windows, m_successes) = cfg.windows.unwrap_or((min_windows.max(1), 1));
     let prefix_len = n_windows as usize;
+    // When the user asks for more windows than the scenario's horizon holds, simulate the
+    // communication process long enough: (N + 1)·max Δ̂ⁱ.
+    let horizon_override: Option<BigRational> = cfg.windows.and_then(|(n, _)| {
+        let max_hat = scenario
+            .deltas
+            .iter()
+            .zip(&gammas)
+            .map(|(d, g)| d * BigRational::from_integer((*g).into()))
+            .max()?;
+        let h = max_hat * BigRational::from_integer((n + 1).into());
+        (h > scenario.horizon).then_some(h)
+    });
     let bar = (cfg.progress && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
         let b = indicatif::ProgressBar::new(cfg.replicates);
         b.set_message(scenario.name.clone());
@@ -226,6 +246,7 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
             base,
             done..next,
             prefix_len,
+            &horizon_override,
             bar.as_ref(),
         ));
         report = evaluate(scenario, cfg, base, &reps, (n_windows, m_successes));
