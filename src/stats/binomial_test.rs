@@ -144,7 +144,7 @@ mod tests {
         assert!(!lower_tail_pvalue(&c(1, 5), 20, 100).certainly_at_most(0.01));
     }
 
-    /// b = 2·5010^(−1001): no outcome of 10⁶ trials can refute it; ≈ 3.45·10^3703 needed at 10⁻³.
+    /// b = 2·5010^(−1001): no outcome of 10⁶ trials can refute it; ≈ 1.19·10^3704 needed at 10⁻³.
     #[test]
     fn astronomically_small_bound_is_untestable() {
         let b = Certified::exact(BigRational::new(
