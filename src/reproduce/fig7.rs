@@ -68,7 +68,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         opts.seed
     );
     for &r in &RHO_TENTHS {
-        text.push_str(&format!("{:>18}", r as f64 / 10.0));
+        text.push_str(&format!("{:>19}", r as f64 / 10.0));
     }
     text.push('\n');
     for (ki, &k) in KAPPA_HUNDREDTHS.iter().enumerate() {
@@ -92,7 +92,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             match &s {
                 Some(s) => {
                     text.push_str(&format!(
-                        "{:>18}",
+                        "{:>19}",
                         format!(
                             "{:.2}±{:.2} [{}]",
                             s.mean,
@@ -102,7 +102,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
                     ));
                     pts.push((rho, s.mean, s.mean - s.sd, s.mean + s.sd));
                 }
-                None => text.push_str(&format!("{:>18}", "not reached")),
+                None => text.push_str(&format!("{:>19}", "not reached")),
             }
             points.push(json!({
                 "kappa": kappa,
