@@ -38,11 +38,27 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    let result = match cli.command {
+    // Last line of defence: inputs are validated before any computation, but should an
+    // internal limit still be hit, report it as an error (exit 2) instead of a crash.
+    std::panic::set_hook(Box::new(|info| {
+        let what = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".into());
+        eprintln!(
+            "error: internal limit reached ({what}); the input is outside the supported range"
+        );
+    }));
+    let result = std::panic::catch_unwind(move || match cli.command {
         Command::Bounds(args) => bounds_cmd::run(args),
         Command::Check(args) => check_cmd::run(args),
         Command::Simulate(args) => simulate_cmd::run(args),
         Command::Reproduce(args) => reproduce_cmd::run(args),
+    });
+    let Ok(result) = result else {
+        return ExitCode::from(2);
     };
     match result {
         Ok(code) => code,

@@ -80,10 +80,33 @@ pub fn parse_param(name: &str, input: &str) -> Result<BigRational, ParamError> {
     })
 }
 
+/// `p/q`, or for very long values an approximate decimal (`≈ 1.0e-4000`) so that messages
+/// stay readable.
+pub fn short_rational(value: &BigRational) -> String {
+    let s = rational_string(value);
+    if s.len() <= 60 {
+        return s;
+    }
+    let sign = if value.numer().sign() == num_bigint::Sign::Minus {
+        "-"
+    } else {
+        ""
+    };
+    // log10 |p/q| from the digit counts and leading digits (approximate, for display only).
+    let lead = |d: &str| -> f64 {
+        let d = d.trim_start_matches('-');
+        let head: f64 = d[..d.len().min(15)].parse().unwrap_or(1.0);
+        head.log10() + (d.len() as f64 - d.len().min(15) as f64)
+    };
+    let l = lead(&value.numer().to_string()) - lead(&value.denom().to_string());
+    let e = l.floor();
+    format!("≈ {sign}{:.3}e{}", 10f64.powf(l - e), e as i64)
+}
+
 fn hypothesis(name: &str, value: &BigRational, requirement: impl Into<String>) -> ParamError {
     ParamError::Hypothesis {
         name: name.to_string(),
-        value: rational_string(value),
+        value: short_rational(value),
         requirement: requirement.into(),
     }
 }
@@ -181,6 +204,10 @@ pub fn check_hold(
     Ok(())
 }
 
+/// Largest γ = ⌊Δ̲/Δ⌋ + 1 (eq:gamma-def) accepted: 2^40 ≈ 1.1·10¹² attempts per window keeps
+/// every certified enclosure (q^γ, horizons ≈ 1/q^γ windows) within the dyadic exponent range.
+pub const MAX_GAMMA_LOG2: u64 = 40;
+
 /// The attacker's duration bound of Assumption 1: |Ā(τ, t)| ≤ κ + ρ(t − τ).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct DurationBound {
@@ -268,6 +295,18 @@ impl Params {
                 format!("delta[{}]", i + 1)
             };
             check_delta(&name, d)?;
+            let gamma =
+                (bound.longest_jam() / d).floor().to_integer() + num_bigint::BigInt::from(1);
+            if gamma.bits() > MAX_GAMMA_LOG2 {
+                return Err(ParamError::Hypothesis {
+                    name,
+                    value: short_rational(d),
+                    requirement: format!(
+                        "gives γ = ⌊κ/((1−ρ)Δ)⌋ + 1 ≈ 2^{} attempts per window (eq:gamma-def), above the supported 2^{MAX_GAMMA_LOG2}",
+                        gamma.bits() - 1
+                    ),
+                });
+            }
         }
         Ok(Self { bound, deltas })
     }

@@ -49,9 +49,14 @@ pub fn prop1_improved(bound: &DurationBound, w: &Window) -> Certified {
     }
     let gamma = BigRational::from_integer(w.gamma().clone().into());
     Certified::enclosed(refine(|prec| {
-        // 1 − exp(γ·ln(1 − p)), both steps without cancellation.
-        let ln = Interval::ln_one_minus(&Interval::from_rational(&p, prec), prec)
-            .expect("0 < p_det < 1");
+        // 1 − exp(γ·ln(1 − p)), both steps without cancellation: the series for ln(1 − p)
+        // when p is small, ln of the exact 1 − p otherwise (p may be within 2^−prec of 1).
+        let ln = if p <= BigRational::new(1.into(), 2.into()) {
+            Interval::ln_one_minus(&Interval::from_rational(&p, prec), prec)
+        } else {
+            Interval::from_rational(&fail, prec).ln(prec)
+        }
+        .expect("0 < p_det < 1");
         let y = ln.mul(&Interval::from_rational(&gamma, prec), prec);
         Interval::one_minus_exp(&y, prec)
     }))

@@ -138,10 +138,56 @@ pub fn tail_interval(kind: TailKind, p: &Certified, n: &Dyadic, m: u64, prec: u3
     if m == 0 {
         return one;
     }
-    let p = p.interval(prec);
+    // 1 − p is exact when p is; both tails increase in p, so when an enclosure of p reaches 1
+    // (p within 2^−prec of 1) evaluate at its lower end — a valid lower end of the tail — and
+    // widen the upper end to 1 (both tails are ≤ 1).
+    let (p, fail, widen_to_one) = match p.exact_value() {
+        Some(r) => (
+            Interval::from_rational(r, prec),
+            Interval::from_rational(&(BigRational::one() - r), prec),
+            false,
+        ),
+        None => {
+            let pi = p.interval(prec);
+            if pi.hi() >= &Dyadic::one() {
+                let pl = Interval::point(pi.lo().clone());
+                let f = one.sub(&pl, prec);
+                (pl, f, true)
+            } else {
+                let f = one.sub(&pi, prec);
+                (pi, f, false)
+            }
+        }
+    };
     let n_i = Interval::point(n.clone());
-    let fail = one.sub(&p, prec);
-    let ln_fail = Interval::ln_one_minus(&p, prec).expect("0 < p < 1");
+    // ln(1 − p): the series for small p (no cancellation), ln of 1 − p otherwise.
+    let ln_fail = if p.hi() <= &Dyadic::one().mul_pow2(-1) {
+        Interval::ln_one_minus(&p, prec)
+    } else {
+        fail.ln(prec)
+    }
+    .expect("0 < p < 1");
+    let result = tail_core(kind, &p, &fail, &ln_fail, &n_i, n, m, prec);
+    if widen_to_one {
+        Interval::new(result.lo().clone(), Dyadic::one().max(result.hi().clone()))
+    } else {
+        result
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn tail_core(
+    kind: TailKind,
+    p: &Interval,
+    fail: &Interval,
+    ln_fail: &Interval,
+    n_i: &Interval,
+    n: &Dyadic,
+    m: u64,
+    prec: u32,
+) -> Interval {
+    let one = Interval::point(Dyadic::one());
+    let (p, fail, ln_fail, n_i) = (p.clone(), fail.clone(), ln_fail.clone(), n_i.clone());
     // (1−p)^(N−j) = exp((N−j)·ln(1−p)).
     let pow_fail =
         |j: u64| -> Interval { n_i.sub(&small(j, prec), prec).mul(&ln_fail, prec).exp(prec) };

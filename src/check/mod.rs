@@ -18,6 +18,7 @@ pub mod verdict;
 
 use crate::bounds::prop3::{tail, TailKind};
 use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
+use crate::protocol::ProtocolKind;
 use crate::scenario::Scenario;
 use crate::sim::{run_exact, run_f64, Claim, RunConfig};
 use crate::stats::{holm_reject, Summary};
@@ -281,9 +282,16 @@ fn evaluate(
     let n = scenario.n();
     let mut checks: Vec<Check> = Vec::new();
     let kind = scenario.attack.kind();
-    let aware_like = matches!(kind, "aware" | "clairvoyant") && scenario.common_delta().is_some();
-    let deterministic_like = !matches!(kind, "aware");
-    if let Some(bound) = scenario.attack.bound() {
+    // The frequency claims are about the randomized protocol (Def:Communication). Against the
+    // communication-aware attack the Lemma 2 family applies; against deterministic attacks
+    // (Assumption:deterministic_sync) Proposition 1's. Attackers that know the attempt times
+    // (clairvoyant, pinpoint: outside the paper's model) are negative controls for both.
+    let randomized = scenario.protocol == ProtocolKind::Randomized;
+    let knows_times = matches!(kind, "clairvoyant" | "pinpoint");
+    let aware_like = (kind == "aware" || knows_times) && scenario.common_delta().is_some();
+    let deterministic_like =
+        matches!(kind, "none" | "schedule" | "periodic" | "random") || knows_times;
+    if let Some(bound) = scenario.attack.bound().filter(|_| randomized) {
         if bound.within_assumption1() {
             for i in 0..n {
                 let w = Window::new(bound, &scenario.deltas[i]);
@@ -436,8 +444,12 @@ fn evaluate(
         c.decide(false, level, cfg.alpha, family);
     }
     // Pathwise claims, with exact replays of runs whose float monitors fired.
+    // The control-law claims (Lemma 1, Theorem 1's steps) are about the paper's ternary law
+    // with holds; the self-triggered baseline only keeps Assumption 1 and the bookkeeping.
     for (j, claim) in Claim::ALL.iter().enumerate() {
-        checks.push(pathwise(scenario, base, reps, j, *claim));
+        if randomized || matches!(claim, Claim::Assumption1 | Claim::Consensus) {
+            checks.push(pathwise(scenario, base, reps, j, *claim));
+        }
     }
     // Consensus within the horizon (Theorems 2 and 4 say: almost surely, eventually).
     let reached = reps.iter().filter(|r| r.t_consensus.is_some()).count() as u64;
