@@ -196,3 +196,76 @@ fn bounds_bad_input_exits_2_without_panic() {
         assert!(!err.trim().is_empty(), "{args:?}");
     }
 }
+
+/// Extreme but valid inputs either compute (exit 0) or are refused with a message naming the
+/// parameter (exit 2) — never a panic.
+#[test]
+fn bounds_extreme_inputs_never_panic() {
+    let refused: Vec<Vec<&str>> = vec![
+        vec!["bounds", "--kappa", "1e4000", "--delta", "1e-4000"],
+        vec![
+            "bounds", "--kappa", "1", "--rho", "0.999999", "--delta", "1e-30",
+        ],
+    ];
+    for args in refused {
+        let out = jamcheck(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("delta") && err.contains("eq:gamma-def"),
+            "{err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let computed: Vec<Vec<&str>> = vec![
+        vec![
+            "bounds",
+            "--kappa",
+            "1e-4000",
+            "--rho",
+            "1e-4000",
+            "--delta",
+            "1e4000",
+            "--windows",
+            "1000",
+            "--confidence",
+            "1e-4000",
+        ],
+        vec![
+            "bounds",
+            "--kappa",
+            "1",
+            "--rho",
+            "0.5",
+            "--delta",
+            "2e-12",
+            "--windows",
+            "1e4000",
+            "--successes",
+            "3",
+            "--confidence",
+            "0.99",
+        ],
+        vec![
+            "bounds",
+            "--kappa",
+            "0",
+            "--rho",
+            "0.5",
+            "--delta",
+            "1",
+            "--windows",
+            "5",
+            "--successes",
+            "5",
+            "--confidence",
+            "0.5",
+        ],
+    ];
+    for args in computed {
+        let out = jamcheck(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}
