@@ -729,3 +729,40 @@ fn consensus_time_matches_brute_force_first_entry() {
     }
     assert!(mismatches.is_empty(), "{mismatches:?}");
 }
+
+/// Erratum E2 of proofs/lemma2.md, exactly: the appendix's eq:last-prob claims that the *last*
+/// attempt of a Δ̂-window succeeds with conditional probability ≥ 2q^γ given ℋ_{k−1}; with
+/// κ = 1/5, ρ = 4/5, Δ = 3/5 (γ = 2, Δ̂ = 6/5, 2q^γ = 2/2025) there is a window-0 history after
+/// which it succeeds with probability 0. By hand (aware attack, eq:wiser-h-tau-1):
+/// slot 0: t̄₀ = 113/200, b(0) = 1/5, s₀ = 3/5 → 𝒜₀ = [0, 113/200], b = 1/5 − 113/1000 = 87/1000;
+///         refill (4/5)(7/200) → b(3/5) = 23/200.
+/// slot 1: t̄₁ = 119/100, s₁ = b/(1−ρ) = 23/40 < t̄₁ − 3/5 → 𝒜₁ = [3/5, 47/40], b = 0;
+///         refill (4/5)(1/40) → b(6/5) = 1/50 (window 1 starts with b/κ = 1/10).
+/// slot 2: s₂ = 1/10 → jam [6/5, 13/10] at most, then the budget refills to κ by 1.55 < 9/5.
+/// slot 3: b(9/5) = 1/5, s₃ = min(3/5, 1) = 3/5: the attacker jams from 9/5 until the last
+/// attempt t̄₃ ≥ agent 1's, whatever the attempt times — the last attempt always fails, while
+/// agent 1's slot-2 attempt after 13/10 succeeds (so Lemma 2 itself survives).
+#[test]
+fn lemma2_last_attempt_step_fails_exactly() {
+    let sys = two_agents([r(0, 1), r(10, 1)], r(3, 5), r(1, 2), r(1, 1));
+    for a in 1..=9i64 {
+        for b in 0..=9i64 {
+            // agent 1: slots 0, 1 jammed; slot 2 at 1.3 + a·0.05 (< 1.8); slot 3 at 1.8 + b·0.06
+            let t1 = [r(1, 10), r(7, 10), r(130 + 5 * a, 100), r(180 + 6 * b, 100)];
+            // agent 2 makes t̄₀ = 113/200 and t̄₁ = 119/100, then attempts early in slots 2, 3
+            let t2 = [r(113, 200), r(119, 100), r(125, 100), r(181, 100)];
+            let mut att = Aware::new(r(1, 5), r(4, 5), r(3, 5));
+            let o = run_explicit(&sys, &t1, &t2, &mut att, r(12, 5));
+            let attacks = &o.trace.as_ref().unwrap().attacks;
+            assert_eq!(attacks[0], (r(0, 1), r(113, 200)));
+            assert_eq!(attacks[1], (r(3, 5), r(47, 40)));
+            assert_eq!(attacks[2], (r(6, 5), r(13, 10)));
+            // the last slot is jammed up to the latest attempt t̄₃ ≥ agent 1's
+            let last = r(180 + 6 * b, 100).max(r(181, 100));
+            assert_eq!(attacks[3], (r(9, 5), last));
+            // agent 1: only its slot-2 attempt succeeds; the window's last attempt fails
+            assert_eq!(o.successes[0], 1, "a = {a}, b = {b}");
+            assert_eq!(o.record.count(Claim::Assumption1), 0);
+        }
+    }
+}
