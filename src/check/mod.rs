@@ -295,47 +295,56 @@ fn evaluate(
         if bound.within_assumption1() {
             for i in 0..n {
                 let w = Window::new(bound, &scenario.deltas[i]);
-                let (windows, hits): (u64, u64) = reps
-                    .iter()
-                    .map(|r| (r.agents[i].windows, r.agents[i].hits))
-                    .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-                let prefix_hits = |r: &Replicate| -> Option<u64> {
-                    let a = &r.agents[i];
-                    (a.prefix.len() as u64 >= n_windows)
-                        .then(|| a.prefix.iter().filter(|b| **b).count() as u64)
+                // Σ over replicates of a per-agent (successes, trials) pair.
+                let total = |f: &dyn Fn(&AgentData) -> (u64, u64)| -> (u64, u64) {
+                    reps.iter()
+                        .map(|r| f(&r.agents[i]))
+                        .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
                 };
-                let (prefix_ok, prefix_trials) = reps
-                    .iter()
-                    .filter_map(prefix_hits)
-                    .fold((0u64, 0u64), |(ok, t), h| {
-                        (ok + (h >= m_successes) as u64, t + 1)
-                    });
+                let windows = total(&|a| (a.hits, a.windows));
+                // Per replicate: did the first N windows hold at least M successes?
+                let prefix = total(&|a| {
+                    if a.prefix.len() as u64 >= n_windows {
+                        let h = a.prefix.iter().filter(|b| **b).count() as u64;
+                        ((h >= m_successes) as u64, 1)
+                    } else {
+                        (0, 0)
+                    }
+                });
                 let nm = (BigUint::from(n_windows), m_successes);
-                if aware_like {
-                    let l2 = lemma2_bound(&w);
+                let event = format!("P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}]");
+                let mut push = |claim: &str,
+                                stratum: Option<String>,
+                                bound: Certified,
+                                data: (u64, u64),
+                                note: String| {
                     checks.push(Check::frequency(
                         name,
-                        "lemma2",
+                        claim,
                         Some(i + 1),
+                        stratum,
+                        bound,
+                        data,
+                        note,
+                    ));
+                };
+                if aware_like {
+                    let l2 = lemma2_bound(&w);
+                    push(
+                        "lemma2",
                         None,
                         l2.clone(),
-                        (hits, windows),
-                        "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ 2q^γ (Lemma:Positive-prob)",
-                    ));
+                        windows,
+                        "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ 2q^γ (Lemma:Positive-prob)".into(),
+                    );
                     for s in 0..STRATA {
-                        let (k, t) = reps
-                            .iter()
-                            .map(|r| r.agents[i].strata[s])
-                            .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-                        checks.push(Check::frequency(
-                            name,
+                        push(
                             "lemma2_stratified",
-                            Some(i + 1),
                             Some(stratum_label(s)),
                             l2.clone(),
-                            (k, t),
-                            "windows starting with this attacker budget",
-                        ));
+                            total(&|a| a.strata[s]),
+                            "windows starting with this attacker budget".into(),
+                        );
                     }
                     if w.gamma_u64().is_some_and(|g| g >= 2) {
                         // The appendix reduces Lemma 2 to eq:last-prob: the *last* attempt of
@@ -343,81 +352,58 @@ fn evaluate(
                         // is false for γ ≥ 2 (proofs/lemma2.md, E2): a low budget at the window
                         // start refills by the last slot, which is then jammed to the end.
                         for s in 0..STRATA {
-                            let (k, t) = reps
-                                .iter()
-                                .map(|r| r.agents[i].last_strata[s])
-                                .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-                            checks.push(Check::frequency(
-                                name,
+                            push(
                                 "lemma2_last_attempt",
-                                Some(i + 1),
                                 Some(stratum_label(s)),
                                 l2.clone(),
-                                (k, t),
-                                "eq:last-prob, an intermediate step of the appendix proof (false for γ ≥ 2: proofs/lemma2.md E2)",
-                            ));
+                                total(&|a| a.last_strata[s]),
+                                "eq:last-prob, an intermediate step of the appendix proof (false for γ ≥ 2: proofs/lemma2.md E2)".into(),
+                            );
                         }
                     }
                     if let Ok(paper) = tail(TailKind::Paper, &l2, &nm.0, nm.1) {
-                        checks.push(Check::frequency(
-                            name,
+                        push(
                             "prop3_paper",
-                            Some(i + 1),
                             None,
                             paper,
-                            (prefix_ok, prefix_trials),
-                            format!(
-                                "P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}] (eq:LowerBoundResult)"
-                            ),
-                        ));
+                            prefix,
+                            format!("{event} (eq:LowerBoundResult)"),
+                        );
                     }
                     if let Ok(bin) = tail(TailKind::Binomial, &l2, &nm.0, nm.1) {
-                        checks.push(Check::frequency(
-                            name,
+                        push(
                             "prop3_binomial",
-                            Some(i + 1),
                             None,
                             bin,
-                            (prefix_ok, prefix_trials),
-                            format!(
-                                "P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}] ≥ P[Bin(N, 2q^γ) ≥ M]"
-                            ),
-                        ));
+                            prefix,
+                            format!("{event} ≥ P[Bin(N, 2q^γ) ≥ M]"),
+                        );
                     }
                 }
                 if deterministic_like {
-                    let p = Certified::exact(prop1_bound(bound, &w));
                     let pp = prop1_improved(bound, &w);
-                    checks.push(Check::frequency(
-                        name,
+                    push(
                         "prop1",
-                        Some(i + 1),
                         None,
-                        p.clone(),
-                        (hits, windows),
-                        "P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂ (proposition:persistency_async)",
-                    ));
-                    checks.push(Check::frequency(
-                        name,
+                        Certified::exact(prop1_bound(bound, &w)),
+                        windows,
+                        "P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂ (proposition:persistency_async)".into(),
+                    );
+                    push(
                         "prop1_improved",
-                        Some(i + 1),
                         None,
                         pp.clone(),
-                        (hits, windows),
-                        "P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ (proofs/prop1-improved.md)",
-                    ));
+                        windows,
+                        "P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ (proofs/prop1-improved.md)".into(),
+                    );
                     if let Ok(t) = tail(TailKind::Binomial, &pp, &nm.0, nm.1) {
-                        checks.push(Check::frequency(
-                            name,
+                        push(
                             "prop1_improved_tail",
-                            Some(i + 1),
                             None,
                             t,
-                            (prefix_ok, prefix_trials),
-                            format!(
-                                "P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}] ≥ P[Bin(N, p_det⁺) ≥ M]"
-                            ),
-                        ));
+                            prefix,
+                            format!("{event} ≥ P[Bin(N, p_det⁺) ≥ M]"),
+                        );
                     }
                 }
             }
