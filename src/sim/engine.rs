@@ -316,7 +316,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             return;
         }
         let n = self.agents.len();
-        while let Some((t, slot)) = self.queue.peek() {
+        // The queue's head, carried from the end-of-instant test of one event to the next
+        // (end_of_instant does not touch the queue).
+        let mut head = self.queue.peek();
+        while let Some((t, slot)) = head {
             if t > self.opts.horizon {
                 break;
             }
@@ -362,9 +365,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             if kind == K_ATTEMPT && self.pending[i].is_none() {
                 self.cancel(K_ATTEMPT, i);
             }
-            let instant_over = self
-                .queue
-                .peek()
+            head = self.queue.peek();
+            let instant_over = head
+                .as_ref()
                 .map(|(next, _)| next.total_cmp(&t) != Ordering::Equal)
                 .unwrap_or(true);
             if instant_over && !self.frozen && self.dirty {

@@ -155,18 +155,28 @@ impl<S: Scalar> Scan<S> {
 
     #[inline]
     fn set(&mut self, slot: usize, t: S) {
-        self.keys[slot] = t;
-        self.present |= 1 << slot;
         match self.min {
-            Some(m) if m == slot => self.min = None,
+            // The minimum moving earlier (or staying) is still the minimum; only a later key
+            // forces a rescan.
+            Some(m) if m == slot => {
+                if !matches!(
+                    t.partial_cmp(&self.keys[slot]),
+                    Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+                ) {
+                    self.min = None;
+                }
+                self.keys[slot] = t;
+            }
             Some(m) => {
+                self.keys[slot] = t;
                 let (k, km) = (&self.keys[slot], &self.keys[m]);
                 if k < km || (k == km && slot < m) {
                     self.min = Some(slot);
                 }
             }
-            None => {}
+            None => self.keys[slot] = t,
         }
+        self.present |= 1 << slot;
     }
 
     #[inline]
