@@ -507,27 +507,19 @@ fn pathwise(scenario: &Scenario, base: u64, reps: &[Replicate], j: usize, claim:
             ),
         )
     };
-    Check {
-        scenario: scenario.name.clone(),
-        claim: claim.as_str().to_string(),
-        agent: None,
-        stratum: None,
-        kind: Kind::Pathwise {
+    Check::pathwise(
+        &scenario.name,
+        claim.as_str(),
+        Kind::Pathwise {
             float_violations,
             confirmed,
             replayed,
             counterexample,
         },
-        successes: runs - float_violations,
-        trials: runs,
-        pvalue: None,
-        level: f64::NAN,
-        ci: None,
+        (runs - float_violations, runs),
         verdict,
-        tightness_log10: None,
-        trials_needed: None,
         note,
-    }
+    )
 }
 
 fn consensus_check(scenario: &Scenario, base: u64, reps: &[Replicate], reached: u64) -> Check {
@@ -570,27 +562,19 @@ fn consensus_check(scenario: &Scenario, base: u64, reps: &[Replicate], reached: 
             None,
         )
     };
-    Check {
-        scenario: scenario.name.clone(),
-        claim: "consensus_reached".into(),
-        agent: None,
-        stratum: None,
-        kind: Kind::Pathwise {
+    Check::pathwise(
+        &scenario.name,
+        "consensus_reached",
+        Kind::Pathwise {
             float_violations: runs - reached,
             confirmed: u64::from(counterexample.is_some()),
             replayed: 0,
             counterexample,
         },
-        successes: reached,
-        trials: runs,
-        pvalue: None,
-        level: f64::NAN,
-        ci: None,
+        (reached, runs),
         verdict,
-        tightness_log10: None,
-        trials_needed: None,
         note,
-    }
+    )
 }
 
 /// Check every scenario of a suite with a dedicated thread pool.

@@ -143,6 +143,33 @@ impl Check {
         }
     }
 
+    /// A pathwise claim (bound 1) with its verdict already decided.
+    pub fn pathwise(
+        scenario: &str,
+        claim: &str,
+        kind: Kind,
+        (successes, trials): (u64, u64),
+        verdict: Verdict,
+        note: String,
+    ) -> Self {
+        Self {
+            scenario: scenario.into(),
+            claim: claim.into(),
+            agent: None,
+            stratum: None,
+            kind,
+            successes,
+            trials,
+            pvalue: None,
+            level: f64::NAN,
+            ci: None,
+            verdict,
+            tightness_log10: None,
+            trials_needed: None,
+            note,
+        }
+    }
+
     /// The bound of a frequency check.
     pub fn bound(&self) -> Option<&Certified> {
         match &self.kind {
