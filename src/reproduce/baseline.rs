@@ -468,15 +468,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
                 x_range: range,
                 y_range: y,
                 lines: rnd_lines,
-                rules: rnd_out
-                    .t_consensus
-                    .map(|t| Rule {
-                        label: format!("t_C = {t:.2}"),
-                        x: t,
-                        color: plotters::style::BLACK,
-                    })
-                    .into_iter()
-                    .collect(),
+                rules: Rule::t_consensus(rnd_out.t_consensus),
                 ..Panel::default()
             },
         ],

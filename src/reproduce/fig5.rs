@@ -120,14 +120,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
                 "jammed (darker = more of each 0.01)".into()
             }),
             lines,
-            rules: tc
-                .map(|t| Rule {
-                    label: format!("t_C = {t:.2}"),
-                    x: t,
-                    color: plotters::style::BLACK,
-                })
-                .into_iter()
-                .collect(),
+            rules: Rule::t_consensus(tc),
             ..Panel::default()
         });
     }

@@ -117,15 +117,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             x_range: (0.0, t_end),
             y_range: y_range(&lines),
             lines,
-            rules: o
-                .t_consensus
-                .map(|t| Rule {
-                    label: format!("t_C = {t:.2}"),
-                    x: t,
-                    color: plotters::style::BLACK,
-                })
-                .into_iter()
-                .collect(),
+            rules: Rule::t_consensus(o.t_consensus),
             ..Panel::default()
         });
     }

@@ -69,6 +69,19 @@ pub struct Rule {
     pub color: RGBColor,
 }
 
+impl Rule {
+    /// The black vertical line marking the consensus time t_C, when the run reached D_ε.
+    pub fn t_consensus(t: Option<f64>) -> Vec<Rule> {
+        t.map(|t| Rule {
+            label: format!("t_C = {t:.2}"),
+            x: t,
+            color: plotters::style::BLACK,
+        })
+        .into_iter()
+        .collect()
+    }
+}
+
 /// One time panel.
 #[derive(Debug, Clone, Default)]
 pub struct Panel {
