@@ -17,6 +17,7 @@ pub mod attack;
 pub mod graph;
 pub mod protocol;
 pub mod reproduce;
+pub mod rng;
 pub mod scenario;
 pub mod sim;
 pub mod stats;

@@ -5,16 +5,14 @@
 //! tₖⁱ = Δⁱ · (k + U),   U = u / 2^53,   u = next_u64() >> 11 of agent i's own stream
 //! ```
 //!
-//! Randomness is explicit and portable: `rand_chacha::ChaCha8Rng` (pinned version), seeded by
-//! `seed_from_u64(seed)` and switched to stream `i + 1` for agent i (0-based), so the same seed
-//! gives the same attempt times whatever the attack does (the paper's figures rely on this).
+//! Randomness is explicit and portable: one stream per (seed, agent) from [`crate::rng`], so the
+//! same seed gives the same attempt times whatever the attack does.
 //! U is an exact dyadic, so the `f64` and the exact engines see the same U; tₖⁱ itself is exact
 //! in `BigRational` and correctly rounded-twice in `f64`.
 //!
 //! The engine reads attempt times through [`AttemptTimes`], so tests can feed explicit sequences.
-use crate::sim::Scalar;
-use rand_chacha::rand_core::{RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use crate::exact::Scalar;
+use crate::rng::{agent_rng, next_u53, StreamRng};
 
 /// Which protocol decides the attempt times.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -58,23 +56,10 @@ pub trait AttemptTimes<S> {
     }
 }
 
-/// The generator of agent `agent` (0-based) for `seed`.
-pub fn agent_rng(seed: u64, agent: usize) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(agent as u64 + 1);
-    rng
-}
-
-/// The next 53-bit uniform integer u of a stream (U = u / 2^53 ∈ [0, 1)).
-#[inline]
-pub fn next_u53(rng: &mut ChaCha8Rng) -> u64 {
-    rng.next_u64() >> 11
-}
-
 /// Def:Communication with slot lengths Δⁱ, one independent stream per agent.
 #[derive(Debug, Clone)]
 pub struct RandomizedAttempts<S> {
-    rngs: Vec<ChaCha8Rng>,
+    rngs: Vec<StreamRng>,
     deltas: Vec<S>,
 }
 

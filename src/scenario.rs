@@ -853,7 +853,7 @@ fn expand(path: &str, list: Vec<BigRational>, n: usize) -> Result<Vec<BigRationa
 /// The numbers of a scenario as `f64`, for reports.
 pub fn approx(r: &BigRational) -> f64 {
     r.to_f64()
-        .unwrap_or_else(|| crate::sim::scalar::ratio_to_f64(r))
+        .unwrap_or_else(|| crate::exact::scalar::ratio_to_f64(r))
 }
 
 #[cfg(test)]

@@ -6,7 +6,8 @@
 use anyhow::Context;
 use jamcheck::exact::{parse_rational, rational_string};
 use jamcheck::scenario::Scenario;
-use jamcheck::sim::{run_exact, run_f64, Claim, Outcome, RunConfig, Scalar};
+use jamcheck::exact::Scalar;
+use jamcheck::sim::{run_exact, run_f64, Claim, Outcome, RunConfig};
 use num_rational::BigRational;
 use rayon::prelude::*;
 use serde_json::{json, Value};

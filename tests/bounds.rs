@@ -2,9 +2,9 @@
 //! of Lemma 2, Proposition 1 and Proposition 3 use holds exactly, on random exact parameters.
 //! Each test is named in `proofs/` next to the step it checks.
 
-use jamcheck::bounds::certified::PREC;
+use jamcheck::exact::certified::PREC;
 use jamcheck::bounds::lemma2::lemma2_interval_at;
-use jamcheck::bounds::prop3::{tail_exact, tail_interval};
+use jamcheck::exact::binomial::{tail_exact, tail_interval};
 use jamcheck::bounds::{
     horizon, lemma2_bound, prop1_bound, prop1_improved, tail, Certified, TailKind, Window,
 };

@@ -1,11 +1,13 @@
 //! The simulator against hand-solved cases, planted violations and the paper's presets.
 use jamcheck::attack::{Attack, Aware, Clairvoyant, NoAttack, Schedule};
 use jamcheck::graph::Graph;
-use jamcheck::protocol::{agent_rng, next_u53, ExplicitAttempts, RandomizedAttempts};
+use jamcheck::protocol::{ExplicitAttempts, RandomizedAttempts};
+use jamcheck::rng::{agent_rng, next_u53};
 use jamcheck::scenario::{Scenario, ScenarioError, PRESETS};
 use jamcheck::sim::{
-    run_exact, run_f64, simulate, Claim, Outcome, RunConfig, RunOptions, Scalar, System,
+    run_exact, run_f64, simulate, Claim, Outcome, RunConfig, RunOptions, System,
 };
+use jamcheck::exact::Scalar;
 use num_rational::BigRational;
 
 fn r(p: i64, q: i64) -> BigRational {
@@ -557,7 +559,7 @@ fn attempt_times_are_value_stable() {
     assert_eq!(u, [7673342580260533, 458586832309823, 5032795548619590]);
     let mut g = agent_rng(1, 1);
     assert_eq!(next_u53(&mut g), 7893856487089742);
-    let mut g = jamcheck::attack::random::attacker_rng(1);
+    let mut g = jamcheck::rng::attacker_rng(1);
     assert_eq!(next_u53(&mut g), 212066409693097);
     // t₀ = Δ · u/2^53 exactly.
     use jamcheck::protocol::AttemptTimes;

@@ -9,7 +9,7 @@
 //! drains at rate 1 − ρ while jamming. All slot-k attempt times are known at kΔ (each agent
 //! draws tₖ₊₁ at tₖ), so the engine hands them over as the pending attempts.
 use super::{Attack, AttemptContext, Bucket, BudgetViolation};
-use crate::sim::{tolerance, Scalar};
+use crate::exact::{tolerance, Scalar};
 
 /// The communication-aware attacker.
 #[derive(Debug, Clone)]

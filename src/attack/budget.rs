@@ -6,7 +6,7 @@
 //! ```
 //! Assumption 1 (eq:attack-duration-condition) holds iff b(t) ≥ 0 for all t; since b decreases
 //! only while jamming, checking the end of every attack interval suffices.
-use crate::sim::Scalar;
+use crate::exact::Scalar;
 use num_rational::BigRational;
 
 /// The budget after the last finished attack interval.

@@ -4,7 +4,7 @@
 //! guarantees need the attack to be independent of the attempt times
 //! (Assumption:deterministic_sync) or at most communication-aware (eq:wiser-h-tau-1).
 use super::{Attack, AttemptContext, BudgetViolation};
-use crate::sim::Scalar;
+use crate::exact::Scalar;
 
 /// The attacker that jams each attempt instant.
 #[derive(Debug, Clone)]

@@ -1,6 +1,6 @@
 //! A cursor over lazily generated attack intervals, shared by `schedule` and `random`.
 use super::{Bucket, BudgetViolation};
-use crate::sim::{tolerance, Scalar};
+use crate::exact::{tolerance, Scalar};
 
 /// Produces the next interval [a, end] (a > previous end) given the budget so far.
 pub(crate) trait IntervalGen<S>: Send {

@@ -42,7 +42,7 @@ pub use schedule::{Schedule, ScheduleError};
 
 use crate::exact::rational_string;
 use crate::params::DurationBound;
-use crate::sim::Scalar;
+use crate::exact::Scalar;
 use num_rational::BigRational;
 
 /// What the attacker may see when an attempt is made.
@@ -221,8 +221,8 @@ impl AttackSpec {
             } => Box::new(RandomOnOff::new(
                 S::from_ratio(bound.kappa()),
                 S::from_ratio(bound.rho()),
-                crate::sim::scalar::ratio_to_f64(frequency),
-                crate::sim::scalar::ratio_to_f64(duty),
+                crate::exact::scalar::ratio_to_f64(frequency),
+                crate::exact::scalar::ratio_to_f64(duty),
                 seed,
             )),
             Self::Pinpoint { bound, width } => Box::new(Pinpoint::new(

@@ -1,6 +1,6 @@
 //! No jamming: every attempt succeeds; the budget stays at κ.
 use super::{Attack, AttemptContext, BudgetViolation};
-use crate::sim::Scalar;
+use crate::exact::Scalar;
 
 /// The attacker that never jams.
 #[derive(Debug, Clone)]

@@ -10,7 +10,7 @@
 //! κ ≥ ρ(1 − ρ)/σ ([`Periodic::minimal_kappa`]). With ρ ≥ 1 the attack jams all the time and
 //! the bucket never drains (b = κ).
 use super::{Attack, AttemptContext, BudgetViolation};
-use crate::sim::{tolerance, Scalar};
+use crate::exact::{tolerance, Scalar};
 use num_rational::BigRational;
 use num_traits::One;
 

@@ -16,7 +16,7 @@
 //! window start inside that half-width does not yet include it (off by at most (1 − ρ)w/2).
 //! Assumption 1 itself is checked at every interval end, as for every attacker.
 use super::{Attack, AttemptContext, Bucket, BudgetViolation};
-use crate::sim::{tolerance, Scalar};
+use crate::exact::{tolerance, Scalar};
 
 /// The pinpoint attacker.
 #[derive(Debug, Clone)]

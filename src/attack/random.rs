@@ -14,10 +14,8 @@
 //! −mean · ln(1 − U) with U a 53-bit dyadic.
 use super::lazy::{IntervalGen, Lazy};
 use super::{Attack, AttemptContext, Bucket, BudgetViolation};
-use crate::protocol::next_u53;
-use crate::sim::Scalar;
-use rand_chacha::rand_core::SeedableRng;
-use rand_chacha::ChaCha8Rng;
+use crate::exact::Scalar;
+use crate::rng::{attacker_rng, next_u53, StreamRng};
 
 /// Bits of the dyadic grid of interval ends.
 pub const GRID_BITS: u32 = 40;
@@ -27,15 +25,8 @@ const GRID: f64 = (1u64 << GRID_BITS) as f64;
 /// 2^-53 as a float.
 const U53: f64 = 1.0 / (1u64 << 53) as f64;
 
-/// The attacker's own generator for a run seed.
-pub fn attacker_rng(seed: u64) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15);
-    rng.set_stream(0);
-    rng
-}
-
 struct OnOffGen<S> {
-    rng: ChaCha8Rng,
+    rng: StreamRng,
     mean_off: f64,
     mean_on: f64,
     end_ticks: i64,

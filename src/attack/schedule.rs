@@ -8,7 +8,7 @@
 use super::lazy::{IntervalGen, Lazy};
 use super::{Attack, AttemptContext, BudgetViolation};
 use crate::exact::{parse_rational, rational_string};
-use crate::sim::Scalar;
+use crate::exact::Scalar;
 use num_rational::BigRational;
 use num_traits::Signed;
 use std::fmt;

@@ -6,14 +6,14 @@
 //! | 2q^γ | Lemma:Positive-prob | [`lemma2`] |
 //! | p_det = 1 − ρ − κ/Δ̂, p_det⁺ = 1 − (1 − p_det)^γ | proposition:persistency_async | [`prop1`] |
 //! | tails and horizons | PropositionLowerBound | [`prop3`] |
-pub mod certified;
+
 pub mod lemma2;
 pub mod prop1;
 pub mod prop3;
 pub mod report;
 pub mod window;
 
-pub use certified::Certified;
+pub use crate::exact::certified::Certified;
 pub use lemma2::lemma2_bound;
 pub use prop1::{prop1_bound, prop1_improved};
 pub use prop3::{horizon, tail, Horizon, TailKind};

@@ -133,7 +133,7 @@ pub fn simulate(
         })
         .collect();
     progress.end();
-    let to_f = crate::sim::scalar::ratio_to_f64;
+    let to_f = crate::exact::scalar::ratio_to_f64;
     let mut cells = Vec::new();
     for (i, r) in rhos.iter().enumerate() {
         let mut row = Vec::new();

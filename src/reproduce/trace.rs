@@ -73,7 +73,7 @@ impl Attack<f64> for Observed {
 pub fn observed_run(scenario: &Scenario, seed: u64) -> (Outcome<f64>, Vec<AttemptLog>) {
     let sys = scenario.system::<f64>();
     let mut attack = Observed::new(scenario.attack.build::<f64>(seed, scenario.common_delta()));
-    let mut opts = RunOptions::new(crate::sim::scalar::ratio_to_f64(&scenario.horizon));
+    let mut opts = RunOptions::new(crate::exact::scalar::ratio_to_f64(&scenario.horizon));
     opts.trace = true;
     let out = match scenario.protocol {
         ProtocolKind::Randomized => {

@@ -22,7 +22,7 @@
 use super::monitor::{Claim, Record};
 use super::queue::EventQueue;
 use super::window::Windows;
-use super::{tolerance, Scalar};
+use crate::exact::{tolerance, Scalar};
 use crate::attack::{Attack, AttemptContext};
 use crate::graph::Graph;
 use crate::protocol::{AttemptOutcome, AttemptTimes};

@@ -12,7 +12,8 @@
 //! # Example
 //! ```
 //! use jamcheck::scenario::Scenario;
-//! use jamcheck::sim::{run_exact, run_f64, RunConfig, Scalar};
+//! use jamcheck::exact::Scalar;
+//! use jamcheck::sim::{run_exact, run_f64, RunConfig};
 //!
 //! let s = Scenario::preset("nonvacuous", false).unwrap();
 //! // One replicate, with the φ̂ windows (γ = 1 here) up to the horizon.
@@ -30,12 +31,9 @@ pub mod engine;
 pub mod monitor;
 mod queue;
 mod runner;
-pub mod scalar;
-pub mod tolerance;
 pub mod window;
 
 pub use engine::{simulate, Outcome, RunOptions, System, Trace};
 pub use monitor::{Claim, Record, Violation};
 pub use runner::{run, run_exact, run_f64, RunConfig};
-pub use scalar::Scalar;
 pub use window::{gamma, Bits, Windows};

@@ -5,7 +5,7 @@
 //! flat arrays scanned for their minimum (attempts, rescheduled at every event, apart from the
 //! rest), which beats a heap at that size; beyond 64 slots per part, an indexed binary heap
 //! (O(log n) per operation).
-use super::Scalar;
+use crate::exact::Scalar;
 
 const NONE: u32 = u32::MAX;
 

@@ -1,6 +1,6 @@
 //! Scenario-level entry points: one replicate with a seed, in `f64` or exactly.
 use super::engine::{simulate, Outcome, RunOptions, System};
-use super::Scalar;
+use crate::exact::Scalar;
 use crate::protocol::{ProtocolKind, RandomizedAttempts, SelfTriggered};
 use crate::scenario::Scenario;
 use num_rational::BigRational;

@@ -1,0 +1,36 @@
+//! The named, portable random streams of a run (`rand_chacha::ChaCha8Rng`, version pinned in
+//! `Cargo.toml`), one per (seed, agent) and one for the attacker, so that the same seed gives the
+//! same attempt times whatever the attack does (the paper's figures rely on this).
+//!
+//! ```text
+//! agent i (0-based):  ChaCha8Rng::seed_from_u64(seed), stream i + 1      (Def:Communication)
+//! attacker:           ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15), stream 0
+//! U = u / 2^53,       u = next_u64() >> 11   (an exact dyadic in [0, 1))
+//! ```
+//! The sampling API takes any [`rand::RngCore`], so tests can feed other generators; the
+//! value-stability test in `tests/determinism.rs` pins the sequences.
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The generator behind every random stream of a run.
+pub type StreamRng = ChaCha8Rng;
+
+/// The generator of agent `agent` (0-based) for `seed`.
+pub fn agent_rng(seed: u64, agent: usize) -> StreamRng {
+    let mut rng = StreamRng::seed_from_u64(seed);
+    rng.set_stream(agent as u64 + 1);
+    rng
+}
+
+/// The attacker's own generator for a run seed (independent of the agents' streams).
+pub fn attacker_rng(seed: u64) -> StreamRng {
+    let mut rng = StreamRng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15);
+    rng.set_stream(0);
+    rng
+}
+
+/// The next 53-bit uniform integer u of a stream (U = u / 2^53 ∈ [0, 1)).
+#[inline]
+pub fn next_u53<R: RngCore + ?Sized>(rng: &mut R) -> u64 {
+    rng.next_u64() >> 11
+}
