@@ -7,35 +7,46 @@
 //!
 //! Throughput is reported in attempts per second.
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use jamcheck::attack::AttackSpec;
 use jamcheck::attack::Periodic;
 use jamcheck::graph::Graph;
+use jamcheck::params::DurationBound;
 use jamcheck::protocol::RandomizedAttempts;
-use jamcheck::scenario::{Scenario, PRESETS};
-use jamcheck::sim::{run_f64, simulate, RunConfig, RunOptions, System};
+use jamcheck::scenario::{run_f64, Scenario};
+use jamcheck::sim::{simulate, RunOptions, System};
+use num_rational::BigRational;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
+/// paper-deterministic with the periodic attack of eq:example_attacks, σ = 10⁵ (κ = 0.2, ρ = 0.8),
+/// built with the validated builder (Assumption 1 re-checked).
 fn periodic_paper_deterministic() -> Scenario {
-    let text = PRESETS
-        .iter()
-        .find(|(n, _)| *n == "paper-deterministic")
-        .unwrap()
-        .1
-        .replace(
-            "kind = \"random\"\nkappa = \"0.2\"\nrho = \"0.8\"\n# mean number of attack intervals per unit time: 7935 / 5\nfrequency = \"1587\"\nduty = \"0.8\"",
-            "kind = \"periodic\"\nkappa = \"0.2\"\nrho = \"0.8\"\nsigma = \"100000\"",
-        );
-    Scenario::parse(&text, None, false).expect("valid scenario")
+    let base = Scenario::preset("paper-deterministic", false).expect("preset");
+    let bound = DurationBound::new(ratio(1, 5), ratio(4, 5)).expect("κ, ρ");
+    let s = base
+        .with_attack(AttackSpec::Periodic {
+            bound,
+            sigma: ratio(100_000, 1),
+        })
+        .expect("within Assumption 1");
+    assert_eq!(s.attack().kind(), "periodic");
+    s
+}
+
+fn ratio(p: i64, q: i64) -> BigRational {
+    BigRational::new(p.into(), q.into())
 }
 
 fn presets(c: &mut Criterion) {
     let mut g = c.benchmark_group("until-settle");
-    let cfg = RunConfig::default();
+    let cfg = RunOptions::default();
     let mut cases = vec![(
         "paper-deterministic-periodic-1e5".to_string(),
         periodic_paper_deterministic(),
     )];
-    for name in ["paper-deterministic", "paper-aware"] {
-        cases.push((name.to_string(), Scenario::preset(name, false).unwrap()));
+    for (name, kind) in [("paper-deterministic", "random"), ("paper-aware", "aware")] {
+        let s = Scenario::preset(name, false).unwrap();
+        assert_eq!(s.attack().kind(), kind, "{name}");
+        cases.push((name.to_string(), s));
     }
     for (name, s) in &cases {
         let o = run_f64(s, 1, &cfg);
@@ -78,9 +89,9 @@ fn scaling(c: &mut Criterion) {
                 holds: vec![delta / 1.01; n],
                 epsilon: 0.02,
                 gammas: vec![1; n],
+                horizon: target_attempts as f64 * delta / n as f64,
             };
-            let horizon = target_attempts as f64 * delta / n as f64;
-            let opts = RunOptions::new(horizon);
+            let opts = RunOptions::default();
             let once = || {
                 let mut attack = Periodic::new(0.2, 0.8, 100_000.0);
                 simulate(

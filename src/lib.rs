@@ -11,6 +11,7 @@
 pub mod bounds;
 pub mod check;
 pub mod exact;
+pub mod output;
 pub mod params;
 
 pub mod attack;

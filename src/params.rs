@@ -295,15 +295,17 @@ impl Params {
                 format!("delta[{}]", i + 1)
             };
             check_delta(&name, d)?;
-            let gamma =
-                (bound.longest_jam() / d).floor().to_integer() + num_bigint::BigInt::from(1);
-            if gamma.bits() > MAX_GAMMA_LOG2 {
+            // γ = ⌊Δ̲/Δ⌋ + 1 (computed in `bounds::window`) is ≥ 2^40 iff Δ̲/Δ ≥ 2^40 − 1.
+            let ratio = bound.longest_jam() / d;
+            let limit = BigRational::from_integer(
+                (num_bigint::BigInt::from(1) << MAX_GAMMA_LOG2) - num_bigint::BigInt::from(1),
+            );
+            if ratio >= limit {
                 return Err(ParamError::Hypothesis {
                     name,
                     value: short_rational(d),
                     requirement: format!(
-                        "gives γ = ⌊κ/((1−ρ)Δ)⌋ + 1 ≈ 2^{} attempts per window (eq:gamma-def), above the supported 2^{MAX_GAMMA_LOG2}",
-                        gamma.bits() - 1
+                        "gives Δ̲/Δ = κ/((1−ρ)Δ) ≥ 2^{MAX_GAMMA_LOG2} − 1, so γ = ⌊Δ̲/Δ⌋ + 1 attempts per window (eq:gamma-def) is above the supported 2^{MAX_GAMMA_LOG2}"
                     ),
                 });
             }

@@ -143,6 +143,15 @@ impl<S: Scalar> AttemptTimes<S> for SelfTriggered<S> {
     }
 }
 
+/// The hold Tⁱ = ε/(4dⁱ) that the self-triggered protocol is given when a scenario names none:
+/// the least time an input is held after a success (the monitors read it).
+pub fn self_triggered_hold(
+    epsilon: &num_rational::BigRational,
+    degree: usize,
+) -> num_rational::BigRational {
+    epsilon / num_rational::BigRational::from_integer((4 * degree).into())
+}
+
 /// Explicit attempt times, per agent (for tests and hand-checked examples).
 #[derive(Debug, Clone)]
 pub struct ExplicitAttempts<S> {

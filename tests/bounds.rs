@@ -2,12 +2,12 @@
 //! of Lemma 2, Proposition 1 and Proposition 3 use holds exactly, on random exact parameters.
 //! Each test is named in `proofs/` next to the step it checks.
 
-use jamcheck::exact::certified::PREC;
 use jamcheck::bounds::lemma2::lemma2_interval_at;
-use jamcheck::exact::binomial::{tail_exact, tail_interval};
 use jamcheck::bounds::{
     horizon, lemma2_bound, prop1_bound, prop1_improved, tail, Certified, TailKind, Window,
 };
+use jamcheck::exact::binomial::{tail_exact, tail_interval};
+use jamcheck::exact::certified::PREC;
 use jamcheck::exact::enclosure::Dyadic;
 use jamcheck::params::{DurationBound, Params};
 use num_bigint::{BigInt, BigUint};

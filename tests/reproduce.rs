@@ -3,8 +3,9 @@
 use jamcheck::attack::first_budget_violation;
 use jamcheck::protocol::ProtocolKind;
 use jamcheck::reproduce::{self, baseline, fig5, fig6, table1, Experiment, NoProgress, Options};
+use jamcheck::scenario::run_f64;
 use jamcheck::scenario::Scenario;
-use jamcheck::sim::{run_f64, Claim, RunConfig};
+use jamcheck::sim::{Claim, RunOptions};
 use num_rational::BigRational;
 use std::process::Command;
 
@@ -246,7 +247,7 @@ fn self_triggered_scenarios_need_retry_and_pinpoint_needs_a_width() {
         false,
     )
     .unwrap();
-    let o = run_f64(&s, 0, &RunConfig::default());
+    let o = run_f64(&s, 0, &RunOptions::default());
     assert!(
         o.t_consensus.is_some_and(|t| t < 1.0),
         "{:?}",
@@ -260,8 +261,8 @@ fn write_atomic_leaves_only_the_target() {
     let dir = std::env::temp_dir().join(format!("jamcheck-atomic-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join("a.json");
-    reproduce::write_atomic(&p, b"{}").unwrap();
-    reproduce::write_atomic(&p, b"{\"x\": 1}").unwrap();
+    jamcheck::output::write_atomic(&p, b"{}").unwrap();
+    jamcheck::output::write_atomic(&p, b"{\"x\": 1}").unwrap();
     assert_eq!(std::fs::read_to_string(&p).unwrap(), "{\"x\": 1}");
     let names: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
     assert_eq!(names.len(), 1);
@@ -333,15 +334,15 @@ fn pinpoint_with_a_binding_budget_still_blocks_everything_within_assumption1() {
         seed = 1
     "#;
     let s = Scenario::parse(text, None, false).unwrap();
-    assert_eq!(s.protocol, ProtocolKind::SelfTriggered);
+    assert_eq!(s.protocol(), ProtocolKind::SelfTriggered);
     // Without a hold the monitors read Tⁱ = ε/(4dⁱ).
     assert_eq!(
-        s.holds[0],
-        s.epsilon.clone() / BigRational::from_integer(12.into())
+        s.holds()[0],
+        s.epsilon().clone() / BigRational::from_integer(12.into())
     );
-    let cfg = RunConfig {
+    let cfg = RunOptions {
         trace: true,
-        ..RunConfig::default()
+        ..RunOptions::default()
     };
     let o = run_f64(&s, 1, &cfg);
     assert_eq!(o.successes.iter().sum::<u64>(), 0);

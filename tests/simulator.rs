@@ -1,13 +1,12 @@
 //! The simulator against hand-solved cases, planted violations and the paper's presets.
 use jamcheck::attack::{Attack, Aware, Clairvoyant, NoAttack, Schedule};
+use jamcheck::exact::Scalar;
 use jamcheck::graph::Graph;
 use jamcheck::protocol::{ExplicitAttempts, RandomizedAttempts};
 use jamcheck::rng::{agent_rng, next_u53};
+use jamcheck::scenario::{run_exact, run_f64};
 use jamcheck::scenario::{Scenario, ScenarioError, PRESETS};
-use jamcheck::sim::{
-    run_exact, run_f64, simulate, Claim, Outcome, RunConfig, RunOptions, System,
-};
-use jamcheck::exact::Scalar;
+use jamcheck::sim::{simulate, Claim, Outcome, RunOptions, System};
 use num_rational::BigRational;
 
 fn r(p: i64, q: i64) -> BigRational {
@@ -27,6 +26,7 @@ fn two_agents(
         holds: vec![hold.clone(), hold],
         epsilon: eps,
         gammas: vec![1, 1],
+        horizon: r(1, 1),
     }
 }
 
@@ -39,9 +39,15 @@ fn run_explicit(
     horizon: BigRational,
 ) -> Outcome<BigRational> {
     let times = ExplicitAttempts::new(vec![t1.to_vec(), t2.to_vec()]);
-    let mut opts = RunOptions::new(horizon);
-    opts.trace = true;
-    simulate(sys, times, attack, &opts)
+    let sys = System {
+        horizon,
+        ..sys.clone()
+    };
+    let opts = RunOptions {
+        trace: true,
+        ..RunOptions::default()
+    };
+    simulate(&sys, times, attack, &opts)
 }
 
 /// uⁱ as a step function: the (time, u) rows of the trace for `agent`, without repeats.
@@ -180,10 +186,13 @@ fn uhat_success_inside_the_consensus_band_gives_zero() {
         holds: vec![r(2, 5); 3],
         epsilon: r(1, 1),
         gammas: vec![1; 3],
+        horizon: r(2, 1),
     };
     let times = ExplicitAttempts::new(vec![vec![r(1, 10), r(15, 10)], vec![], vec![]]);
-    let mut opts = RunOptions::new(r(2, 1));
-    opts.trace = true;
+    let opts = RunOptions {
+        trace: true,
+        ..RunOptions::default()
+    };
     let o = simulate(&sys, times, &mut NoAttack::new(r(0, 1)), &opts);
     assert_eq!(o.successes, vec![2, 0, 0]);
     assert_eq!(steps(&o, 0), vec![(r(0, 1), 0)]);
@@ -340,7 +349,7 @@ fn lemma1_violated_when_hold_exceeds_delta() {
     assert!(e.to_string().contains("T[1] = 9/5000 must satisfy"), "{e}");
     let s = Scenario::parse(&text, None, true).unwrap();
     assert!(s.outside_hypotheses());
-    let o = run_f64(&s, 1, &RunConfig::default());
+    let o = run_f64(&s, 1, &RunOptions::default());
     assert!(o.record.count(Claim::Lemma1) > 0);
     assert!(o
         .record
@@ -408,7 +417,7 @@ fn schedule_breaking_assumption1_is_refused() {
     assert!(e.contains("b = -1/50 < 0"), "{e}");
     // Allowed: the assumption1 monitor reports it at the end of that interval.
     let s = Scenario::from_file(&path, true).unwrap();
-    let o = run_f64(&s, 1, &RunConfig::default());
+    let o = run_f64(&s, 1, &RunOptions::default());
     let v: Vec<_> = o
         .record
         .violations()
@@ -434,7 +443,7 @@ fn paper_presets_run_violation_free() {
     for (name, _) in PRESETS {
         let s = Scenario::preset(name, false).unwrap();
         for seed in 1..=2 {
-            let o = run_f64(&s, seed, &RunConfig::default());
+            let o = run_f64(&s, seed, &RunOptions::default());
             assert_eq!(
                 o.record.total(),
                 0,
@@ -454,11 +463,11 @@ fn paper_presets_run_violation_free() {
 fn paper_aware_blocks_every_attempt_for_seconds() {
     // fig:agent-states-wiser-attack: every attempt is blocked for the first ≈ 3 s, until the
     // budget is spent (the paper: until 3.18 with its topology).
-    let s = Scenario::preset("paper-aware", false).unwrap();
-    let cfg = RunConfig {
-        horizon: Some(r(5, 2)),
-        ..RunConfig::default()
-    };
+    let s = Scenario::preset("paper-aware", false)
+        .unwrap()
+        .with_horizon(r(5, 2))
+        .unwrap();
+    let cfg = RunOptions::default();
     let o = run_f64(&s, 1, &cfg);
     assert_eq!(o.successes.iter().sum::<u64>(), 0);
     assert!(o.t_consensus.is_none());
@@ -471,7 +480,7 @@ fn periodic_high_frequency_paper_deterministic_settles() {
         "kind = \"periodic\"\nkappa = \"0.2\"\nrho = \"0.8\"\nsigma = \"100000\"",
     );
     let s = Scenario::parse(&text, None, false).unwrap();
-    let o = run_f64(&s, 1, &RunConfig::default());
+    let o = run_f64(&s, 1, &RunOptions::default());
     assert!(o.t_settle.is_some());
     assert_eq!(o.record.total(), 0);
     // About 1 − ρ of the attempts succeed.
@@ -482,7 +491,7 @@ fn periodic_high_frequency_paper_deterministic_settles() {
 #[test]
 fn float_and_exact_engines_agree() {
     let s = Scenario::preset("nonvacuous", false).unwrap();
-    let cfg = RunConfig::default();
+    let cfg = RunOptions::default();
     for seed in [1, 4] {
         let f = run_f64(&s, seed, &cfg);
         let e = run_exact(&s, seed, &cfg);
@@ -500,13 +509,15 @@ fn float_and_exact_engines_agree() {
 #[test]
 fn float_and_exact_engines_agree_on_the_paper_presets() {
     // The exact replay sees the same attempt times (the same U per slot) and the same attack.
-    let cfg = RunConfig {
-        horizon: Some(r(3, 10)),
+    let cfg = RunOptions {
         record_windows: true,
-        ..RunConfig::default()
+        ..RunOptions::default()
     };
     for name in ["paper-deterministic", "paper-aware"] {
-        let s = Scenario::preset(name, false).unwrap();
+        let s = Scenario::preset(name, false)
+            .unwrap()
+            .with_horizon(r(3, 10))
+            .unwrap();
         let f = run_f64(&s, 3, &cfg);
         let e = run_exact(&s, 3, &cfg);
         assert_eq!(f.attempts, e.attempts, "{name}");
@@ -525,13 +536,12 @@ fn windows_and_budgets_are_recorded_to_the_horizon() {
     // nonvacuous: γ = 1, Δ̂ = 1, horizon 2000; continuing after settle gives every window.
     let s = Scenario::preset("nonvacuous", false).unwrap();
     assert_eq!(s.gammas(), vec![1; 6]);
-    let cfg = RunConfig {
+    let cfg = RunOptions {
         record_windows: true,
         continue_after_settle: true,
-        horizon: Some(r(200, 1)),
-        ..RunConfig::default()
+        ..RunOptions::default()
     };
-    let o = run_f64(&s, 1, &cfg);
+    let o = run_f64(&s.with_horizon(r(200, 1)).unwrap(), 1, &cfg);
     let w = o.windows.as_ref().unwrap();
     for i in 0..6 {
         assert!(w.phi_hat[i].len() >= 199, "{}", w.phi_hat[i].len());
@@ -578,12 +588,9 @@ fn same_seed_same_attempts_under_every_attack() {
     let base = Scenario::preset("paper-aware", false).unwrap();
     let text = preset_text("paper-aware").replace("kind = \"aware\"", "kind = \"none\"");
     let none = Scenario::parse(&text, None, false).unwrap();
-    let cfg = RunConfig {
-        horizon: Some(r(1, 2)),
-        ..RunConfig::default()
-    };
-    let a = run_f64(&base, 7, &cfg);
-    let b = run_f64(&none, 7, &cfg);
+    let cfg = RunOptions::default();
+    let a = run_f64(&base.with_horizon(r(1, 2)).unwrap(), 7, &cfg);
+    let b = run_f64(&none.with_horizon(r(1, 2)).unwrap(), 7, &cfg);
     assert_eq!(a.attempts, b.attempts);
     assert!(a.successes.iter().sum::<u64>() < b.successes.iter().sum::<u64>());
 }
@@ -701,9 +708,12 @@ fn consensus_time_matches_brute_force_first_entry() {
             holds: vec![r(1, 5); 3],
             epsilon: eps.clone(),
             gammas: vec![1; 3],
+            horizon: r(slots as i64, 1),
         };
-        let mut opts = RunOptions::new(r(slots as i64, 1));
-        opts.trace = true;
+        let opts = RunOptions {
+            trace: true,
+            ..RunOptions::default()
+        };
         let mut att: Box<dyn Attack<BigRational>> = if seed % 2 == 0 {
             Box::new(NoAttack::new(r(0, 1)))
         } else {

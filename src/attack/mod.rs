@@ -41,8 +41,8 @@ pub use random::RandomOnOff;
 pub use schedule::{Schedule, ScheduleError};
 
 use crate::exact::rational_string;
-use crate::params::DurationBound;
 use crate::exact::Scalar;
+use crate::params::DurationBound;
 use num_rational::BigRational;
 
 /// What the attacker may see when an attempt is made.

@@ -7,8 +7,8 @@
 //! [`first_budget_violation`]: super::first_budget_violation
 use super::lazy::{IntervalGen, Lazy};
 use super::{Attack, AttemptContext, BudgetViolation};
-use crate::exact::{parse_rational, rational_string};
 use crate::exact::Scalar;
+use crate::exact::{parse_rational, rational_string};
 use num_rational::BigRational;
 use num_traits::Signed;
 use std::fmt;

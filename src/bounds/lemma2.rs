@@ -9,8 +9,8 @@
 //! 2q^γ = 2·5010^(−1001) ≈ 10^(−3703.2365): exact here (≈ 12 300 bits), but for γ = 10⁹ only a
 //! certified enclosure is feasible.
 
-use crate::exact::certified::{rational_bits, refine, Certified, MAX_EXACT_BITS};
 use super::window::Window;
+use crate::exact::certified::{rational_bits, refine, Certified, MAX_EXACT_BITS};
 use crate::exact::enclosure::Interval;
 use num_rational::BigRational;
 use num_traits::pow;

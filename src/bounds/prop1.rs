@@ -11,8 +11,8 @@
 //! = (|Ā ∩ window|/Δ̂)^γ ≤ ((κ + ρΔ̂)/Δ̂)^γ = (1 − p_det)^γ. See `proofs/prop1-improved.md`.
 //! In both cases the windows are independent.
 
-use crate::exact::certified::{rational_bits, refine, Certified, MAX_EXACT_BITS};
 use super::window::Window;
+use crate::exact::certified::{rational_bits, refine, Certified, MAX_EXACT_BITS};
 use crate::exact::enclosure::Interval;
 use crate::params::DurationBound;
 use num_rational::BigRational;

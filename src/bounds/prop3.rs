@@ -19,9 +19,9 @@
 //! N may be astronomically large (for p = 2·5010^(−1001) the 99 % horizon is ≈ 10^3704 windows):
 //! such N are dyadic integers m·2^e and the horizon is then a certified enclosure.
 
-use crate::exact::certified::{rational_bits, Certified, MAX_EXACT_BITS, PREC};
-use crate::exact::binomial::{tail_exact, tail_interval};
 pub use crate::exact::binomial::TailKind;
+use crate::exact::binomial::{tail_exact, tail_interval};
+use crate::exact::certified::{rational_bits, Certified, MAX_EXACT_BITS, PREC};
 use crate::exact::enclosure::{Dyadic, Interval};
 use crate::params::ParamError;
 use num_bigint::{BigInt, BigUint};
@@ -92,9 +92,9 @@ pub fn tail(kind: TailKind, p: &Certified, n: &BigUint, m: u64) -> Result<Certif
         }
     }
     let nd = Dyadic::from_bigint(&BigInt::from(n.clone()));
-    Ok(Certified::enclosed(crate::exact::certified::refine(|prec| {
-        tail_interval(kind, p, &nd, m, prec)
-    })))
+    Ok(Certified::enclosed(crate::exact::certified::refine(
+        |prec| tail_interval(kind, p, &nd, m, prec),
+    )))
 }
 
 /// The smallest N ≥ max(M, 1) with tail ≥ c, and the corresponding time N·Δ̂.

@@ -1,9 +1,9 @@
 //! Everything `jamcheck bounds` prints, computed once: per slot length Δ the window constants,
 //! Lemma 2, Proposition 1 (and its sharpening), the tails of Proposition 3 and the horizons.
 
-use crate::exact::certified::Certified;
 use super::prop3::{check_windows, horizon, tail, Horizon, TailKind};
 use super::{lemma2_bound, prop1_bound, prop1_improved, Window};
+use crate::exact::certified::Certified;
 use crate::exact::rational_string;
 use crate::params::{ParamError, Params};
 use num_bigint::BigUint;

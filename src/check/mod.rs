@@ -20,13 +20,23 @@ use crate::bounds::prop3::{tail, TailKind};
 use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
 use crate::protocol::ProtocolKind;
 use crate::scenario::Scenario;
-use crate::sim::{run_exact, run_f64, Claim, RunConfig};
+use crate::scenario::{run_exact, run_f64};
+use crate::sim::{Claim, RunOptions};
 use crate::stats::{holm_reject, Summary};
 use num_bigint::BigUint;
 use num_rational::BigRational;
 use rayon::prelude::*;
 pub use report::{CheckReport, ScenarioReport};
 pub use verdict::{Check, Counterexample, Kind, Verdict};
+
+/// The embedded default suite: the paper's two examples and a scenario where the bounds are
+/// far from vacuous.
+pub const DEFAULT_SUITE: &[&str] = &[
+    "paper-deterministic",
+    "paper-aware",
+    "nonvacuous",
+    "nonvacuous-aware",
+];
 
 /// Number of budget strata (quarters of κ).
 pub const STRATA: usize = 4;
@@ -108,21 +118,15 @@ pub fn stratum_label(s: usize) -> String {
     }
 }
 
-fn run_replicate(
-    scenario: &Scenario,
-    seed: u64,
-    prefix_len: usize,
-    horizon: &Option<BigRational>,
-) -> Replicate {
-    let cfg = RunConfig {
+fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate {
+    let cfg = RunOptions {
         record_windows: true,
         continue_after_settle: true,
-        horizon: horizon.clone(),
-        ..RunConfig::default()
+        ..RunOptions::default()
     };
     let out = run_f64(scenario, seed, &cfg);
     let kappa = scenario
-        .attack
+        .attack()
         .bound()
         .map(|b| crate::scenario::approx(b.kappa()))
         .unwrap_or(0.0);
@@ -166,13 +170,12 @@ fn run_batch(
     base: u64,
     range: std::ops::Range<u64>,
     prefix_len: usize,
-    horizon: &Option<BigRational>,
     bar: Option<&indicatif::ProgressBar>,
 ) -> Vec<Replicate> {
     range
         .into_par_iter()
         .map(|r| {
-            let rep = run_replicate(scenario, base.wrapping_add(r), prefix_len, horizon);
+            let rep = run_replicate(scenario, base.wrapping_add(r), prefix_len);
             if let Some(b) = bar {
                 b.inc(1);
             }
@@ -183,12 +186,12 @@ fn run_batch(
 
 /// Check one scenario.
 pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
-    let base = cfg.seed.unwrap_or(scenario.seed);
+    let base = cfg.seed.unwrap_or(scenario.seed());
     // Windows per replicate that every run completes (the horizon fixes them).
-    let horizon = crate::scenario::approx(&scenario.horizon);
+    let horizon = crate::scenario::approx(&scenario.horizon());
     let gammas = scenario.gammas();
     let min_windows = scenario
-        .deltas
+        .deltas()
         .iter()
         .zip(&gammas)
         .map(|(d, g)| (horizon / (crate::scenario::approx(d) * *g as f64)).floor() as u64)
@@ -201,17 +204,20 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
     // communication process long enough: (N + 1)·max Δ̂ⁱ.
     let horizon_override: Option<BigRational> = cfg.windows.and_then(|(n, _)| {
         let max_hat = scenario
-            .deltas
+            .deltas()
             .iter()
             .zip(&gammas)
             .map(|(d, g)| d * BigRational::from_integer((*g).into()))
             .max()?;
         let h = max_hat * BigRational::from_integer((n + 1).into());
-        (h > scenario.horizon).then_some(h)
+        (h > *scenario.horizon()).then_some(h)
     });
+    // The scenario that is simulated: the same, run to the longer horizon when asked.
+    let extended = horizon_override.and_then(|h| scenario.with_horizon(h).ok());
+    let simulated = extended.as_ref().unwrap_or(scenario);
     let bar = (cfg.progress && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
         let b = indicatif::ProgressBar::new(cfg.replicates);
-        b.set_message(scenario.name.clone());
+        b.set_message(scenario.name().to_string());
         b
     });
     // Sequential mode looks at the data after R = 50, 100, 200, … replicates; the family-wise
@@ -243,11 +249,10 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
             cfg.replicates
         };
         reps.extend(run_batch(
-            scenario,
+            simulated,
             base,
             done..next,
             prefix_len,
-            &horizon_override,
             bar.as_ref(),
         ));
         report = evaluate(scenario, cfg, base, &reps, (n_windows, m_successes));
@@ -278,23 +283,23 @@ fn evaluate(
     reps: &[Replicate],
     (n_windows, m_successes): (u64, u64),
 ) -> ScenarioReport {
-    let name = scenario.name.as_str();
+    let name = scenario.name();
     let n = scenario.n();
     let mut checks: Vec<Check> = Vec::new();
-    let kind = scenario.attack.kind();
+    let kind = scenario.attack().kind();
     // The frequency claims are about the randomized protocol (Def:Communication). Against the
     // communication-aware attack the Lemma 2 family applies; against deterministic attacks
     // (Assumption:deterministic_sync) Proposition 1's. Attackers that know the attempt times
     // (clairvoyant, pinpoint: outside the paper's model) are negative controls for both.
-    let randomized = scenario.protocol == ProtocolKind::Randomized;
+    let randomized = scenario.protocol() == ProtocolKind::Randomized;
     let knows_times = matches!(kind, "clairvoyant" | "pinpoint");
     let aware_like = (kind == "aware" || knows_times) && scenario.common_delta().is_some();
     let deterministic_like =
         matches!(kind, "none" | "schedule" | "periodic" | "random") || knows_times;
-    if let Some(bound) = scenario.attack.bound().filter(|_| randomized) {
+    if let Some(bound) = scenario.attack().bound().filter(|_| randomized) {
         if bound.within_assumption1() {
             for i in 0..n {
-                let w = Window::new(bound, &scenario.deltas[i]);
+                let w = Window::new(bound, &scenario.deltas()[i]);
                 // Σ over replicates of a per-agent (successes, trials) pair.
                 let total = |f: &dyn Fn(&AgentData) -> (u64, u64)| -> (u64, u64) {
                     reps.iter()
@@ -463,9 +468,9 @@ fn pathwise(scenario: &Scenario, base: u64, reps: &[Replicate], j: usize, claim:
     for &r in flagged.iter().take(MAX_REPLAYS) {
         let seed = base.wrapping_add(r);
         // Same configuration as the float run (the attack goes on after settling).
-        let cfg = RunConfig {
+        let cfg = RunOptions {
             continue_after_settle: true,
-            ..RunConfig::default()
+            ..RunOptions::default()
         };
         let out = run_exact(scenario, seed, &cfg);
         replayed += 1;
@@ -508,7 +513,7 @@ fn pathwise(scenario: &Scenario, base: u64, reps: &[Replicate], j: usize, claim:
         )
     };
     Check::pathwise(
-        &scenario.name,
+        &scenario.name(),
         claim.as_str(),
         Kind::Pathwise {
             float_violations,
@@ -530,7 +535,7 @@ fn consensus_check(scenario: &Scenario, base: u64, reps: &[Replicate], reached: 
         .iter()
         .enumerate()
         .find(|(_, r)| r.t_consensus.is_none() && r.total_successes == 0)
-        .filter(|_| scenario.attack.kind() == "clairvoyant");
+        .filter(|_| scenario.attack().kind() == "clairvoyant");
     let (verdict, note, counterexample) = if let Some((r, _)) = certain_failure {
         (
             Verdict::Violated,
@@ -541,7 +546,7 @@ fn consensus_check(scenario: &Scenario, base: u64, reps: &[Replicate], reached: 
             Some(Counterexample {
                 replicate: r as u64,
                 seed: base.wrapping_add(r as u64),
-                time: crate::scenario::approx(&scenario.horizon),
+                time: crate::scenario::approx(&scenario.horizon()),
                 agent: None,
                 detail: "no successful attempt by any agent; x(t) = x(0) ∉ D_ε for all t".into(),
             }),
@@ -563,7 +568,7 @@ fn consensus_check(scenario: &Scenario, base: u64, reps: &[Replicate], reached: 
         )
     };
     Check::pathwise(
-        &scenario.name,
+        &scenario.name(),
         "consensus_reached",
         Kind::Pathwise {
             float_violations: runs - reached,

@@ -39,14 +39,14 @@ impl ScenarioReport {
         consensus: Option<Summary>,
     ) -> Self {
         Self {
-            name: scenario.name.clone(),
-            attack: scenario.attack.kind().to_string(),
+            name: scenario.name().to_string(),
+            attack: scenario.attack().kind().to_string(),
             seed,
             replicates,
             windows,
             checks,
             consensus,
-            outside: scenario.outside.clone(),
+            outside: scenario.outside().to_vec(),
         }
     }
 

@@ -24,7 +24,6 @@ pub enum TailKind {
     Binomial,
 }
 
-
 /// The tail bound in exact rational arithmetic (0 < p < 1, M ≤ N).
 pub fn tail_exact(kind: TailKind, p: &BigRational, n: u64, m: u64) -> BigRational {
     let one = BigRational::one();

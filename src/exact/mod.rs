@@ -3,9 +3,9 @@
 pub mod binomial;
 pub mod certified;
 pub mod enclosure;
+mod parse;
 pub mod scalar;
 pub mod tolerance;
-mod parse;
 
 pub use parse::{
     parse_natural, parse_rational, rational_string, ParseNumberError, MAX_DIGITS, MAX_EXPONENT,

@@ -32,8 +32,9 @@ use super::{csv, fmt_time, preset, ratio, Options, Output, ReproduceError};
 use crate::attack::{first_budget_violation, AttackSpec};
 use crate::params::DurationBound;
 use crate::protocol::ProtocolKind;
+use crate::scenario::run_f64;
 use crate::scenario::Scenario;
-use crate::sim::{run_f64, Claim, RunConfig};
+use crate::sim::{Claim, RunOptions};
 use crate::stats::Summary;
 use num_rational::BigRational;
 use num_traits::ToPrimitive;
@@ -66,15 +67,10 @@ pub const PINPOINT_HORIZON: i64 = 20;
 /// # Errors
 /// [`ReproduceError`] if the preset is missing.
 pub fn self_triggered(retry: &BigRational) -> Result<Scenario, ReproduceError> {
-    let mut s = preset("paper-deterministic")?;
-    s.protocol = ProtocolKind::SelfTriggered;
-    s.deltas = vec![retry.clone(); s.n()];
-    // What a scenario file gets without a hold: ε/(4dⁱ), the least time an input is held.
-    s.holds = (0..s.n())
-        .map(|i| &s.epsilon / BigRational::from_integer((4 * s.graph.degree(i)).into()))
-        .collect();
-    s.name = format!("self-triggered (retry {retry})");
-    Ok(s)
+    let s = preset("paper-deterministic")?;
+    // The holds are what a scenario file gets without one: ε/(4dⁱ).
+    let s = s.with_protocol(ProtocolKind::SelfTriggered, vec![retry.clone(); s.n()])?;
+    Ok(s.with_name(format!("self-triggered (retry {retry})")))
 }
 
 /// `paper-deterministic` with the randomized protocol (Δⁱ = 0.0012 … 0.0017, Tⁱ = Δⁱ/1.01).
@@ -82,15 +78,11 @@ pub fn self_triggered(retry: &BigRational) -> Result<Scenario, ReproduceError> {
 /// # Errors
 /// [`ReproduceError`] if the preset is missing.
 pub fn randomized() -> Result<Scenario, ReproduceError> {
-    let mut s = preset("paper-deterministic")?;
-    s.name = "randomized".into();
-    Ok(s)
+    Ok(preset("paper-deterministic")?.with_name("randomized"))
 }
 
-fn with_attack(mut s: Scenario, attack: AttackSpec, horizon: i64) -> Scenario {
-    s.attack = attack;
-    s.horizon = ratio(horizon, 1);
-    s
+fn with_attack(s: Scenario, attack: AttackSpec, horizon: i64) -> Result<Scenario, ReproduceError> {
+    Ok(s.with_attack(attack)?.with_horizon(ratio(horizon, 1))?)
 }
 
 /// The pinpoint attack of (κ, ρ) = [`pinpoint_bound`], w = [`pinpoint_width`].
@@ -128,8 +120,8 @@ pub struct PinpointRun {
 /// # Errors
 /// [`ReproduceError`] if the preset is missing.
 pub fn pinpoint_run(horizon: i64) -> Result<PinpointRun, ReproduceError> {
-    let s = with_attack(self_triggered(&retry())?, pinpoint(), horizon);
-    let (out, log) = observed_run(&s, s.seed);
+    let s = with_attack(self_triggered(&retry())?, pinpoint(), horizon)?;
+    let (out, log) = observed_run(&s, s.seed());
     let intervals = out
         .trace
         .as_ref()
@@ -211,10 +203,9 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     let all_blocked = pin.successes == 0;
     // The randomized protocol against attackers with the same (κ, ρ): aware (common Δ = 0.001,
     // the paper-aware preset) and periodic with the pinpoint's frequency.
-    let mut aware = preset("paper-aware")?;
-    aware.attack = AttackSpec::Aware {
+    let aware = preset("paper-aware")?.with_attack(AttackSpec::Aware {
         bound: pinpoint_bound(),
-    };
+    })?;
     let sigma_same = ratio(sigma_pin.round().max(1.0) as i64, 1);
     let periodic_same = with_attack(
         randomized()?,
@@ -223,8 +214,8 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             sigma: sigma_same.clone(),
         },
         30,
-    );
-    let cfg = RunConfig::default();
+    )?;
+    let cfg = RunOptions::default();
     let seeds = opts.few_seeds();
     let same_budget: Vec<(String, Vec<RunResult>)> = [
         ("randomized vs aware".to_string(), aware.clone()),
@@ -251,7 +242,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             self_triggered(&retry())?,
             AttackSpec::None { bound: None },
             30,
-        ),
+        )?,
         1,
         &cfg,
     );
@@ -265,13 +256,26 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     let tasks: Vec<(usize, bool, u64)> = (0..conds.len())
         .flat_map(|c| std::iter::once((c, true, 0)).chain((0..seeds).map(move |r| (c, false, r))))
         .collect();
+    // (self-triggered, randomized) under each condition, checked once.
+    let scenarios = conds
+        .iter()
+        .map(|(_, attack, _)| {
+            Ok((
+                with_attack(st.clone(), attack.clone(), TRADEOFF_HORIZON)?,
+                with_attack(rnd.clone(), attack.clone(), TRADEOFF_HORIZON)?,
+            ))
+        })
+        .collect::<Result<Vec<_>, ReproduceError>>()?;
     opts.progress.begin("tradeoff", tasks.len() as u64);
     let results: Vec<RunResult> = tasks
         .par_iter()
         .map(|&(c, self_trig, r)| {
-            let base = if self_trig { st.clone() } else { rnd.clone() };
-            let s = with_attack(base, conds[c].1.clone(), TRADEOFF_HORIZON);
-            let o = run_f64(&s, opts.seed + r, &cfg);
+            let s = if self_trig {
+                &scenarios[c].0
+            } else {
+                &scenarios[c].1
+            };
+            let o = run_f64(s, opts.seed + r, &cfg);
             opts.progress.tick();
             (o.t_consensus, o.attempts.iter().sum())
         })

@@ -7,7 +7,7 @@
 //! two runs made their common attempts at identical times. The jamming is drawn as its density
 //! (fraction of each 1/100 time unit jammed): ~8000 rectangles would overplot.
 use super::plot::{density, panels, Panel, Rule};
-use super::trace::{agent_lines, observed_run, trace_rows, y_range, AttemptLog};
+use super::trace::{agent_lines, observed_run, y_range, AttemptLog};
 use super::{csv, fmt_time, paper, preset, Options, Output, ReproduceError};
 use crate::scenario::Scenario;
 use serde_json::json;
@@ -18,7 +18,7 @@ pub const RANGE: (f64, f64) = (0.0, 5.0);
 /// The attack intervals [a, end] of a scenario's attacker with a ≤ `until` (deterministic
 /// attacks: they do not depend on the agents).
 pub fn attack_intervals(s: &Scenario, seed: u64, until: f64) -> Vec<(f64, f64)> {
-    let mut a = s.attack.build::<f64>(seed, s.common_delta());
+    let mut a = s.attack().build::<f64>(seed, s.common_delta());
     a.record();
     a.finish(&until);
     a.intervals(&until, usize::MAX)
@@ -80,7 +80,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             "  {label:>4}-frequency ({}): {switches} attack intervals in [0, 5] (paper {p_switch}), \
              jammed {:.1} % of [0, 5]; t_C = {} (paper {p_tc}); {attempts} attempts, {successes} \
              successful, {} of them before t_C\n",
-            s.name,
+            s.name(),
             100.0 * jammed_time / (RANGE.1 - RANGE.0),
             fmt_time(tc),
             log.iter()
@@ -89,7 +89,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         ));
         json_cases.push(json!({
             "case": label,
-            "scenario": s.name,
+            "scenario": s.name(),
             "attack_intervals_in_0_5": switches,
             "jammed_fraction_0_5": jammed_time / (RANGE.1 - RANGE.0),
             "t_C": tc,
@@ -99,7 +99,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             "paper": {"attack_intervals_in_0_5": p_switch, "t_C": p_tc},
         }));
         let trace = out.trace.as_ref().expect("traced run");
-        state_rows.extend(trace_rows(label, trace).collect::<Vec<_>>());
+        state_rows.extend(trace.state_rows(label).collect::<Vec<_>>());
         attack_rows.extend(iv.iter().map(|(a, e)| format!("{label},{a},{e}")));
         let lines = agent_lines(trace, n, RANGE, 1500);
         let y = y_range(&lines);

@@ -6,7 +6,7 @@
 //! t_C (paper 12.79). A zoomed panel shows where attempts start getting through: each slot is
 //! jammed from kΔ on, and the successful attempts (dots) are the late ones.
 use super::plot::{density, panels, Markers, Panel, Rule};
-use super::trace::{agent_lines, observed_run, resample, trace_rows, y_range, AttemptLog};
+use super::trace::{agent_lines, observed_run, resample, y_range, AttemptLog};
 use super::{csv, fmt_time, paper, preset, Options, Output, ReproduceError};
 use plotters::style::BLACK;
 use serde_json::json;
@@ -145,7 +145,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         files: vec![
             (
                 "fig6-states.csv".into(),
-                csv("case,t,agent,x,u", trace_rows("aware", trace)),
+                csv("case,t,agent,x,u", trace.state_rows("aware")),
             ),
             ("fig6-attempts.csv".into(), attempts_csv),
             (

@@ -11,7 +11,8 @@ use super::plot::{error_lines, ErrorLine};
 use super::{csv, preset, ratio, Options, Output, ReproduceError};
 use crate::attack::AttackSpec;
 use crate::params::DurationBound;
-use crate::sim::{run_f64, RunConfig};
+use crate::scenario::run_f64;
+use crate::sim::RunOptions;
 use crate::stats::Summary;
 use rayon::prelude::*;
 use serde_json::json;
@@ -35,11 +36,11 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     let mut scenarios = Vec::new();
     for &k in &KAPPA_HUNDREDTHS {
         for &r in &RHO_TENTHS {
-            let mut s = base.clone();
-            s.attack = AttackSpec::Aware {
-                bound: DurationBound::new(ratio(k, 100), ratio(r, 10))?,
-            };
-            s.horizon = ratio(HORIZON, 1);
+            let s = base
+                .with_attack(AttackSpec::Aware {
+                    bound: DurationBound::new(ratio(k, 100), ratio(r, 10))?,
+                })?
+                .with_horizon(ratio(HORIZON, 1))?;
             scenarios.push((k as f64 / 100.0, r as f64 / 10.0, s));
         }
     }
@@ -47,7 +48,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         .flat_map(|c| (0..seeds).map(move |r| (c, r)))
         .collect();
     opts.progress.begin("fig7", tasks.len() as u64);
-    let cfg = RunConfig::default();
+    let cfg = RunOptions::default();
     let times: Vec<Option<f64>> = tasks
         .par_iter()
         .map(|&(c, r)| {

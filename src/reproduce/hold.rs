@@ -5,7 +5,8 @@
 use super::plot::{panels, Panel, Rule};
 use super::trace::{agent_lines, observed_run, y_range};
 use super::{csv, fmt_time, paper, preset, ratio, Options, Output, ReproduceError};
-use crate::sim::{run_f64, RunConfig};
+use crate::scenario::run_f64;
+use crate::sim::RunOptions;
 use crate::stats::Summary;
 use rayon::prelude::*;
 use serde_json::json;
@@ -20,21 +21,21 @@ pub const DIVISORS: [(i64, i64); 2] = [(101, 100), (21, 10)];
 pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     let base = preset("paper-aware")?;
     let seeds = opts.few_seeds();
-    let scenarios: Vec<_> = DIVISORS
+    let scenarios = DIVISORS
         .iter()
         .map(|&(p, q)| {
-            let mut s = base.clone();
             let div = ratio(p, q);
-            s.holds = s.deltas.iter().map(|d| d / &div).collect();
-            s.horizon = ratio(100, 1);
-            (p as f64 / q as f64, s)
+            let s = base
+                .with_holds(base.deltas().iter().map(|d| d / &div).collect())?
+                .with_horizon(ratio(100, 1))?;
+            Ok((p as f64 / q as f64, s))
         })
-        .collect();
+        .collect::<Result<Vec<_>, ReproduceError>>()?;
     let tasks: Vec<(usize, u64)> = (0..scenarios.len())
         .flat_map(|c| (0..seeds).map(move |r| (c, r)))
         .collect();
     opts.progress.begin("hold", tasks.len() as u64);
-    let cfg = RunConfig::default();
+    let cfg = RunOptions::default();
     let times: Vec<Option<f64>> = tasks
         .par_iter()
         .map(|&(c, r)| {

@@ -11,7 +11,7 @@
 //! | `baseline` | the Remarks on self-triggering (senejohnny_2015, de_persis_ternary_2013) | [`baseline`] |
 //!
 //! Every experiment returns an [`Output`]: a JSON summary, a text report, and named files (CSV
-//! data and SVG figures) that the caller writes with [`write_atomic`]. Monte Carlo replicates
+//! data and SVG figures) that the caller writes with [`crate::output::write_atomic`]. Monte Carlo replicates
 //! use seeds S + r and run in parallel with rayon; results are collected in replicate order, so
 //! they do not depend on the number of threads. The paper's own numbers, used only as
 //! reference values beside ours, are in [`paper`].
@@ -32,8 +32,6 @@ pub mod trace;
 use crate::scenario::{Scenario, ScenarioError};
 use num_rational::BigRational;
 use std::fmt;
-use std::io::Write;
-use std::path::Path;
 use std::str::FromStr;
 
 /// One experiment of the numerical section.
@@ -212,27 +210,6 @@ pub fn run(exp: Experiment, opts: &Options<'_>) -> Result<Output, ReproduceError
         Experiment::Hold => hold::run(opts),
         Experiment::Baseline => baseline::run(opts),
     }
-}
-
-/// Write `contents` to `path` atomically: a temporary file in the same directory, then a rename.
-///
-/// # Errors
-/// The I/O error.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp.{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
 }
 
 /// p/q exactly.

@@ -3,7 +3,7 @@
 //! plotters is pure Rust; with its default features off (no `ttf`, no `ab_glyph`) it needs no
 //! font or system library: text extents are estimated and labels are written as SVG `<text>`
 //! elements, so the viewer chooses the (sans-serif) font. Every function returns the SVG text;
-//! the caller writes it (atomically, [`super::write_atomic`]).
+//! the caller writes it (atomically, [`crate::output::write_atomic`]).
 //!
 //! Three kinds of figure: stacked time panels ([`panels`]: trajectories over jamming shaded by
 //! its density, markers, vertical rules), a grouped bar chart with error bars and reference

@@ -18,8 +18,9 @@ use super::plot::{grouped_bars, Bar};
 use super::{csv, preset, ratio, Options, Output, Progress, ReproduceError};
 use crate::attack::AttackSpec;
 use crate::params::DurationBound;
+use crate::scenario::run_f64;
 use crate::scenario::Scenario;
-use crate::sim::{run_f64, RunConfig};
+use crate::sim::RunOptions;
 use crate::stats::Summary;
 use num_rational::BigRational;
 use rayon::prelude::*;
@@ -49,13 +50,13 @@ pub fn periodic_scenario(
     rho: &BigRational,
     sigma: &BigRational,
 ) -> Result<Scenario, ReproduceError> {
-    let mut s = preset("paper-deterministic")?;
-    s.attack = AttackSpec::Periodic {
+    let s = preset("paper-deterministic")?.with_attack(AttackSpec::Periodic {
         bound: DurationBound::new(kappa.clone(), rho.clone())?,
         sigma: sigma.clone(),
-    };
-    s.name = format!("paper-deterministic/periodic(rho={rho}, sigma={sigma})");
-    Ok(s)
+    })?;
+    Ok(s.with_name(format!(
+        "paper-deterministic/periodic(rho={rho}, sigma={sigma})"
+    )))
 }
 
 /// One cell: the consensus times of R replicates (None: not reached by the horizon).
@@ -123,7 +124,7 @@ pub fn simulate(
         .flat_map(|c| (0..runs).map(move |r| (c, r)))
         .collect();
     progress.begin("table1", tasks.len() as u64);
-    let cfg = RunConfig::default();
+    let cfg = RunOptions::default();
     let results: Vec<(Option<f64>, u64)> = tasks
         .par_iter()
         .map(|&(c, r)| {

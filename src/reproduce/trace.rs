@@ -6,9 +6,8 @@
 //! uniform grid of step h draws every trajectory within h of the truth.
 use super::plot::{color, Line};
 use crate::attack::{Attack, AttemptContext, BudgetViolation};
-use crate::protocol::{ProtocolKind, RandomizedAttempts, SelfTriggered};
-use crate::scenario::Scenario;
-use crate::sim::{simulate, Outcome, RunOptions, Trace};
+use crate::scenario::{run_against, Scenario};
+use crate::sim::{Outcome, RunOptions, Trace};
 
 /// One communication attempt as the channel saw it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,23 +67,15 @@ impl Attack<f64> for Observed {
     }
 }
 
-/// A run of `scenario` with `seed` exactly as [`crate::sim::run_f64`] makes it (the same attempt
-/// times and attacker), with the trajectories traced and every attempt logged.
+/// A run of `scenario` with `seed` exactly as [`crate::scenario::run_f64`] makes it (the same
+/// attempt times and attacker), with the trajectories traced and every attempt logged.
 pub fn observed_run(scenario: &Scenario, seed: u64) -> (Outcome<f64>, Vec<AttemptLog>) {
-    let sys = scenario.system::<f64>();
-    let mut attack = Observed::new(scenario.attack.build::<f64>(seed, scenario.common_delta()));
-    let mut opts = RunOptions::new(crate::exact::scalar::ratio_to_f64(&scenario.horizon));
-    opts.trace = true;
-    let out = match scenario.protocol {
-        ProtocolKind::Randomized => {
-            let times = RandomizedAttempts::new(seed, sys.deltas.clone());
-            simulate(&sys, times, &mut attack, &opts)
-        }
-        ProtocolKind::SelfTriggered => {
-            let times = SelfTriggered::new(sys.deltas.clone());
-            simulate(&sys, times, &mut attack, &opts)
-        }
+    let mut attack = Observed::new(scenario.build_attack::<f64>(seed));
+    let opts = RunOptions {
+        trace: true,
+        ..RunOptions::default()
     };
+    let out = run_against(scenario, seed, &mut attack, &opts);
     (out, attack.log)
 }
 
@@ -149,12 +140,4 @@ pub fn y_range(lines: &[Line]) -> (f64, f64) {
     }
     let pad = ((hi - lo) * 0.08).max(1e-3);
     (lo - pad, hi + pad)
-}
-
-/// The trace rows as CSV lines `label,t,agent,x,u` (agent 1-based).
-pub fn trace_rows<'a>(label: &'a str, trace: &'a Trace<f64>) -> impl Iterator<Item = String> + 'a {
-    trace
-        .states
-        .iter()
-        .map(move |(t, i, x, u)| format!("{label},{t},{},{x},{u}", i + 1))
 }

@@ -21,9 +21,10 @@
 //! first instant with every agent inside and every uⁱ = 0: an absorbing state.
 use super::monitor::{Claim, Record};
 use super::queue::EventQueue;
+use super::trace::Trace;
 use super::window::Windows;
-use crate::exact::{tolerance, Scalar};
 use crate::attack::{Attack, AttemptContext};
+use crate::exact::{tolerance, Scalar};
 use crate::graph::Graph;
 use crate::protocol::{AttemptOutcome, AttemptTimes};
 use std::cmp::Ordering;
@@ -43,13 +44,14 @@ pub struct System<S> {
     pub epsilon: S,
     /// γⁱ = min{k ∈ ℕ : kΔⁱ > κ/(1 − ρ)} (eq:gamma-def), computed exactly by the caller.
     pub gammas: Vec<u64>,
-}
-
-/// What to record and when to stop.
-#[derive(Debug, Clone)]
-pub struct RunOptions<S> {
     /// Stop at this time at the latest.
     pub horizon: S,
+}
+
+/// What to record in a run: the one run-options type of the engine and of the scenario-level
+/// entry points (`scenario::run`). The horizon belongs to the scenario ([`System::horizon`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunOptions {
     /// Record φ̂ per Δ̂ⁱ-window with the budget at each window start (eq:phi_hat_def).
     pub record_windows: bool,
     /// After settling, keep simulating attempts and the attack (no state updates) up to the
@@ -61,26 +63,16 @@ pub struct RunOptions<S> {
     pub max_violations_per_claim: usize,
 }
 
-impl<S: Scalar> RunOptions<S> {
-    /// Defaults: no windows, stop at settle, no trace, 100 violations per claim.
-    pub fn new(horizon: S) -> Self {
+impl Default for RunOptions {
+    /// No windows, stop at settle, no trace, 100 violations per claim.
+    fn default() -> Self {
         Self {
-            horizon,
             record_windows: false,
             continue_after_settle: false,
             trace: false,
             max_violations_per_claim: 100,
         }
     }
-}
-
-/// Trajectories for plotting: a row whenever some uⁱ changes (x is linear in between).
-#[derive(Debug, Clone)]
-pub struct Trace<S> {
-    /// (t, agent (0-based), xⁱ(t), uⁱ from t on).
-    pub states: Vec<(S, u32, S, i8)>,
-    /// Attack intervals [a, a + τ] that started before the end of the run.
-    pub attacks: Vec<(S, S)>,
 }
 
 /// Everything a run produced.
@@ -148,7 +140,7 @@ struct Agent<S> {
 
 struct Engine<'a, S: Scalar, A> {
     sys: &'a System<S>,
-    opts: &'a RunOptions<S>,
+    opts: &'a RunOptions,
     times: A,
     attack: &'a mut dyn Attack<S>,
     agents: Vec<Agent<S>>,
@@ -192,7 +184,7 @@ pub fn simulate<S: Scalar, A: AttemptTimes<S>>(
     sys: &System<S>,
     times: A,
     attack: &mut dyn Attack<S>,
-    opts: &RunOptions<S>,
+    opts: &RunOptions,
 ) -> Outcome<S> {
     let n = sys.graph.n();
     assert_eq!(sys.x0.len(), n, "x0 has one entry per agent");
@@ -320,7 +312,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         // (end_of_instant does not touch the queue).
         let mut head = self.queue.peek();
         while let Some((t, slot)) = head {
-            if t > self.opts.horizon {
+            if t > self.sys.horizon {
                 break;
             }
             let (kind, i) = (slot / n, slot % n);
@@ -883,11 +875,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let end = self
             .t_settle
             .clone()
-            .unwrap_or_else(|| self.opts.horizon.clone());
+            .unwrap_or_else(|| self.sys.horizon.clone());
         let state_end = if self.frozen || self.t_settle.is_some() {
             end.clone()
         } else {
-            self.opts.horizon.clone()
+            self.sys.horizon.clone()
         };
         if self.t_settle.is_none() {
             self.advance_integrals(&state_end);
@@ -919,7 +911,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         // state settled earlier (it is a property of the attack, and cheap to finish); lazily
         // generated attacks only as far as the run went.
         let attack_end = if self.opts.continue_after_settle || self.attack.kind() == "schedule" {
-            self.opts.horizon.clone()
+            self.sys.horizon.clone()
         } else {
             state_end.clone()
         };

@@ -6,8 +6,6 @@
 //! Δ̂ⁱ = γⁱΔⁱ                                            (eq:Delta-hat-def)
 //! φ̂ₖⁱ = 0 iff φ_{kγ}ⁱ = … = φ_{(k+1)γ−1}ⁱ = 0             (eq:phi_hat_def)
 //! ```
-use num_rational::BigRational;
-use num_traits::{Signed, ToPrimitive, Zero};
 
 /// A compact bit vector.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -114,31 +112,6 @@ impl<S> Windows<S> {
             self.budgets[i].truncate(k);
         }
     }
-}
-
-/// γ = ⌊Δ̲/Δ⌋ + 1 with Δ̲ = κ/(1 − ρ), exactly; 1 when ρ ∉ (0, 1) or κ = 0 is not given.
-///
-/// # Example
-/// ```
-/// use jamcheck::sim::window::gamma;
-/// use num_rational::BigRational;
-/// let r = |p: i64, q: i64| BigRational::new(p.into(), q.into());
-/// // κ = 0.2, ρ = 0.8: Δ̲ = 1; Δ = 0.001 → γ = 1001.
-/// assert_eq!(gamma(&r(1, 5), &r(4, 5), &r(1, 1000)), 1001);
-/// // κ = 0.1, ρ = 0.5, Δ = 1: Δ̲ = 0.2 → γ = 1.
-/// assert_eq!(gamma(&r(1, 10), &r(1, 2), &r(1, 1)), 1);
-/// ```
-///
-/// # Panics
-/// If γ does not fit in a `u64`.
-pub fn gamma(kappa: &BigRational, rho: &BigRational, delta: &BigRational) -> u64 {
-    let one = BigRational::from_integer(1.into());
-    if !rho.is_positive() || *rho >= one || kappa.is_zero() {
-        return 1;
-    }
-    let low = kappa / (one - rho);
-    let g: num_bigint::BigInt = (low / delta).floor().to_integer() + num_bigint::BigInt::from(1u8);
-    g.to_u64().expect("γ fits in u64")
 }
 
 #[cfg(test)]

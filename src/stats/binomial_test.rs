@@ -14,8 +14,8 @@
 //! A bound b > 0 is untestable with n trials at level a when even k = 0 is not significant:
 //! (1 − b)^n > a, i.e. n < ln(a)/ln(1 − b); [`trials_to_refute`] gives that threshold.
 
-use crate::exact::certified::{Certified, PREC};
 use crate::exact::binomial::{tail_interval, TailKind};
+use crate::exact::certified::{Certified, PREC};
 use crate::exact::enclosure::{Dyadic, Interval};
 use num_bigint::BigInt;
 use num_rational::BigRational;

@@ -98,7 +98,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
             obj.insert("wall_seconds".into(), secs.into());
         }
         let json_path = args.out.join(format!("{}.json", exp.name()));
-        reproduce::write_atomic(
+        jamcheck::output::write_atomic(
             &json_path,
             serde_json::to_string_pretty(&summary)?.as_bytes(),
         )
@@ -106,7 +106,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         let mut written = vec![json_path.display().to_string()];
         for (name, contents) in &out.files {
             let path = args.out.join(name);
-            reproduce::write_atomic(&path, contents.as_bytes())
+            jamcheck::output::write_atomic(&path, contents.as_bytes())
                 .with_context(|| format!("cannot write {}", path.display()))?;
             written.push(path.display().to_string());
         }

@@ -4,15 +4,15 @@
 //! the thread count), prints a summary or JSON, optionally writes the first run's trajectories
 //! as CSV. Exit status: 0 when no monitor fired, 1 when some claim was violated, 2 for bad input.
 use anyhow::Context;
-use jamcheck::exact::{parse_rational, rational_string};
-use jamcheck::scenario::Scenario;
+use jamcheck::exact::parse_rational;
 use jamcheck::exact::Scalar;
-use jamcheck::sim::{run_exact, run_f64, Claim, Outcome, RunConfig};
+use jamcheck::scenario::Scenario;
+use jamcheck::scenario::{run_exact, run_f64};
+use jamcheck::sim::{Claim, Outcome, RunOptions, Trace};
 use num_rational::BigRational;
 use rayon::prelude::*;
 use serde_json::{json, Value};
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Arguments of `jamcheck simulate`.
@@ -26,8 +26,7 @@ pub struct SimulateArgs {
         conflicts_with = "preset"
     )]
     scenario: Option<PathBuf>,
-    /// Embedded preset: paper-deterministic, paper-deterministic-lowfreq, paper-aware, nonvacuous.
-    #[arg(long, value_name = "NAME")]
+    #[arg(long, value_name = "NAME", help = jamcheck::scenario::preset_help())]
     preset: Option<String>,
     /// First seed (default: the scenario's run.seed).
     #[arg(long)]
@@ -68,50 +67,7 @@ struct RunReport {
     summary_of_violations: String,
 }
 
-fn opt_f64<S: Scalar>(v: &Option<S>) -> Value {
-    v.as_ref().map_or(Value::Null, |x| json!(x.to_f64()))
-}
-
 fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
-    let violations: Vec<Value> = o
-        .record
-        .violations()
-        .iter()
-        .map(|v| {
-            json!({
-                "claim": v.claim.as_str(),
-                "time": v.time.to_f64(),
-                "agent": v.agent.map(|a| a + 1),
-                "detail": v.detail,
-            })
-        })
-        .collect();
-    let counts: serde_json::Map<String, Value> = Claim::ALL
-        .iter()
-        .map(|c| (c.as_str().to_string(), json!(o.record.count(*c))))
-        .collect();
-    let mut j = json!({
-        "seed": seed,
-        "t_consensus": opt_f64(&o.t_consensus),
-        "t_settle": opt_f64(&o.t_settle),
-        "end_time": o.end_time.to_f64(),
-        "attempts": o.attempts,
-        "successes": o.successes,
-        "violations": violations,
-        "violation_counts": counts,
-        "outside_hypotheses": outside,
-        "v0": o.v0.to_f64(),
-        "alpha": o.alpha.to_f64(),
-        "active_time": o.active_time.to_f64(),
-        "events": o.events,
-    });
-    if let Some(w) = &o.windows {
-        j["windows"] = json!({
-            "gamma": w.gamma,
-            "count": w.phi_hat.iter().map(|b| b.len()).collect::<Vec<_>>(),
-            "phi_hat_ones": w.phi_hat.iter().map(|b| b.count_ones()).collect::<Vec<_>>(),
-        });
-    }
     let summary_of_violations = Claim::ALL
         .iter()
         .filter(|c| o.record.count(**c) > 0)
@@ -120,7 +76,7 @@ fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
         .join(", ");
     RunReport {
         seed,
-        json: j,
+        json: o.to_json(seed, outside),
         violations: o.record.total(),
         t_c: o.t_consensus.as_ref().map(Scalar::to_f64),
         t_settle: o.t_settle.as_ref().map(Scalar::to_f64),
@@ -128,75 +84,6 @@ fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
         successes: o.successes.iter().sum(),
         summary_of_violations,
     }
-}
-
-fn scenario_json(s: &Scenario) -> Value {
-    let strs = |v: &[BigRational]| v.iter().map(rational_string).collect::<Vec<_>>();
-    let mut attack = serde_json::Map::new();
-    attack.insert("kind".into(), json!(s.attack.kind()));
-    for (k, v) in s.attack.describe() {
-        attack.insert(k.into(), json!(v));
-    }
-    json!({
-        "name": s.name,
-        "n": s.n(),
-        "edges": s.edges.iter().map(|(a, b)| [a, b]).collect::<Vec<_>>(),
-        "x0": strs(&s.x0),
-        "protocol": s.protocol.as_str(),
-        "delta": strs(&s.deltas),
-        "hold": strs(&s.holds),
-        "epsilon": rational_string(&s.epsilon),
-        "gamma": s.gammas(),
-        "attack": attack,
-        "horizon": rational_string(&s.horizon),
-        "outside_hypotheses": s.outside_hypotheses(),
-        "outside_reasons": s.outside,
-    })
-}
-
-/// Write `text` to `path` atomically (temporary file in the same directory, then rename).
-fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .with_context(|| format!("--trace {}: not a file name", path.display()))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(text.as_bytes())?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.with_context(|| format!("cannot write trace {}", path.display()))
-}
-
-fn trace_csv<S: Scalar>(o: &Outcome<S>) -> String {
-    let mut s = String::from("record,t,agent,x,u,end\n");
-    if let Some(tr) = &o.trace {
-        for (t, i, x, u) in &tr.states {
-            s.push_str(&format!(
-                "state,{},{},{},{},\n",
-                t.to_f64(),
-                i + 1,
-                x.to_f64(),
-                u
-            ));
-        }
-        for (a, e) in &tr.attacks {
-            s.push_str(&format!("attack,{},,,,{}\n", a.to_f64(), e.to_f64()));
-        }
-    }
-    s
 }
 
 /// Run the command.
@@ -212,24 +99,23 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     if args.runs == 0 {
         anyhow::bail!("--runs must be at least 1");
     }
-    let horizon = match &args.horizon {
+    let scenario = match &args.horizon {
         Some(h) => {
             let r = parse_rational(h).map_err(|e| anyhow::anyhow!("--horizon {h:?}: {e}"))?;
             if r <= BigRational::from_integer(0.into()) {
                 anyhow::bail!("--horizon must be > 0");
             }
-            Some(r)
+            scenario.with_horizon(r)?
         }
-        None => None,
+        None => scenario,
     };
-    let first = args.seed.unwrap_or(scenario.seed);
+    let first = args.seed.unwrap_or(scenario.seed());
     let outside = scenario.outside_hypotheses();
-    let cfg = |trace: bool| RunConfig {
+    let cfg = |trace: bool| RunOptions {
         record_windows: args.windows,
         continue_after_settle: args.windows,
         trace,
-        horizon: horizon.clone(),
-        ..RunConfig::default()
+        ..RunOptions::default()
     };
     let seeds: Vec<u64> = (0..args.runs).map(|k| first.wrapping_add(k)).collect();
     let mut trace_text = None;
@@ -240,10 +126,16 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             let want_trace = k == 0 && args.trace.is_some();
             if args.exact {
                 let o = run_exact(&scenario, seed, &cfg(want_trace));
-                (report(seed, &o, outside), want_trace.then(|| trace_csv(&o)))
+                (
+                    report(seed, &o, outside),
+                    want_trace.then(|| o.trace.as_ref().map(Trace::to_csv).unwrap_or_default()),
+                )
             } else {
                 let o = run_f64(&scenario, seed, &cfg(want_trace));
-                (report(seed, &o, outside), want_trace.then(|| trace_csv(&o)))
+                (
+                    report(seed, &o, outside),
+                    want_trace.then(|| o.trace.as_ref().map(Trace::to_csv).unwrap_or_default()),
+                )
             }
         })
         .collect::<Vec<_>>()
@@ -256,12 +148,13 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     if let (Some(path), Some(text)) = (&args.trace, &trace_text) {
-        write_atomic(path, text)?;
+        jamcheck::output::write_atomic(path, text.as_bytes())
+            .with_context(|| format!("cannot write trace {}", path.display()))?;
     }
     let total_violations: u64 = reports.iter().map(|r| r.violations).sum();
     if args.json {
         let out = json!({
-            "scenario": scenario_json(&scenario),
+            "scenario": scenario.to_json(),
             "runs": reports.iter().map(|r| r.json.clone()).collect::<Vec<_>>(),
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -269,9 +162,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         let fmt = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.4}"));
         println!(
             "scenario {} (n = {}, attack {}){}",
-            scenario.name,
+            scenario.name(),
             scenario.n(),
-            scenario.attack.kind(),
+            scenario.attack().kind(),
             if outside {
                 ", OUTSIDE the paper's hypotheses"
             } else {

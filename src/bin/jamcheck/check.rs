@@ -1,20 +1,11 @@
 //! `jamcheck check`: the paper's claims next to what the simulator measures (the main job).
 use anyhow::{Context, Result};
-use jamcheck::check::{check_suite, CheckConfig};
+use jamcheck::check::{check_suite, CheckConfig, DEFAULT_SUITE};
 use jamcheck::exact::parse_natural;
 use jamcheck::scenario::Scenario;
 use num_traits::ToPrimitive;
 use std::path::PathBuf;
 use std::process::ExitCode;
-
-/// The embedded default suite: the paper's two examples and a scenario where the bounds are
-/// far from vacuous.
-pub const DEFAULT_SUITE: &[&str] = &[
-    "paper-deterministic",
-    "paper-aware",
-    "nonvacuous",
-    "nonvacuous-aware",
-];
 
 /// Arguments of `jamcheck check`.
 #[derive(clap::Args, Debug)]
@@ -22,9 +13,8 @@ pub struct CheckArgs {
     /// A scenario file (TOML).
     #[arg(long, conflicts_with = "preset")]
     scenario: Option<PathBuf>,
-    /// An embedded preset (paper-deterministic, paper-deterministic-lowfreq, paper-aware,
-    /// nonvacuous, …). Without --scenario/--preset the default suite runs.
-    #[arg(long)]
+    /// Without --scenario/--preset the default suite runs.
+    #[arg(long, value_name = "NAME", help = jamcheck::scenario::preset_help())]
     preset: Option<String>,
     /// Replicates R per scenario (the maximum with --until-decided).
     #[arg(long, default_value = "200")]

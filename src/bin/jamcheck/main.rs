@@ -3,10 +3,10 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
-mod bounds_cmd;
-mod check_cmd;
-mod reproduce_cmd;
-mod simulate_cmd;
+mod bounds;
+mod check;
+mod reproduce;
+mod simulate;
 
 /// Executable, checkable mathematics for randomized transmission under jamming.
 #[derive(Parser)]
@@ -19,14 +19,14 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Exact and certified values of the paper's bounds (γ, Δ̂, q, Lemma 2, Propositions 1 and 3).
-    Bounds(bounds_cmd::BoundsArgs),
+    Bounds(bounds::BoundsArgs),
     /// Check every claim of the paper against Monte Carlo simulation (the main job).
-    Check(check_cmd::CheckArgs),
+    Check(check::CheckArgs),
     /// Run the instrumented event-driven simulator on a scenario.
-    Simulate(simulate_cmd::SimulateArgs),
+    Simulate(simulate::SimulateArgs),
     /// Reproduce the paper's numerical section (Table 1, Figures 5-7, the remark on T) and the
     /// self-triggered baseline, with JSON summaries, CSV data and SVG plots.
-    Reproduce(reproduce_cmd::ReproduceArgs),
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 fn main() -> ExitCode {
@@ -52,10 +52,10 @@ fn main() -> ExitCode {
         );
     }));
     let result = std::panic::catch_unwind(move || match cli.command {
-        Command::Bounds(args) => bounds_cmd::run(args),
-        Command::Check(args) => check_cmd::run(args),
-        Command::Simulate(args) => simulate_cmd::run(args),
-        Command::Reproduce(args) => reproduce_cmd::run(args),
+        Command::Bounds(args) => bounds::run(args),
+        Command::Check(args) => check::run(args),
+        Command::Simulate(args) => simulate::run(args),
+        Command::Reproduce(args) => reproduce::run(args),
     });
     let Ok(result) = result else {
         return ExitCode::from(2);

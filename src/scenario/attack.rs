@@ -1,0 +1,285 @@
+//! The `[attack]` table of a scenario, and the checks of an attack against the paper's
+//! hypotheses (ρ ∈ (0, 1); Assumption 1 for periodic and schedule attacks, decided exactly; a
+//! common Δ for eq:wiser-h-tau-1), which every scenario passes whether read or built.
+use super::toml::{number, type_name, Reader, Section};
+use super::{key_err, Checker, ScenarioError};
+use crate::attack::periodic::Periodic;
+use crate::attack::schedule::{check_intervals, parse_csv};
+use crate::attack::{first_budget_violation, AttackSpec};
+use crate::exact::rational_string;
+use crate::params::{check_rho, DurationBound, ParamError};
+use num_rational::BigRational;
+use num_traits::{One, Signed, Zero};
+use std::path::PathBuf;
+use toml::Value;
+
+/// Every check of `spec` (the reader's and the builders' one home for them).
+pub(super) fn check(
+    spec: &AttackSpec,
+    deltas: &[BigRational],
+    schedule_source: &str,
+    c: &mut Checker,
+) -> Result<(), ScenarioError> {
+    if let Some(b) = spec.bound() {
+        check_bound_rho(b, c)?;
+    }
+    match spec {
+        AttackSpec::Aware { .. } => {
+            if deltas.iter().any(|d| d != &deltas[0]) {
+                return Err(ScenarioError::Param {
+                    path: "protocol.delta".into(),
+                    source: ParamError::Inconsistent {
+                        name: "delta".into(),
+                        message: "the aware attack (eq:wiser-h-tau-1) needs a common slot \
+                                  length Δ for all agents; give one value"
+                            .into(),
+                    },
+                });
+            }
+        }
+        AttackSpec::Periodic { bound, sigma } => {
+            positive("sigma", sigma, "must be > 0 (eq:example_attacks)")?;
+            check_periodic(bound, sigma, c)?;
+        }
+        AttackSpec::Random {
+            frequency, duty, ..
+        } => {
+            positive("frequency", frequency, "must be > 0")?;
+            below_one("duty", duty)?;
+        }
+        AttackSpec::Pinpoint { width, .. } => {
+            if width.is_negative() {
+                return Err(ScenarioError::Param {
+                    path: "attack.width".into(),
+                    source: ParamError::Hypothesis {
+                        name: "width".into(),
+                        value: rational_string(width),
+                        requirement: "must be >= 0".into(),
+                    },
+                });
+            }
+        }
+        AttackSpec::Schedule { bound, intervals } => {
+            check_schedule(bound, intervals, schedule_source, c)?;
+        }
+        AttackSpec::None { .. } | AttackSpec::Clairvoyant { .. } => {}
+    }
+    Ok(())
+}
+
+impl Reader {
+    /// The `[attack]` table, and the label of a schedule's intervals in messages.
+    pub(super) fn attack(
+        &mut self,
+        mut sec: Section,
+    ) -> Result<(AttackSpec, String), ScenarioError> {
+        let mut source = "attack.intervals".to_string();
+        let kind = sec
+            .string("kind")?
+            .ok_or_else(|| key_err("attack.kind", "missing key"))?;
+        let spec = match kind.as_str() {
+            "none" => AttackSpec::None {
+                bound: self.bound(&mut sec, None, false)?,
+            },
+            "clairvoyant" => AttackSpec::Clairvoyant {
+                bound: self.bound(&mut sec, None, false)?,
+            },
+            "aware" => {
+                let bound = self.bound(&mut sec, None, true)?.expect("bound");
+                AttackSpec::Aware { bound }
+            }
+            "periodic" => {
+                let rho_v = sec.map.get("rho").cloned();
+                let sigma = number("attack.sigma", "sigma", &sec.require("sigma")?)?;
+                positive("sigma", &sigma, "must be > 0 (eq:example_attacks)")?;
+                let default_kappa = match &rho_v {
+                    Some(v) => {
+                        let rho = number("attack.rho", "rho", v)?;
+                        Some(Periodic::<f64>::minimal_kappa(&rho, &sigma).max(BigRational::zero()))
+                    }
+                    None => None,
+                };
+                let bound = self.bound(&mut sec, default_kappa, true)?.expect("bound");
+                AttackSpec::Periodic { bound, sigma }
+            }
+            "random" => {
+                let bound = self.bound(&mut sec, None, true)?.expect("bound");
+                let frequency =
+                    number("attack.frequency", "frequency", &sec.require("frequency")?)?;
+                let duty = match sec.take("duty") {
+                    Some(v) => number("attack.duty", "duty", &v)?,
+                    None => bound.rho().clone(),
+                };
+                AttackSpec::Random {
+                    bound,
+                    frequency,
+                    duty,
+                }
+            }
+            "pinpoint" => {
+                let bound = self.bound(&mut sec, None, true)?.expect("bound");
+                let width = number("attack.width", "width", &sec.require("width")?)?;
+                AttackSpec::Pinpoint { bound, width }
+            }
+            "schedule" => {
+                let bound = self.bound(&mut sec, None, true)?.expect("bound");
+                let (intervals, path) = match (sec.take("intervals"), sec.string("file")?) {
+                    (Some(_), Some(_)) => {
+                        return Err(key_err(
+                            "attack.file",
+                            "give either intervals or file, not both",
+                        ))
+                    }
+                    (None, None) => {
+                        return Err(key_err("attack.intervals", "missing key (or attack.file)"))
+                    }
+                    (Some(v), None) => (self.inline_intervals(&v)?, "attack.intervals".to_string()),
+                    (None, Some(f)) => {
+                        let p = match &self.base {
+                            Some(b) => b.join(&f),
+                            None => PathBuf::from(&f),
+                        };
+                        let text = std::fs::read_to_string(&p).map_err(|e| ScenarioError::Io {
+                            path: p.clone(),
+                            message: e.to_string(),
+                        })?;
+                        let iv = parse_csv(&text).map_err(|source| ScenarioError::Schedule {
+                            path: p.display().to_string(),
+                            source,
+                        })?;
+                        (iv, p.display().to_string())
+                    }
+                };
+                source = path;
+                AttackSpec::Schedule { bound, intervals }
+            }
+            other => {
+                return Err(key_err(
+                    "attack.kind",
+                    format!(
+                        "unknown attack {other:?} (known: none, schedule, periodic, random, \
+                         aware, clairvoyant, pinpoint)"
+                    ),
+                ))
+            }
+        };
+        sec.finish()?;
+        Ok((spec, source))
+    }
+
+    pub(super) fn inline_intervals(
+        &mut self,
+        v: &Value,
+    ) -> Result<Vec<(BigRational, BigRational)>, ScenarioError> {
+        let Value::Array(items) = v else {
+            return Err(key_err(
+                "attack.intervals",
+                format!(
+                    "expected an array of [a, tau] pairs, found {}",
+                    type_name(v)
+                ),
+            ));
+        };
+        items
+            .iter()
+            .enumerate()
+            .map(|(k, e)| {
+                let path = format!("attack.intervals[{}]", k + 1);
+                match e {
+                    Value::Array(p) if p.len() == 2 => Ok((
+                        number(&path, &format!("a[{}]", k + 1), &p[0])?,
+                        number(&path, &format!("tau[{}]", k + 1), &p[1])?,
+                    )),
+                    _ => Err(key_err(&path, "expected a pair [a, tau]")),
+                }
+            })
+            .collect()
+    }
+}
+
+/// ρ ∈ (0, 1) for every attack with (κ, ρ), Assumption 1 for periodic and schedule attacks.
+fn check_bound_rho(bound: &DurationBound, c: &mut Checker) -> Result<(), ScenarioError> {
+    c.hypothesis("attack.rho", check_rho("rho", bound.rho()))
+}
+
+/// Assumption 1 for the periodic attack of eq:example_attacks: κ ≥ ρ(1 − ρ)/σ.
+fn check_periodic(
+    bound: &DurationBound,
+    sigma: &BigRational,
+    c: &mut Checker,
+) -> Result<(), ScenarioError> {
+    if bound.within_assumption1() {
+        let min = Periodic::<f64>::minimal_kappa(bound.rho(), sigma);
+        if *bound.kappa() < min {
+            let r = Err(ParamError::Hypothesis {
+                name: "kappa".into(),
+                value: rational_string(bound.kappa()),
+                requirement: format!(
+                    "is below ρ(1 − ρ)/σ = {}: the periodic attack (eq:example_attacks) \
+                     breaks Assumption 1 (eq:attack-duration-condition) at the end of \
+                     its first interval",
+                    rational_string(&min)
+                ),
+            });
+            c.hypothesis("attack.kappa", r)?;
+        }
+    }
+    Ok(())
+}
+
+/// The explicit intervals are well formed and Assumption 1 holds at every interval end.
+fn check_schedule(
+    bound: &DurationBound,
+    intervals: &[(BigRational, BigRational)],
+    path: &str,
+    c: &mut Checker,
+) -> Result<(), ScenarioError> {
+    check_intervals(intervals).map_err(|source| ScenarioError::Schedule {
+        path: path.to_string(),
+        source,
+    })?;
+    if let Some((k, b)) = first_budget_violation(bound.kappa(), bound.rho(), intervals) {
+        let (a, tau) = &intervals[k];
+        let r = Err(ParamError::Hypothesis {
+            name: format!("interval {} [a, a + tau]", k + 1),
+            value: format!("[{}, {}]", rational_string(a), rational_string(&(a + tau))),
+            requirement: format!(
+                "makes the budget negative at its end: b = {} < 0, so Assumption 1 \
+                 (eq:attack-duration-condition) fails with kappa = {}, rho = {}",
+                rational_string(&b),
+                rational_string(bound.kappa()),
+                rational_string(bound.rho())
+            ),
+        });
+        c.hypothesis(path, r)?;
+    }
+    Ok(())
+}
+
+fn positive(name: &str, v: &BigRational, requirement: &str) -> Result<(), ScenarioError> {
+    if v.is_positive() {
+        return Ok(());
+    }
+    Err(ScenarioError::Param {
+        path: format!("attack.{name}"),
+        source: ParamError::Hypothesis {
+            name: name.into(),
+            value: rational_string(v),
+            requirement: requirement.into(),
+        },
+    })
+}
+
+fn below_one(name: &str, v: &BigRational) -> Result<(), ScenarioError> {
+    if v.is_positive() && *v < BigRational::one() {
+        return Ok(());
+    }
+    Err(ScenarioError::Param {
+        path: format!("attack.{name}"),
+        source: ParamError::Hypothesis {
+            name: name.into(),
+            value: rational_string(v),
+            requirement: "must be in (0, 1)".into(),
+        },
+    })
+}

@@ -1,0 +1,599 @@
+//! Scenario files: a TOML description of a run (graph, initial states, protocol, attack,
+//! horizon, seed), read exactly, checked against the paper's hypotheses, and the embedded
+//! presets that reproduce sec:Numerical-Examples.
+//!
+//! ```toml
+//! [graph]
+//! edges = [[1,2],[2,3],[3,4],[4,5],[5,6],[6,1]]   # agents 1..n, undirected, connected
+//! [initial]
+//! x = [0.5, -0.2, 0.9, 0.1, -0.7, 0.3]
+//! [protocol]
+//! kind = "randomized"          # the default (Def:Communication); or "self-triggered" with
+//!                              # retry = "Δ*" instead of delta (hold optional)
+//! delta = "0.001"              # or one value per agent
+//! hold_divisor = "1.01"        # Tⁱ = Δⁱ/1.01; or hold = one value / one per agent
+//! epsilon = "0.02"
+//! [attack]
+//! kind = "periodic"            # none | schedule | periodic | random | aware | clairvoyant | pinpoint
+//! rho = "0.8"
+//! sigma = "100000"
+//! kappa = "0.2"
+//! [run]
+//! horizon = "30"
+//! seed = 1
+//! ```
+//! Numbers may be strings (read exactly) or TOML numbers (read through their shortest decimal
+//! form, so `0.1` is 1/10). Unknown keys, missing keys and wrong types are errors naming the key
+//! path. Parameters that break a hypothesis of the paper (Tⁱ ≥ min(ε/(2dⁱ), Δⁱ), ρ ∉ (0, 1), a
+//! schedule or periodic attack breaking Assumption 1) are refused with the [`ParamError`] text
+//! unless the scenario is read with `allow_outside = true`; it is then marked
+//! [`Scenario::outside_hypotheses`].
+//!
+//! The module: [`Scenario`] (validated, fields private; the builders `with_*` re-run every check
+//! the reader runs), the reader of the TOML form (`toml`, `attack`), and the entry points that
+//! run one replicate of a scenario ([`run`], [`run_f64`], [`run_exact`]).
+mod attack;
+mod report;
+mod run;
+mod toml;
+
+pub use run::{run, run_against, run_exact, run_f64};
+
+use crate::attack::schedule::ScheduleError;
+use crate::attack::AttackSpec;
+use crate::bounds::window::Window;
+use crate::exact::rational_string;
+use crate::graph::{Graph, GraphError};
+use crate::params::{check_delta, check_epsilon, check_hold, ParamError};
+use crate::protocol::{self_triggered_hold, ProtocolKind};
+use num_rational::BigRational;
+use num_traits::{Signed, ToPrimitive};
+use std::path::{Path, PathBuf};
+
+/// The embedded presets: (name, TOML text).
+pub const PRESETS: &[(&str, &str)] = &[
+    (
+        "paper-deterministic",
+        include_str!("../../presets/paper-deterministic.toml"),
+    ),
+    (
+        "paper-deterministic-lowfreq",
+        include_str!("../../presets/paper-deterministic-lowfreq.toml"),
+    ),
+    (
+        "paper-aware",
+        include_str!("../../presets/paper-aware.toml"),
+    ),
+    ("nonvacuous", include_str!("../../presets/nonvacuous.toml")),
+    (
+        "nonvacuous-aware",
+        include_str!("../../presets/nonvacuous-aware.toml"),
+    ),
+    (
+        "aware-gamma2",
+        include_str!("../../presets/aware-gamma2.toml"),
+    ),
+];
+
+/// The names of the embedded presets, in table order (the CLI's `--preset` values).
+pub fn preset_names() -> impl Iterator<Item = &'static str> {
+    PRESETS.iter().map(|(n, _)| *n)
+}
+
+/// The `--preset` help text, generated from [`PRESETS`].
+pub fn preset_help() -> String {
+    format!(
+        "Embedded preset: {}",
+        preset_names().collect::<Vec<_>>().join(", ")
+    )
+}
+
+/// Why a scenario cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// The text is not TOML (the parser's message gives the line).
+    #[error("scenario is not valid TOML: {0}")]
+    Toml(String),
+    /// A file could not be read.
+    #[error("cannot read {}: {message}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The system's message.
+        message: String,
+    },
+    /// A key is missing, unknown or of the wrong type.
+    #[error("{path}: {message}")]
+    Key {
+        /// Key path, e.g. `protocol.delta[3]`.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A parameter that is not a number or that no run can use (Δ ≤ 0, κ < 0, …).
+    #[error("{path}: {source}")]
+    Param {
+        /// Key path.
+        path: String,
+        /// The parameter error.
+        source: ParamError,
+    },
+    /// A parameter outside the paper's hypotheses (accepted with `allow_outside`).
+    #[error(
+        "{path}: {source} (outside the paper's hypotheses; pass --allow-outside-hypotheses to \
+         run it anyway)"
+    )]
+    Outside {
+        /// Key path.
+        path: String,
+        /// The hypothesis it breaks.
+        source: ParamError,
+    },
+    /// The graph is not undirected and connected on 1..n.
+    #[error("graph.edges: {0}")]
+    Graph(#[source] GraphError),
+    /// The explicit attack intervals are malformed.
+    #[error("{path}: {source}")]
+    Schedule {
+        /// Key path or file.
+        path: String,
+        /// What is wrong.
+        source: ScheduleError,
+    },
+    /// No preset has that name.
+    #[error(
+        "unknown preset {name:?}; the presets are {}",
+        preset_names().collect::<Vec<_>>().join(", "),
+        name = .0
+    )]
+    UnknownPreset(String),
+}
+
+/// A validated scenario, in exact numbers. Every constructor and builder checks the paper's
+/// hypotheses (Theorem 1's hold, Assumption 1 for schedule and periodic attacks, ρ ∈ (0, 1), a
+/// common Δ for the aware attack, …): a `Scenario` that exists is one the reader would accept.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    name: String,
+    graph: Graph,
+    edges: Vec<(usize, usize)>,
+    x0: Vec<BigRational>,
+    protocol: ProtocolKind,
+    deltas: Vec<BigRational>,
+    holds: Vec<BigRational>,
+    epsilon: BigRational,
+    attack: AttackSpec,
+    horizon: BigRational,
+    seed: u64,
+    /// The label of the schedule's intervals in messages (`attack.intervals` or the CSV file).
+    schedule_source: String,
+    allow_outside: bool,
+    outside: Vec<String>,
+}
+
+/// The parts of a scenario before validation (what the reader produces).
+#[derive(Debug, Clone)]
+struct Parts {
+    name: String,
+    graph: Graph,
+    edges: Vec<(usize, usize)>,
+    x0: Vec<BigRational>,
+    protocol: ProtocolKind,
+    deltas: Vec<BigRational>,
+    holds: Vec<BigRational>,
+    epsilon: BigRational,
+    attack: AttackSpec,
+    horizon: BigRational,
+    seed: u64,
+    schedule_source: String,
+}
+
+impl Scenario {
+    /// Parse a scenario from TOML text. `base` is the directory that relative paths (a schedule
+    /// CSV file) are read from.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the key path (and the line for TOML syntax errors).
+    pub fn parse(
+        text: &str,
+        base: Option<&Path>,
+        allow_outside: bool,
+    ) -> Result<Self, ScenarioError> {
+        let parts = toml::read(text, base)?;
+        Self::validate(parts, allow_outside)
+    }
+
+    /// Read a scenario file.
+    ///
+    /// # Errors
+    /// [`ScenarioError`].
+    pub fn from_file(path: &Path, allow_outside: bool) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let mut s = Self::parse(&text, path.parent(), allow_outside)?;
+        if s.name.is_empty() {
+            s.name = path.display().to_string();
+        }
+        Ok(s)
+    }
+
+    /// An embedded preset.
+    ///
+    /// # Errors
+    /// [`ScenarioError::UnknownPreset`].
+    pub fn preset(name: &str, allow_outside: bool) -> Result<Self, ScenarioError> {
+        let (_, text) = PRESETS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .ok_or_else(|| ScenarioError::UnknownPreset(name.to_string()))?;
+        let mut s = Self::parse(text, None, allow_outside)?;
+        s.name = name.to_string();
+        Ok(s)
+    }
+
+    /// The checks of the paper's hypotheses on a whole scenario: the one place they live (the
+    /// reader and every builder end here).
+    fn validate(p: Parts, allow_outside: bool) -> Result<Self, ScenarioError> {
+        let mut c = Checker {
+            allow_outside,
+            outside: Vec::new(),
+        };
+        let n = p.graph.n();
+        if p.x0.len() != n {
+            return Err(key_err(
+                "initial.x",
+                format!("expected {n} values (one per agent), found {}", p.x0.len()),
+            ));
+        }
+        let self_triggered = p.protocol == ProtocolKind::SelfTriggered;
+        let delta_key = if self_triggered { "retry" } else { "delta" };
+        for list in [&p.deltas, &p.holds] {
+            if list.len() != n {
+                return Err(key_err(
+                    &format!("protocol.{delta_key}"),
+                    format!("expected {n} values (one per agent), found {}", list.len()),
+                ));
+            }
+        }
+        for (i, d) in p.deltas.iter().enumerate() {
+            let name = if n == 1 {
+                delta_key.to_string()
+            } else {
+                format!("{delta_key}[{}]", i + 1)
+            };
+            Checker::hard(&format!("protocol.{delta_key}"), check_delta(&name, d))?;
+        }
+        Checker::hard("protocol.epsilon", check_epsilon("epsilon", &p.epsilon))?;
+        for (i, t) in p.holds.iter().enumerate() {
+            let name = format!("T[{}]", i + 1);
+            let r = check_hold(&name, t, &p.epsilon, p.graph.degree(i), &p.deltas[i]);
+            if !t.is_positive() {
+                Checker::hard("protocol.hold", r.clone())?;
+            }
+            if !self_triggered {
+                c.hypothesis("protocol.hold", r)?;
+            }
+        }
+        attack::check(&p.attack, &p.deltas, &p.schedule_source, &mut c)?;
+        if !p.horizon.is_positive() {
+            return Err(ScenarioError::Param {
+                path: "run.horizon".into(),
+                source: ParamError::Hypothesis {
+                    name: "horizon".into(),
+                    value: rational_string(&p.horizon),
+                    requirement: "must be > 0".into(),
+                },
+            });
+        }
+        Ok(Self {
+            name: p.name,
+            graph: p.graph,
+            edges: p.edges,
+            x0: p.x0,
+            protocol: p.protocol,
+            deltas: p.deltas,
+            holds: p.holds,
+            epsilon: p.epsilon,
+            attack: p.attack,
+            horizon: p.horizon,
+            seed: p.seed,
+            schedule_source: p.schedule_source,
+            allow_outside,
+            outside: c.outside,
+        })
+    }
+
+    fn parts(&self) -> Parts {
+        Parts {
+            name: self.name.clone(),
+            graph: self.graph.clone(),
+            edges: self.edges.clone(),
+            x0: self.x0.clone(),
+            protocol: self.protocol,
+            deltas: self.deltas.clone(),
+            holds: self.holds.clone(),
+            epsilon: self.epsilon.clone(),
+            attack: self.attack.clone(),
+            horizon: self.horizon.clone(),
+            seed: self.seed,
+            schedule_source: self.schedule_source.clone(),
+        }
+    }
+
+    fn rebuilt(&self, edit: impl FnOnce(&mut Parts)) -> Result<Self, ScenarioError> {
+        let mut p = self.parts();
+        edit(&mut p);
+        Self::validate(p, self.allow_outside)
+    }
+
+    /// The same scenario under another attacker, checked again (Assumption 1, ρ ∈ (0, 1), a
+    /// common Δ for `aware`).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] as the reader would give for that attack.
+    pub fn with_attack(&self, attack: AttackSpec) -> Result<Self, ScenarioError> {
+        self.rebuilt(|p| {
+            p.attack = attack;
+            p.schedule_source = "attack.intervals".into();
+        })
+    }
+
+    /// The same scenario with holds Tⁱ (one per agent), checked against Theorem 1.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] when a hold breaks 0 < Tⁱ < min(ε/(2dⁱ), Δⁱ).
+    pub fn with_holds(&self, holds: Vec<BigRational>) -> Result<Self, ScenarioError> {
+        self.rebuilt(|p| p.holds = holds)
+    }
+
+    /// The same graph, x(0), ε and attack with another protocol: slot lengths (randomized) or
+    /// retry intervals Δ* (self-triggered), one per agent. The self-triggered protocol gets the
+    /// holds a scenario file without `hold` gets, ε/(4dⁱ); the randomized one keeps its holds.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] as the reader would give.
+    pub fn with_protocol(
+        &self,
+        protocol: ProtocolKind,
+        deltas: Vec<BigRational>,
+    ) -> Result<Self, ScenarioError> {
+        self.rebuilt(|p| {
+            if protocol == ProtocolKind::SelfTriggered {
+                p.holds = (0..p.graph.n())
+                    .map(|i| self_triggered_hold(&p.epsilon, p.graph.degree(i)))
+                    .collect();
+            }
+            p.protocol = protocol;
+            p.deltas = deltas;
+        })
+    }
+
+    /// The same scenario with another horizon (> 0).
+    ///
+    /// # Errors
+    /// [`ScenarioError::Param`] when the horizon is not positive.
+    pub fn with_horizon(&self, horizon: BigRational) -> Result<Self, ScenarioError> {
+        self.rebuilt(|p| p.horizon = horizon)
+    }
+
+    /// The same scenario under another name (for reports).
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// Whether some hypothesis of the paper is broken.
+    pub fn outside_hypotheses(&self) -> bool {
+        !self.outside.is_empty()
+    }
+
+    /// The hypotheses broken (accepted because the scenario was read with `allow_outside`).
+    pub fn outside(&self) -> &[String] {
+        &self.outside
+    }
+
+    /// A name (the preset's name, or the file's `name` key).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The topology.
+    pub fn graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    /// The edges as written (1-based).
+    pub fn edges(&self) -> &[(usize, usize)] {
+        &self.edges
+    }
+
+    /// x(0).
+    pub fn x0(&self) -> &[BigRational] {
+        &self.x0
+    }
+
+    /// The protocol.
+    pub fn protocol(&self) -> ProtocolKind {
+        self.protocol
+    }
+
+    /// Δⁱ, one per agent (the retry intervals Δ* for the self-triggered protocol).
+    pub fn deltas(&self) -> &[BigRational] {
+        &self.deltas
+    }
+
+    /// Tⁱ, one per agent.
+    pub fn holds(&self) -> &[BigRational] {
+        &self.holds
+    }
+
+    /// ε.
+    pub fn epsilon(&self) -> &BigRational {
+        &self.epsilon
+    }
+
+    /// The attacker.
+    pub fn attack(&self) -> &AttackSpec {
+        &self.attack
+    }
+
+    /// The horizon of a run.
+    pub fn horizon(&self) -> &BigRational {
+        &self.horizon
+    }
+
+    /// The default seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// n.
+    pub fn n(&self) -> usize {
+        self.graph.n()
+    }
+
+    /// The common Δ when all agents share it.
+    pub fn common_delta(&self) -> Option<&BigRational> {
+        let d = &self.deltas[0];
+        self.deltas.iter().all(|x| x == d).then_some(d)
+    }
+
+    /// γⁱ (eq:gamma-def, from [`Window`]); 1 when the attack has no (κ, ρ) with ρ ∈ (0, 1).
+    pub fn gammas(&self) -> Vec<u64> {
+        self.deltas
+            .iter()
+            .map(|d| match self.attack.bound() {
+                Some(b) if b.within_assumption1() => {
+                    Window::new(b, d).gamma_u64().unwrap_or(u64::MAX)
+                }
+                _ => 1,
+            })
+            .collect()
+    }
+}
+
+/// Collects the hypotheses a scenario breaks, or refuses them.
+struct Checker {
+    allow_outside: bool,
+    outside: Vec<String>,
+}
+
+impl Checker {
+    /// A hard check: always refused.
+    fn hard(path: &str, r: Result<(), ParamError>) -> Result<(), ScenarioError> {
+        r.map_err(|source| ScenarioError::Param {
+            path: path.to_string(),
+            source,
+        })
+    }
+
+    /// A hypothesis of the paper: refused unless outside runs are allowed.
+    fn hypothesis(&mut self, path: &str, r: Result<(), ParamError>) -> Result<(), ScenarioError> {
+        if let Err(source) = r {
+            if !self.allow_outside {
+                return Err(ScenarioError::Outside {
+                    path: path.to_string(),
+                    source,
+                });
+            }
+            self.outside.push(format!("{path}: {source}"));
+        }
+        Ok(())
+    }
+}
+
+fn key_err(path: &str, message: impl Into<String>) -> ScenarioError {
+    ScenarioError::Key {
+        path: path.to_string(),
+        message: message.into(),
+    }
+}
+
+/// The numbers of a scenario as `f64`, for reports.
+pub fn approx(r: &BigRational) -> f64 {
+    r.to_f64()
+        .unwrap_or_else(|| crate::exact::scalar::ratio_to_f64(r))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_rational::BigRational;
+
+    const BASE: &str = r#"
+[graph]
+edges = [[1,2],[2,3]]
+[initial]
+x = [0.5, 0, "-1/2"]
+[protocol]
+delta = "0.001"
+hold_divisor = "1.01"
+epsilon = 0.02
+[attack]
+kind = "none"
+[run]
+horizon = 1
+seed = 3
+"#;
+
+    #[test]
+    fn reads_numbers_exactly() {
+        let s = Scenario::parse(BASE, None, false).unwrap();
+        assert_eq!(s.x0[0], BigRational::new(1.into(), 2.into()));
+        assert_eq!(s.x0[2], BigRational::new((-1).into(), 2.into()));
+        assert_eq!(s.epsilon, BigRational::new(1.into(), 50.into()));
+        assert_eq!(s.holds[0], BigRational::new(1.into(), 1010.into()));
+        assert_eq!(s.seed, 3);
+        assert!(!s.outside_hypotheses());
+    }
+
+    #[test]
+    fn key_errors_name_the_path() {
+        let e = Scenario::parse(
+            &BASE.replace("seed = 3", "seed = 3\ncolour = 1"),
+            None,
+            false,
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "run.colour: unknown key");
+        let e = Scenario::parse(&BASE.replace("epsilon = 0.02", ""), None, false).unwrap_err();
+        assert_eq!(e.to_string(), "protocol.epsilon: missing key");
+        let e = Scenario::parse(
+            &BASE.replace("epsilon = 0.02", "epsilon = true"),
+            None,
+            false,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("protocol.epsilon: expected a number"),
+            "{e}"
+        );
+        let e = Scenario::parse("[graph\n", None, false).unwrap_err();
+        assert!(e.to_string().contains("line 1"), "{e}");
+    }
+
+    #[test]
+    fn hold_outside_theorem1_is_refused_with_the_param_text() {
+        let text = BASE.replace("hold_divisor = \"1.01\"", "hold = \"0.0015\"");
+        let e = Scenario::parse(&text, None, false).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("T[1] = 3/2000 must satisfy 0 < T < min(ε/(2d), Δ)"),
+            "{e}"
+        );
+        let s = Scenario::parse(&text, None, true).unwrap();
+        assert!(s.outside_hypotheses());
+    }
+
+    #[test]
+    fn presets_parse() {
+        for (name, _) in PRESETS {
+            let s = Scenario::preset(name, false).unwrap();
+            assert_eq!(s.n(), 6, "{name}");
+        }
+        assert!(Scenario::preset("nope", false).is_err());
+    }
+}
