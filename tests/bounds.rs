@@ -8,7 +8,7 @@ use jamcheck::bounds::{
 };
 use jamcheck::exact::binomial::{tail_exact, tail_interval};
 use jamcheck::exact::certified::PREC;
-use jamcheck::exact::enclosure::Dyadic;
+use jamcheck::exact::Dyadic;
 use jamcheck::params::{DurationBound, Params};
 use num_bigint::{BigInt, BigUint};
 use num_rational::BigRational;

@@ -13,7 +13,7 @@
 
 use super::window::Window;
 use crate::exact::certified::{rational_bits, refine, Certified, MAX_EXACT_BITS};
-use crate::exact::enclosure::Interval;
+use crate::exact::Interval;
 use crate::params::DurationBound;
 use num_rational::BigRational;
 use num_traits::{pow, One};

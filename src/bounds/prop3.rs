@@ -22,7 +22,7 @@
 pub use crate::exact::binomial::TailKind;
 use crate::exact::binomial::{tail_exact, tail_interval};
 use crate::exact::certified::{rational_bits, Certified, MAX_EXACT_BITS, PREC};
-use crate::exact::enclosure::{Dyadic, Interval};
+use crate::exact::{Dyadic, Interval};
 use crate::params::ParamError;
 use num_bigint::{BigInt, BigUint};
 use num_rational::BigRational;

@@ -13,7 +13,7 @@
 //! `violated` as soon as one violation survives the exact replay.
 
 use crate::bounds::Certified;
-use crate::exact::enclosure::Interval;
+use crate::exact::Interval;
 use crate::stats::{clopper_pearson, lower_tail_pvalue, trials_to_refute, PValue};
 use serde::Serialize;
 use std::fmt;

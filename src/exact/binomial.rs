@@ -10,7 +10,7 @@
 //! catastrophically) with a rigorous geometric bound on the neglected rest.
 
 use super::certified::Certified;
-use super::enclosure::{Dyadic, Interval};
+use super::{Dyadic, Interval};
 use num_bigint::{BigInt, BigUint};
 use num_rational::BigRational;
 use num_traits::{One, Zero};

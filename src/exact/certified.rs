@@ -5,8 +5,8 @@
 //! [`PREC`] bits and refined (Ziv's strategy: double the precision) until they carry at least
 //! 16 significant digits or [`MAX_PREC`] bits are reached.
 
-use crate::exact::enclosure::{Dyadic, Interval};
 use crate::exact::rational_string;
+use crate::exact::{Dyadic, Interval};
 use num_rational::BigRational;
 use num_traits::Signed;
 use serde_json::{json, Value};

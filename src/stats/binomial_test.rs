@@ -16,7 +16,7 @@
 
 use crate::exact::binomial::{tail_interval, TailKind};
 use crate::exact::certified::{Certified, PREC};
-use crate::exact::enclosure::{Dyadic, Interval};
+use crate::exact::{Dyadic, Interval};
 use num_bigint::BigInt;
 use num_rational::BigRational;
 
