@@ -100,7 +100,11 @@ fn edges() -> Vec<(String, String, String)> {
     rust_files(&src, &mut files);
     let mut out = Vec::new();
     for f in files {
-        let rel = f.strip_prefix(&src).unwrap().to_string_lossy().replace('\\', "/");
+        let rel = f
+            .strip_prefix(&src)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
         if rel.starts_with("bin/") || rel == "lib.rs" {
             continue;
         }
@@ -123,7 +127,10 @@ fn edges() -> Vec<(String, String, String)> {
 #[test]
 fn every_library_dependency_points_down() {
     let edges = edges();
-    assert!(edges.len() > 50, "the scan found too few imports to be real");
+    assert!(
+        edges.len() > 50,
+        "the scan found too few imports to be real"
+    );
     let mut bad = Vec::new();
     let mut graph: BTreeMap<String, std::collections::BTreeSet<String>> = BTreeMap::new();
     for (file, from, to) in &edges {
@@ -134,17 +141,25 @@ fn every_library_dependency_points_down() {
             _ => bad.push(format!("{file}: {from} ({lf:?}) uses {to} ({lt:?})")),
         }
     }
-    assert!(bad.is_empty(), "dependencies that do not point down:\n{}", bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "dependencies that do not point down:\n{}",
+        bad.join("\n")
+    );
     // The listing the issue asks for, printed with `cargo test --test architecture -- --nocapture`.
     for (m, deps) in &graph {
-        println!("{m} -> {}", deps.iter().cloned().collect::<Vec<_>>().join(", "));
+        println!(
+            "{m} -> {}",
+            deps.iter().cloned().collect::<Vec<_>>().join(", ")
+        );
     }
 }
 
 #[test]
 fn the_scan_catches_an_upward_import() {
     // A planted violation: `attack` naming `sim` is what the chain forbids.
-    let code = code_of("use crate::sim::Scalar;\nuse crate::{exact::Scalar, rng};\n// crate::check\n");
+    let code =
+        code_of("use crate::sim::Scalar;\nuse crate::{exact::Scalar, rng};\n// crate::check\n");
     assert_eq!(uses(&code), vec!["sim", "exact", "rng"]);
     assert!(layer("sim").unwrap() > layer("attack").unwrap());
 }
@@ -157,6 +172,10 @@ fn the_binary_uses_only_the_public_api() {
     assert!(files.len() >= 4, "the CLI lives in src/bin/jamcheck/");
     for f in files {
         let code = code_of(&std::fs::read_to_string(&f).unwrap());
-        assert!(!code.contains("crate::"), "{} reaches into the crate", f.display());
+        assert!(
+            !code.contains("crate::"),
+            "{} reaches into the crate",
+            f.display()
+        );
     }
 }

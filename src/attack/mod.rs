@@ -87,6 +87,19 @@ pub trait Attack<S: Scalar>: Send {
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)>;
 }
 
+/// What an attacker may know of the attempts, which decides the claims of the paper that apply
+/// to it (subsec:Jamming-Attacks).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AttackClass {
+    /// Independent of the attempts (Assumption:deterministic_sync): Proposition 1 applies.
+    AttemptIndependent,
+    /// Sees the attempts of the current slot as they are drawn, not ahead (eq:wiser-h-tau-1):
+    /// Lemma 2 applies.
+    CommunicationAware,
+    /// Knows the attempt times in advance: outside the paper's model (a negative control).
+    KnowsAttemptTimes,
+}
+
 /// An attack as written in a scenario, in exact numbers; [`AttackSpec::build`] makes the
 /// attacker in any number type.
 #[derive(Debug, Clone, PartialEq)]
@@ -151,6 +164,30 @@ impl AttackSpec {
             Self::Clairvoyant { .. } => "clairvoyant",
             Self::Pinpoint { .. } => "pinpoint",
         }
+    }
+
+    /// What the attacker may know of the attempts.
+    pub fn class(&self) -> AttackClass {
+        match self {
+            Self::None { .. }
+            | Self::Schedule { .. }
+            | Self::Periodic { .. }
+            | Self::Random { .. } => AttackClass::AttemptIndependent,
+            Self::Aware { .. } => AttackClass::CommunicationAware,
+            Self::Clairvoyant { .. } | Self::Pinpoint { .. } => AttackClass::KnowsAttemptTimes,
+        }
+    }
+
+    /// Whether the attacker knows the attempt times in advance (outside the paper's model).
+    pub fn knows_attempt_times(&self) -> bool {
+        self.class() == AttackClass::KnowsAttemptTimes
+    }
+
+    /// Whether every attempt is blocked by construction, whatever the budget (the clairvoyant
+    /// control jams each attempt instant with a measure-zero interval): a run that starts
+    /// outside D_ε then never moves, so t_C = ∞ is certain.
+    pub fn blocks_every_attempt(&self) -> bool {
+        matches!(self, Self::Clairvoyant { .. })
     }
 
     /// (κ, ρ) when the attack has them.

@@ -13,17 +13,18 @@
 //! [`verdict`] decides each check; the family-wise error over all frequency checks of a report
 //! is controlled with Holm's procedure at α.
 
+mod frequency;
+mod pathwise;
 pub mod report;
 pub mod verdict;
 
-use crate::bounds::prop3::{tail, TailKind};
-use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
+pub use frequency::FrequencyClaim;
+
 use crate::protocol::ProtocolKind;
+use crate::scenario::run_f64;
 use crate::scenario::Scenario;
-use crate::scenario::{run_exact, run_f64};
 use crate::sim::{Claim, RunOptions};
-use crate::stats::{holm_reject, Summary};
-use num_bigint::BigUint;
+use crate::stats::Summary;
 use num_rational::BigRational;
 use rayon::prelude::*;
 pub use report::{CheckReport, ScenarioReport};
@@ -80,23 +81,23 @@ impl Default for CheckConfig {
 
 /// Per-agent window statistics of one replicate.
 #[derive(Debug, Clone, Default)]
-struct AgentData {
-    windows: u64,
-    hits: u64,
-    strata: [(u64, u64); STRATA],
+pub(crate) struct AgentData {
+    pub(crate) windows: u64,
+    pub(crate) hits: u64,
+    pub(crate) strata: [(u64, u64); STRATA],
     /// (successes of the window's last attempt, windows) per budget stratum (eq:last-prob).
-    last_strata: [(u64, u64); STRATA],
+    pub(crate) last_strata: [(u64, u64); STRATA],
     /// The φ̂ bits (needed for the prefix sums of Proposition 3).
-    prefix: Vec<bool>,
+    pub(crate) prefix: Vec<bool>,
 }
 
 /// What one replicate contributes.
 #[derive(Debug, Clone)]
-struct Replicate {
-    agents: Vec<AgentData>,
-    t_consensus: Option<f64>,
-    total_successes: u64,
-    violations: [u64; 6],
+pub(crate) struct Replicate {
+    pub(crate) agents: Vec<AgentData>,
+    pub(crate) t_consensus: Option<f64>,
+    pub(crate) total_successes: u64,
+    pub(crate) violations: [u64; 6],
 }
 
 fn stratum_of(budget: f64, kappa: f64) -> usize {
@@ -283,170 +284,24 @@ fn evaluate(
     reps: &[Replicate],
     (n_windows, m_successes): (u64, u64),
 ) -> ScenarioReport {
-    let name = scenario.name();
-    let n = scenario.n();
-    let mut checks: Vec<Check> = Vec::new();
-    let kind = scenario.attack().kind();
-    // The frequency claims are about the randomized protocol (Def:Communication). Against the
-    // communication-aware attack the Lemma 2 family applies; against deterministic attacks
-    // (Assumption:deterministic_sync) Proposition 1's. Attackers that know the attempt times
-    // (clairvoyant, pinpoint: outside the paper's model) are negative controls for both.
+    let _name = scenario.name();
+    let _n = scenario.n();
+    let _checks: Vec<Check> = Vec::new();
     let randomized = scenario.protocol() == ProtocolKind::Randomized;
-    let knows_times = matches!(kind, "clairvoyant" | "pinpoint");
-    let aware_like = (kind == "aware" || knows_times) && scenario.common_delta().is_some();
-    let deterministic_like =
-        matches!(kind, "none" | "schedule" | "periodic" | "random") || knows_times;
-    if let Some(bound) = scenario.attack().bound().filter(|_| randomized) {
-        if bound.within_assumption1() {
-            for i in 0..n {
-                let w = Window::new(bound, &scenario.deltas()[i]);
-                // Σ over replicates of a per-agent (successes, trials) pair.
-                let total = |f: &dyn Fn(&AgentData) -> (u64, u64)| -> (u64, u64) {
-                    reps.iter()
-                        .map(|r| f(&r.agents[i]))
-                        .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
-                };
-                let windows = total(&|a| (a.hits, a.windows));
-                // Per replicate: did the first N windows hold at least M successes?
-                let prefix = total(&|a| {
-                    if a.prefix.len() as u64 >= n_windows {
-                        let h = a.prefix.iter().filter(|b| **b).count() as u64;
-                        ((h >= m_successes) as u64, 1)
-                    } else {
-                        (0, 0)
-                    }
-                });
-                let nm = (BigUint::from(n_windows), m_successes);
-                let event = format!("P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}]");
-                let mut push = |claim: &str,
-                                stratum: Option<String>,
-                                bound: Certified,
-                                data: (u64, u64),
-                                note: String| {
-                    checks.push(Check::frequency(
-                        name,
-                        claim,
-                        Some(i + 1),
-                        stratum,
-                        bound,
-                        data,
-                        note,
-                    ));
-                };
-                if aware_like {
-                    let l2 = lemma2_bound(&w);
-                    push(
-                        "lemma2",
-                        None,
-                        l2.clone(),
-                        windows,
-                        "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ 2q^γ (Lemma:Positive-prob)".into(),
-                    );
-                    for s in 0..STRATA {
-                        push(
-                            "lemma2_stratified",
-                            Some(stratum_label(s)),
-                            l2.clone(),
-                            total(&|a| a.strata[s]),
-                            "windows starting with this attacker budget".into(),
-                        );
-                    }
-                    if w.gamma_u64().is_some_and(|g| g >= 2) {
-                        // The appendix reduces Lemma 2 to eq:last-prob: the *last* attempt of
-                        // each window succeeds with conditional probability ≥ 2q^γ. That step
-                        // is false for γ ≥ 2 (proofs/lemma2.md, E2): a low budget at the window
-                        // start refills by the last slot, which is then jammed to the end.
-                        for s in 0..STRATA {
-                            push(
-                                "lemma2_last_attempt",
-                                Some(stratum_label(s)),
-                                l2.clone(),
-                                total(&|a| a.last_strata[s]),
-                                "eq:last-prob, an intermediate step of the appendix proof (false for γ ≥ 2: proofs/lemma2.md E2)".into(),
-                            );
-                        }
-                    }
-                    if let Ok(paper) = tail(TailKind::Paper, &l2, &nm.0, nm.1) {
-                        push(
-                            "prop3_paper",
-                            None,
-                            paper,
-                            prefix,
-                            format!("{event} (eq:LowerBoundResult)"),
-                        );
-                    }
-                    if let Ok(bin) = tail(TailKind::Binomial, &l2, &nm.0, nm.1) {
-                        push(
-                            "prop3_binomial",
-                            None,
-                            bin,
-                            prefix,
-                            format!("{event} ≥ P[Bin(N, 2q^γ) ≥ M]"),
-                        );
-                    }
-                }
-                if deterministic_like {
-                    let pp = prop1_improved(bound, &w);
-                    push(
-                        "prop1",
-                        None,
-                        Certified::exact(prop1_bound(bound, &w)),
-                        windows,
-                        "P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂ (proposition:persistency_async)".into(),
-                    );
-                    push(
-                        "prop1_improved",
-                        None,
-                        pp.clone(),
-                        windows,
-                        "P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ (proofs/prop1-improved.md)".into(),
-                    );
-                    if let Ok(t) = tail(TailKind::Binomial, &pp, &nm.0, nm.1) {
-                        push(
-                            "prop1_improved_tail",
-                            None,
-                            t,
-                            prefix,
-                            format!("{event} ≥ P[Bin(N, p_det⁺) ≥ M]"),
-                        );
-                    }
-                }
-            }
-        }
-    }
-    // Family-wise error control over the frequency checks.
-    let idx: Vec<usize> = (0..checks.len())
-        .filter(|&j| checks[j].pvalue.is_some())
-        .collect();
-    let family = checks.len();
-    // Holm on f64 values that are certainly ≥ the p-values, so every rejection is certain
-    // and the step-down stops at the first hypothesis that is not certainly rejected.
-    let pv: Vec<f64> = idx
-        .iter()
-        .map(|&j| checks[j].pvalue.as_ref().map(|p| p.hi_up()).unwrap_or(1.0))
-        .collect();
-    let holm = holm_reject(&pv, cfg.alpha);
-    for (pos, &j) in idx.iter().enumerate() {
-        let (rejected, level) = holm[pos];
-        checks[j].decide(rejected, level, cfg.alpha, family);
-    }
-    for c in checks.iter_mut().filter(|c| c.pvalue.is_none()) {
-        let level = cfg.alpha / family.max(1) as f64;
-        c.decide(false, level, cfg.alpha, family);
-    }
+    let mut checks = frequency::checks(scenario, cfg, reps, (n_windows, m_successes));
     // Pathwise claims, with exact replays of runs whose float monitors fired.
     // The control-law claims (Lemma 1, Theorem 1's steps) are about the paper's ternary law
     // with holds; the self-triggered baseline only keeps Assumption 1 and the bookkeeping.
     for (j, claim) in Claim::ALL.iter().enumerate() {
         if randomized || matches!(claim, Claim::Assumption1 | Claim::Consensus) {
-            checks.push(pathwise(scenario, base, reps, j, *claim));
+            checks.push(pathwise::pathwise(scenario, base, reps, j, *claim));
         }
     }
     // Consensus within the horizon (Theorems 2 and 4 say: almost surely, eventually).
     let reached = reps.iter().filter(|r| r.t_consensus.is_some()).count() as u64;
     let times: Vec<f64> = reps.iter().filter_map(|r| r.t_consensus).collect();
     let summary = Summary::of(&times, cfg.alpha);
-    checks.push(consensus_check(scenario, base, reps, reached));
+    checks.push(pathwise::consensus_check(scenario, base, reps, reached));
     ScenarioReport::new(
         scenario,
         base,
@@ -454,131 +309,6 @@ fn evaluate(
         (n_windows, m_successes),
         checks,
         summary,
-    )
-}
-
-fn pathwise(scenario: &Scenario, base: u64, reps: &[Replicate], j: usize, claim: Claim) -> Check {
-    let runs = reps.len() as u64;
-    let flagged: Vec<u64> = (0..runs)
-        .filter(|&r| reps[r as usize].violations[j] > 0)
-        .collect();
-    let mut confirmed = 0;
-    let mut replayed = 0;
-    let mut counterexample = None;
-    for &r in flagged.iter().take(MAX_REPLAYS) {
-        let seed = base.wrapping_add(r);
-        // Same configuration as the float run (the attack goes on after settling).
-        let cfg = RunOptions {
-            continue_after_settle: true,
-            ..RunOptions::default()
-        };
-        let out = run_exact(scenario, seed, &cfg);
-        replayed += 1;
-        if out.record.count(claim) > 0 {
-            confirmed += 1;
-            if counterexample.is_none() {
-                if let Some(v) = out.record.violations().iter().find(|v| v.claim == claim) {
-                    counterexample = Some(Counterexample {
-                        replicate: r,
-                        seed,
-                        time: crate::scenario::approx(&v.time),
-                        agent: v.agent.map(|a| a + 1),
-                        detail: v.detail.clone(),
-                    });
-                }
-            }
-        }
-    }
-    let float_violations = flagged.len() as u64;
-    let (verdict, note) = if confirmed > 0 {
-        (
-            Verdict::Violated,
-            format!(
-                "{float_violations} of {runs} runs flagged; {confirmed} of {replayed} replayed exactly confirm it"
-            ),
-        )
-    } else if float_violations == 0 {
-        (Verdict::Holds, format!("no violation on {runs} paths"))
-    } else if replayed == float_violations {
-        (
-            Verdict::Holds,
-            format!("{float_violations} float-rounding artefacts discarded by exact replay"),
-        )
-    } else {
-        (
-            Verdict::Inconclusive,
-            format!(
-                "{float_violations} runs flagged in f64, {replayed} replayed exactly without confirmation"
-            ),
-        )
-    };
-    Check::pathwise(
-        &scenario.name(),
-        claim.as_str(),
-        Kind::Pathwise {
-            float_violations,
-            confirmed,
-            replayed,
-            counterexample,
-        },
-        (runs - float_violations, runs),
-        verdict,
-        note,
-    )
-}
-
-fn consensus_check(scenario: &Scenario, base: u64, reps: &[Replicate], reached: u64) -> Check {
-    let runs = reps.len() as u64;
-    // A run that never had a single successful attempt under an attacker that blocks every
-    // attempt by construction can never move: if x(0) ∉ D_ε, t_C = ∞ on that path.
-    let certain_failure = reps
-        .iter()
-        .enumerate()
-        .find(|(_, r)| r.t_consensus.is_none() && r.total_successes == 0)
-        .filter(|_| scenario.attack().kind() == "clairvoyant");
-    let (verdict, note, counterexample) = if let Some((r, _)) = certain_failure {
-        (
-            Verdict::Violated,
-            format!(
-                "{reached} of {runs} runs reached D_ε; the clairvoyant attacker (outside the \
-                 paper's model) blocks every attempt, so x never moves and t_C = ∞"
-            ),
-            Some(Counterexample {
-                replicate: r as u64,
-                seed: base.wrapping_add(r as u64),
-                time: crate::scenario::approx(&scenario.horizon()),
-                agent: None,
-                detail: "no successful attempt by any agent; x(t) = x(0) ∉ D_ε for all t".into(),
-            }),
-        )
-    } else if reached == runs {
-        (
-            Verdict::Holds,
-            format!("all {runs} runs reached D_ε by the horizon"),
-            None,
-        )
-    } else {
-        (
-            Verdict::Inconclusive,
-            format!(
-                "{reached} of {runs} runs reached D_ε by the horizon; Theorems 2 and 4 are \
-                 asymptotic (a longer horizon may be needed)"
-            ),
-            None,
-        )
-    };
-    Check::pathwise(
-        &scenario.name(),
-        "consensus_reached",
-        Kind::Pathwise {
-            float_violations: runs - reached,
-            confirmed: u64::from(counterexample.is_some()),
-            replayed: 0,
-            counterexample,
-        },
-        (reached, runs),
-        verdict,
-        note,
     )
 }
 
