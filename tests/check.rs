@@ -4,11 +4,12 @@
 //! False-alarm rate: every frequency check is a certified exact binomial test under Holm's
 //! procedure at family-wise α = 10⁻³, so a positive control comes out `violated` by chance with
 //! probability ≤ 10⁻³; the seeds are fixed, so each test is deterministic.
+mod util;
+use util::jamcheck;
 
 use jamcheck::check::{check_scenario, check_suite, CheckConfig, ScenarioReport, Verdict};
 use jamcheck::scenario::Scenario;
 use std::path::Path;
-use std::process::Command;
 
 fn scenario(file: &str, allow_outside: bool) -> Scenario {
     Scenario::from_file(
@@ -152,13 +153,6 @@ fn until_decided_stops_early() {
     );
     assert!(r.replicates < 1000, "{}", r.replicates);
     assert!(r.any_violated());
-}
-
-fn jamcheck(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_jamcheck"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 /// Exit status 1 for a violation, 0 when clean, 2 for bad input; the JSON has the documented

@@ -1,21 +1,7 @@
 //! `jamcheck simulate` driven through the real binary.
+mod util;
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn jamcheck(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_jamcheck"))
-        .args(args)
-        .output()
-        .expect("run jamcheck")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use util::{jamcheck, stderr, stdout};
 
 fn temp_dir(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("jamcheck-cli-{tag}-{}", std::process::id()));

@@ -1,18 +1,12 @@
 //! The real `jamcheck` binary: exact JSON for the paper's examples (derived by hand in the
 //! comments), and clean errors with exit status 2 on bad input.
+mod util;
+use util::jamcheck;
 
 use jamcheck::exact::parse_rational;
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use serde_json::Value;
-use std::process::{Command, Output};
-
-fn jamcheck(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_jamcheck"))
-        .args(args)
-        .output()
-        .expect("run jamcheck")
-}
 
 fn json(args: &[&str]) -> Value {
     let out = jamcheck(args);

@@ -1,0 +1,74 @@
+//! Scenario files: errors that name the key and the hypothesis, Assumption 1 decided exactly.
+mod util;
+#[allow(unused_imports)]
+use util::*;
+
+use jamcheck::scenario::run_f64;
+use jamcheck::scenario::Scenario;
+use jamcheck::sim::{Claim, RunOptions};
+
+#[test]
+fn schedule_breaking_assumption1_is_refused() {
+    // κ = 0.2, ρ = 0.8: [0, 0.5] and [1, 1.5] leave b = 0.1 and refill to κ; [2, 3.1] lasts
+    // longer than κ/(1 − ρ) = 1 and ends with b = 0.2 − 0.2 · 1.1 = −1/50.
+    let dir = std::env::temp_dir().join(format!("jamcheck-sched-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("attack.csv"), "a,tau\n0,0.5\n1,0.5\n2,1.1\n").unwrap();
+    let text = preset_text("paper-deterministic").replace(
+        "kind = \"random\"\nkappa = \"0.2\"\nrho = \"0.8\"\n# mean number of attack intervals per unit time: 7935 / 5\nfrequency = \"1587\"\nduty = \"0.8\"",
+        "kind = \"schedule\"\nkappa = \"0.2\"\nrho = \"0.8\"\nfile = \"attack.csv\"",
+    ).replace("horizon = \"30\"", "horizon = \"4\"");
+    let path = dir.join("s.toml");
+    std::fs::write(&path, &text).unwrap();
+    let e = Scenario::from_file(&path, false).unwrap_err().to_string();
+    assert!(e.contains("interval 3 [a, a + tau] = [2, 31/10]"), "{e}");
+    assert!(e.contains("b = -1/50 < 0"), "{e}");
+    // Allowed: the assumption1 monitor reports it at the end of that interval.
+    let s = Scenario::from_file(&path, true).unwrap();
+    let o = run_f64(&s, 1, &RunOptions::default());
+    let v: Vec<_> = o
+        .record
+        .violations()
+        .iter()
+        .filter(|v| v.claim == Claim::Assumption1)
+        .collect();
+    assert_eq!(v.len(), 1);
+    assert!((v[0].time - 3.1).abs() < 1e-12);
+    // Inline intervals behave the same.
+    let inline = text.replace(
+        "file = \"attack.csv\"",
+        "intervals = [[0, 0.5], [1, 0.5], [2, 1.1]]",
+    );
+    let e = Scenario::parse(&inline, None, false)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("interval 3"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn scenario_errors_name_the_problem() {
+    let t = preset_text("paper-aware");
+    let e = Scenario::parse(&t.replace("[[1,2],", "[[1,2],[7,8],"), None, false).unwrap_err();
+    assert!(e.to_string().contains("graph.edges"), "{e}");
+    let e = Scenario::parse(
+        &t.replace(
+            "delta = \"0.001\"",
+            "delta = [\"0.001\", \"0.001\", \"0.001\", \"0.001\", \"0.001\", \"0.002\"]",
+        ),
+        None,
+        false,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("common slot length"), "{e}");
+    let e = Scenario::parse(&t.replace("rho = \"0.8\"", "rho = \"1\""), None, false).unwrap_err();
+    assert!(e.to_string().contains("rho = 1 is outside (0, 1)"), "{e}");
+    let e =
+        Scenario::parse(&t.replace("kappa = \"0.2\"", "kappa = \"-1\""), None, true).unwrap_err();
+    assert!(e.to_string().contains("kappa = -1 is negative"), "{e}");
+    let e = Scenario::parse(&t.replace("x = [", "x = [1, "), None, false).unwrap_err();
+    assert!(
+        e.to_string().starts_with("initial.x: expected 6 values"),
+        "{e}"
+    );
+}

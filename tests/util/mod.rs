@@ -1,0 +1,99 @@
+//! Shared helpers of the integration tests: the real binary, exact numbers, hand-built systems.
+#![allow(dead_code)]
+use jamcheck::attack::{Attack, Schedule};
+use jamcheck::graph::Graph;
+use jamcheck::protocol::ExplicitAttempts;
+use jamcheck::scenario::PRESETS;
+use jamcheck::sim::{simulate, Outcome, RunOptions, System};
+use num_rational::BigRational;
+use std::process::{Command, Output};
+
+/// Run the `jamcheck` binary with `args`.
+pub fn jamcheck(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_jamcheck"))
+        .args(args)
+        .output()
+        .expect("run jamcheck")
+}
+
+/// Its standard output as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Its standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+pub fn r(p: i64, q: i64) -> BigRational {
+    BigRational::new(p.into(), q.into())
+}
+
+pub fn two_agents(
+    x0: [BigRational; 2],
+    delta: BigRational,
+    hold: BigRational,
+    eps: BigRational,
+) -> System<BigRational> {
+    System {
+        graph: Graph::path(2),
+        x0: x0.to_vec(),
+        deltas: vec![delta.clone(), delta],
+        holds: vec![hold.clone(), hold],
+        epsilon: eps,
+        gammas: vec![1, 1],
+        horizon: r(1, 1),
+    }
+}
+
+/// Run with explicit attempt times; agent 2 (index 1) attempts at `t2`.
+pub fn run_explicit(
+    sys: &System<BigRational>,
+    t1: &[BigRational],
+    t2: &[BigRational],
+    attack: &mut dyn Attack<BigRational>,
+    horizon: BigRational,
+) -> Outcome<BigRational> {
+    let times = ExplicitAttempts::new(vec![t1.to_vec(), t2.to_vec()]);
+    let sys = System {
+        horizon,
+        ..sys.clone()
+    };
+    let opts = RunOptions {
+        trace: true,
+        ..RunOptions::default()
+    };
+    simulate(&sys, times, attack, &opts)
+}
+
+/// uⁱ as a step function: the (time, u) rows of the trace for `agent`, without repeats.
+pub fn steps(o: &Outcome<BigRational>, agent: u32) -> Vec<(BigRational, i8)> {
+    let mut v: Vec<(BigRational, i8)> = Vec::new();
+    for (t, i, _, u) in &o.trace.as_ref().unwrap().states {
+        if *i == agent && !matches!(v.last(), Some((_, p)) if p == u) {
+            v.push((t.clone(), *u));
+        }
+    }
+    v
+}
+
+/// ε = 1, Δ = 1, T = 2/5 (< min(ε/2, Δ)); agent 2 sits at 10 and never attempts, so agent 1
+/// always sees ave = 10 − x¹ ≥ ε and every success gives ũ = 1.
+pub fn branch_system() -> System<BigRational> {
+    two_agents([r(0, 1), r(10, 1)], r(1, 1), r(2, 5), r(1, 1))
+}
+
+/// A schedule of closed intervals given as (start, end), with a budget that never binds.
+pub fn jam(intervals: &[(BigRational, BigRational)]) -> Schedule<BigRational> {
+    Schedule::new(r(1000, 1), r(1, 2), intervals.to_vec())
+}
+
+pub fn preset_text(name: &str) -> String {
+    PRESETS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .unwrap()
+        .1
+        .to_string()
+}
