@@ -16,12 +16,12 @@
 use crate::exact::{parse_rational, rational_string, ParseNumberError};
 use num_rational::BigRational;
 use num_traits::{One, Signed};
-use std::fmt;
 
 /// A parameter that could not be read or breaks a hypothesis of the paper.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ParamError {
     /// The text is not an exact number.
+    #[error("{name} = {input:?} cannot be read: {source}")]
     Parse {
         /// Parameter name as the user knows it (`rho`, `delta[2]`, …).
         name: String,
@@ -31,6 +31,7 @@ pub enum ParamError {
         source: ParseNumberError,
     },
     /// The number breaks a hypothesis of the paper.
+    #[error("{name} = {value} {requirement}")]
     Hypothesis {
         /// Parameter name.
         name: String,
@@ -40,6 +41,7 @@ pub enum ParamError {
         requirement: String,
     },
     /// Any other inconsistency between inputs (e.g. M > N).
+    #[error("{name}: {message}")]
     Inconsistent {
         /// Parameter name.
         name: String,
@@ -47,26 +49,6 @@ pub enum ParamError {
         message: String,
     },
 }
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::Parse {
-                name,
-                input,
-                source,
-            } => write!(f, "{name} = {input:?} cannot be read: {source}"),
-            Self::Hypothesis {
-                name,
-                value,
-                requirement,
-            } => write!(f, "{name} = {value} {requirement}"),
-            Self::Inconsistent { name, message } => write!(f, "{name}: {message}"),
-        }
-    }
-}
-
-impl std::error::Error for ParamError {}
 
 /// Parse the parameter `name` from `input`, naming it in the error.
 ///
