@@ -31,6 +31,12 @@ pub struct BoundsArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
+    // --- mdp branch: worst case of one window ---
+    /// Also solve the worst-case MDP of one window with M cells per slot exactly: V_M =
+    /// 1 − max P[φ̂ = 0] (JSON key `worst_case`), shown next to c^γ/γ!.
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    worst_case_cells: Option<String>,
+    // --- end mdp branch ---
 }
 
 fn natural(name: &str, s: &str) -> Result<num_bigint::BigUint, ParamError> {
@@ -65,6 +71,15 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         Some(s) => Some((parse_param("confidence", s)?, m)),
         None => None,
     };
+    // --- mdp branch: worst case of one window ---
+    let worst = match &args.worst_case_cells {
+        Some(s) => Some(crate::worst_case_cmd::compute(
+            &params,
+            &natural("worst-case-cells", s)?,
+        )?),
+        None => None,
+    };
+    // --- end mdp branch ---
     let report = BoundsReport::compute(
         params,
         Query {
@@ -73,9 +88,20 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         },
     )?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+        let mut json = report.to_json();
+        // --- mdp branch ---
+        if let Some(w) = &worst {
+            crate::worst_case_cmd::add_json(&mut json, w);
+        }
+        // --- end mdp branch ---
+        println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         print!("{}", report.to_human());
+        // --- mdp branch ---
+        if let Some(w) = &worst {
+            print!("{}", crate::worst_case_cmd::human(w));
+        }
+        // --- end mdp branch ---
     }
     Ok(ExitCode::SUCCESS)
 }

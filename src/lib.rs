@@ -5,7 +5,8 @@
 //! - [`exact`]: exact parsing of numbers and certified enclosures;
 //! - [`params`]: validated inputs (Assumption 1, Def:Communication, Theorem:consensus);
 //! - [`bounds`]: γ, Δ̂, Δ̲, Δ̃, q and the probability bounds of Lemma 2, Proposition 1 and
-//!   Proposition 3, exactly.
+//!   Proposition 3, exactly, and the exactly solved worst-case MDP of one window;
+//! - [`export`]: that MDP in the PRISM language (mdp branch).
 #![deny(missing_docs)]
 
 pub mod bounds;
@@ -20,3 +21,7 @@ pub mod reproduce;
 pub mod scenario;
 pub mod sim;
 pub mod stats;
+
+// --- mdp branch: model-checker exports of the worst-case MDP ---
+pub mod export;
+// --- end mdp branch ---

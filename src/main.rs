@@ -7,6 +7,10 @@ mod bounds_cmd;
 mod check_cmd;
 mod reproduce_cmd;
 mod simulate_cmd;
+// --- mdp branch ---
+mod export_cmd;
+mod worst_case_cmd;
+// --- end mdp branch ---
 
 /// Executable, checkable mathematics for randomized transmission under jamming.
 #[derive(Parser)]
@@ -27,6 +31,11 @@ enum Command {
     /// Reproduce the paper's numerical section (Table 1, Figures 5-7, the remark on T) and the
     /// self-triggered baseline, with JSON summaries, CSV data and SVG plots.
     Reproduce(reproduce_cmd::ReproduceArgs),
+    // --- mdp branch ---
+    /// Export the worst-case MDP of one window to a model checker's language (PRISM).
+    #[command(subcommand)]
+    Export(export_cmd::ExportCommand),
+    // --- end mdp branch ---
 }
 
 fn main() -> ExitCode {
@@ -56,6 +65,7 @@ fn main() -> ExitCode {
         Command::Check(args) => check_cmd::run(args),
         Command::Simulate(args) => simulate_cmd::run(args),
         Command::Reproduce(args) => reproduce_cmd::run(args),
+        Command::Export(cmd) => export_cmd::run(cmd), // mdp branch
     });
     let Ok(result) = result else {
         return ExitCode::from(2);

@@ -6,12 +6,16 @@
 //! | 2q^γ | Lemma:Positive-prob | [`lemma2`] |
 //! | p_det = 1 − ρ − κ/Δ̂, p_det⁺ = 1 − (1 − p_det)^γ | proposition:persistency_async | [`prop1`] |
 //! | tails and horizons | PropositionLowerBound | [`prop3`] |
+//! | V_m = 1 − max P[φ̂ = 0], m cells per slot (worst case vs c^γ/γ!) | eq:phi_hat_def, eq:qdef | [`worst_case`] |
 pub mod certified;
 pub mod lemma2;
 pub mod prop1;
 pub mod prop3;
 pub mod report;
 pub mod window;
+// --- mdp branch: worst case of one window (discretized MDP) ---
+pub mod worst_case;
+// --- end mdp branch ---
 
 pub use certified::Certified;
 pub use lemma2::lemma2_bound;
