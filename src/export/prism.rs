@@ -68,58 +68,58 @@ pub fn worst_case_prism(
     w(format!("// {PROPERTY} = max P[phi_hat = 0] = 1 - V_m"));
     w("mdp".into());
     w(String::new());
-    w(format!("const int G = {}; // slots per window", sp.gamma));
-    w(format!("const int M = {m}; // cells per slot"));
-    w(format!("const int K = {}; // bucket capacity", sp.capacity));
-    w(format!("const int R = {}; // refill per cell", sp.refill));
+    w(format!("const int slots = {}; // gamma, slots per window", sp.gamma));
+    w(format!("const int cells = {m}; // cells per slot"));
+    w(format!("const int cap = {}; // K = kappa/u, bucket capacity", sp.capacity));
+    w(format!("const int refill = {}; // R = rho*h/u, refill per cell", sp.refill));
     w(format!(
-        "const int H = {}; // drain per jammed cell",
+        "const int cost = {}; // H = h/u, drain per jammed cell",
         sp.cost
     ));
     w(String::new());
     w("module window".into());
-    w("  s : [0..G] init 0; // slot in the window; s = G: every attempt blocked".into());
-    w("  c : [0..M-1] init 0; // cell in the slot".into());
-    w("  b : [0..K] init K; // token bucket of Assumption 1, in units (full budget)".into());
+    w("  s : [0..slots] init 0; // slot in the window; s = slots: every attempt blocked".into());
+    w("  c : [0..cells-1] init 0; // cell in the slot".into());
+    w("  b : [0..cap] init cap; // token bucket of Assumption 1, in units (full budget)".into());
     w("  seen : bool init false; // the attempt of slot s happened (and was blocked)".into());
     w("  lost : bool init false; // an attempt succeeded: phi_hat = 1".into());
-    let jam = "(b'=b+R-H)";
-    let idle = "(b'=min(K,b+R))";
+    let jam = "(b'=b+refill-cost)";
+    let idle = "(b'=min(cap,b+refill))";
     let lose = "(lost'=true) & (s'=0) & (c'=0) & (b'=0) & (seen'=false)";
     for c in 0..m {
         w(format!("  // cell {c}"));
-        let live = format!("!lost & s<G & c={c}");
+        let live = format!("!lost & s<slots & c={c}");
         if c + 1 < m {
             let next = format!("(c'={})", c + 1);
             let (p, q) = (format!("1/{}", m - c), format!("{}/{}", m - c - 1, m - c));
             w(format!(
-                "  [jam] {live} & !seen & b+R>=H -> {p} : (seen'=true) & {next} & {jam} + {q} : {next} & {jam};"
+                "  [jam] {live} & !seen & b+refill>=cost -> {p} : (seen'=true) & {next} & {jam} + {q} : {next} & {jam};"
             ));
             w(format!(
                 "  [idle] {live} & !seen -> {p} : {lose} + {q} : {next} & {idle};"
             ));
-            w(format!("  [jam] {live} & seen & b+R>=H -> {next} & {jam};"));
+            w(format!("  [jam] {live} & seen & b+refill>=cost -> {next} & {jam};"));
             w(format!("  [idle] {live} & seen -> {next} & {idle};"));
         } else {
             // Last cell: an unseen attempt falls here for sure; then the slot ends.
             let next_slot = "(s'=s+1) & (c'=0) & (seen'=false)";
-            let done = "(s'=G) & (c'=0) & (seen'=false) & (b'=0)";
-            for (when, to) in [("s<G-1", next_slot), ("s=G-1", done)] {
-                let b_jam = if when == "s<G-1" {
+            let done = "(s'=slots) & (c'=0) & (seen'=false) & (b'=0)";
+            for (when, to) in [("s<slots-1", next_slot), ("s=slots-1", done)] {
+                let b_jam = if when == "s<slots-1" {
                     format!(" & {jam}")
                 } else {
                     String::new()
                 };
-                let b_idle = if when == "s<G-1" {
+                let b_idle = if when == "s<slots-1" {
                     format!(" & {idle}")
                 } else {
                     String::new()
                 };
                 w(format!(
-                    "  [jam] {live} & {when} & !seen & b+R>=H -> {to}{b_jam};"
+                    "  [jam] {live} & {when} & !seen & b+refill>=cost -> {to}{b_jam};"
                 ));
                 w(format!(
-                    "  [jam] {live} & {when} & seen & b+R>=H -> {to}{b_jam};"
+                    "  [jam] {live} & {when} & seen & b+refill>=cost -> {to}{b_jam};"
                 ));
                 w(format!("  [idle] {live} & {when} & seen -> {to}{b_idle};"));
             }
@@ -127,10 +127,10 @@ pub fn worst_case_prism(
         }
     }
     w("  // absorbing".into());
-    w("  [done] lost | s=G -> true;".into());
+    w("  [done] lost | s=slots -> true;".into());
     w("endmodule".into());
     w(String::new());
-    w("label \"blocked\" = s=G;".into());
+    w("label \"blocked\" = s=slots;".into());
     let mut properties = String::new();
     let _ = writeln!(
         properties,
