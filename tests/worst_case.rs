@@ -192,10 +192,17 @@ fn at_least_tight_bound_and_monotone_under_refinement() {
             continue;
         }
         let tight = irwin_hall_local(p.bound(), &w).unwrap();
+        let gamma = w.gamma_rational();
         let v = |m: u64| WorstCase::solve(p.bound(), &w, m).unwrap().success();
-        for m in [1u64, 2, 3, 4, 6, 8] {
+        for m in [1u64, 2, 3, 4, 6, 8, 16, 32] {
             let vm = v(m);
             assert!(vm >= tight, "κ={k} ρ={rho} Δ={d} m={m}");
+            // proofs/worst-case.md, step 6: the cell greedy loses at most one cell per slot
+            // once κ ≥ h, so V_m ≤ c^γ/γ! + γ/m.
+            let mr = BigRational::from_integer(m.into());
+            if *p.kappa() >= w.delta() / &mr {
+                assert!(vm <= &tight + &gamma / &mr, "κ={k} ρ={rho} Δ={d} m={m}");
+            }
             assert!(v(2 * m) <= vm, "κ={k} ρ={rho} Δ={d} m={m}");
             assert!(v(3 * m) <= vm, "κ={k} ρ={rho} Δ={d} m={m}");
         }
@@ -270,10 +277,11 @@ fn limits_are_typed_errors() {
 fn convergence_table() {
     for (k, rho, d, max_m) in [
         ("1/5", "1/2", "1/2", 4096u64),
-        ("1/5", "4/5", "3/5", 1024),
-        ("1/5", "4/5", "2/5", 512),
-        ("1/3", "1/4", "1/5", 256),
         ("1/100", "1/2", "1/2", 4096),
+        ("1/5", "4/5", "3/5", 4096),
+        ("1/2", "1/2", "1/3", 4096),
+        ("1/5", "4/5", "2/5", 4096),
+        ("1/3", "1/4", "1/5", 4096),
     ] {
         let (p, w) = setup(k, rho, d);
         let tight = irwin_hall_local(p.bound(), &w).unwrap();
@@ -288,7 +296,14 @@ fn convergence_table() {
         let mut prev: Option<BigRational> = None;
         while m <= max_m {
             let t0 = std::time::Instant::now();
-            let v = WorstCase::solve(p.bound(), &w, m).unwrap().success();
+            let v = match WorstCase::solve(p.bound(), &w, m) {
+                Ok(wc) => wc.success(),
+                Err(e @ WorstCaseError::TooLarge { .. }) => {
+                    println!("  m={m:5}  {e}");
+                    break;
+                }
+                Err(e) => panic!("{e}"),
+            };
             let gap = (&v - &tight).to_f64().unwrap();
             println!(
                 "  m={m:5}  V_m={:<28} ≈ {:.6e}  V_m−bound ≈ {gap:.3e}  m·gap ≈ {:.4}  ({:.2?})",

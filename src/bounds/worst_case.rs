@@ -63,8 +63,8 @@ use num_traits::{One, ToPrimitive};
 use serde_json::{json, Value};
 
 /// Largest number of MDP states γ·m·(K+1)·2 that [`WorstCase::solve`] accepts (the policy is
-/// one bit per state: 4 MiB at the limit).
-pub const MAX_STATES: u64 = 1 << 25;
+/// one bit per state: 16 MiB at the limit; ≈ 0.5 s in release).
+pub const MAX_STATES: u64 = 1 << 27;
 /// Largest number of bucket levels K + 1 (the solver keeps four rows of K + 1 `u128`s: 64 MiB at
 /// the limit).
 pub const MAX_BUCKET_LEVELS: u64 = 1 << 20;
@@ -259,6 +259,33 @@ impl StateSpace {
 /// broken towards idle. The policy is optimal from every state (backward induction), so it can
 /// also be followed from a non-full bucket; it maximises the probability that the *current*
 /// window is entirely blocked.
+///
+/// A simulator attacker follows it cell by cell, with time measured from the window start
+/// (b_k = kΔ̂) in cells of width [`UnitScale::cell_width`]:
+///
+/// ```
+/// use jamcheck::bounds::worst_case::WorstCase;
+/// use jamcheck::bounds::Window;
+/// use jamcheck::params::Params;
+/// let p = Params::parse("1/5", "4/5", "3/5").unwrap(); // γ = 2
+/// let w = Window::new(p.bound(), &p.deltas()[0]);
+/// let wc = WorstCase::solve(p.bound(), &w, 8).unwrap();
+/// let pol = wc.policy();
+/// let attempt_cells = [5, 2]; // where this window's two attempts fall
+/// let mut b = pol.capacity(); // full budget, in units of pol.scale().unit()
+/// let mut all_blocked = true;
+/// for (slot, &a) in attempt_cells.iter().enumerate() {
+///     for cell in 0..pol.cells() {
+///         let jam = pol.jam(slot as u64, cell, b, cell > a).unwrap();
+///         if cell == a && !jam {
+///             all_blocked = false;
+///         }
+///         b = pol.next_bucket(b, jam).unwrap();
+///     }
+/// }
+/// assert!(all_blocked); // 63 of the 64 attempt pairs are blocked (V_8 = 1/64)
+/// assert_eq!(wc.blocked_tuples(), 63);
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct OptimalPolicy {
     gamma: u64,
