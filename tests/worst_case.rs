@@ -140,6 +140,7 @@ fn solver_equals_history_tree_brute_force() {
             gammas.insert(gamma);
         }
     }
+    println!("compared {compared} cases, γ ∈ {gammas:?}");
     assert!(compared > 100, "{compared}");
     assert!(gammas.len() >= 3, "{gammas:?}");
 }
@@ -375,7 +376,10 @@ fn bounds_cli_worst_case_key_and_errors() {
     let s = String::from_utf8(text.stdout).unwrap();
     assert!(s.contains("V_M = 1 − max P[φ̂=0] = 1/16"), "{s}");
     assert!(s.contains("c^γ/γ!"), "{s}");
-    for bad in [vec!["--worst-case-cells", "0"], vec!["--worst-case-cells", "x"]] {
+    for bad in [
+        vec!["--worst-case-cells", "0"],
+        vec!["--worst-case-cells", "x"],
+    ] {
         let mut args = vec!["bounds"];
         args.extend(bad);
         let o = jamcheck(&args, &dir);
@@ -404,7 +408,10 @@ fn export_prism_writes_model_and_properties_atomically() {
     );
     assert!(out.status.success(), "{out:?}");
     let stdout = String::from_utf8(out.stdout).unwrap();
-    assert!(stdout.contains("w.prism") && stdout.contains("w.props"), "{stdout}");
+    assert!(
+        stdout.contains("w.prism") && stdout.contains("w.props"),
+        "{stdout}"
+    );
     let model = std::fs::read_to_string(dir.join("w.prism")).unwrap();
     let props = std::fs::read_to_string(dir.join("w.props")).unwrap();
     assert!(model.contains("\nmdp\n") && model.contains("module window"));
@@ -424,11 +431,28 @@ fn export_prism_writes_model_and_properties_atomically() {
     assert_eq!(names.len(), 2, "{names:?}");
     // Bad input: exit 2 naming the parameter.
     for (args, name) in [
-        (vec!["--kappa", "1/5", "--rho", "1", "--delta", "1", "--cells", "2"], "rho"),
-        (vec!["--kappa", "1/5", "--rho", "1/2", "--delta", "1", "--cells", "0"], "cells"),
-        (vec!["--kappa", "1/5", "--rho", "1/2", "--delta", "1,2", "--cells", "2"], "delta"),
         (
-            vec!["--kappa", "0.2", "--rho", "0.8", "--delta", "0.001", "--cells", "64"],
+            vec![
+                "--kappa", "1/5", "--rho", "1", "--delta", "1", "--cells", "2",
+            ],
+            "rho",
+        ),
+        (
+            vec![
+                "--kappa", "1/5", "--rho", "1/2", "--delta", "1", "--cells", "0",
+            ],
+            "cells",
+        ),
+        (
+            vec![
+                "--kappa", "1/5", "--rho", "1/2", "--delta", "1,2", "--cells", "2",
+            ],
+            "delta",
+        ),
+        (
+            vec![
+                "--kappa", "0.2", "--rho", "0.8", "--delta", "0.001", "--cells", "64",
+            ],
             "cells",
         ),
     ] {

@@ -11,6 +11,9 @@
 //! property Pmax=? [F "blocked"]  =  1 − V_m
 //! ```
 //!
+//! In the file the constants are `slots` = γ, `cells` = m, `cap` = K, `refill` = R and
+//! `cost` = H (single letters such as `G` and `R` are reserved words in Storm's property parser).
+//!
 //! Each cell gets its own commands so that every probability is a literal fraction (exact in
 //! Storm's `--exact` mode; no division of variables).
 use crate::bounds::worst_case::{StateSpace, WorstCaseError};
@@ -68,10 +71,19 @@ pub fn worst_case_prism(
     w(format!("// {PROPERTY} = max P[phi_hat = 0] = 1 - V_m"));
     w("mdp".into());
     w(String::new());
-    w(format!("const int slots = {}; // gamma, slots per window", sp.gamma));
+    w(format!(
+        "const int slots = {}; // gamma, slots per window",
+        sp.gamma
+    ));
     w(format!("const int cells = {m}; // cells per slot"));
-    w(format!("const int cap = {}; // K = kappa/u, bucket capacity", sp.capacity));
-    w(format!("const int refill = {}; // R = rho*h/u, refill per cell", sp.refill));
+    w(format!(
+        "const int cap = {}; // K = kappa/u, bucket capacity",
+        sp.capacity
+    ));
+    w(format!(
+        "const int refill = {}; // R = rho*h/u, refill per cell",
+        sp.refill
+    ));
     w(format!(
         "const int cost = {}; // H = h/u, drain per jammed cell",
         sp.cost
@@ -98,7 +110,9 @@ pub fn worst_case_prism(
             w(format!(
                 "  [idle] {live} & !seen -> {p} : {lose} + {q} : {next} & {idle};"
             ));
-            w(format!("  [jam] {live} & seen & b+refill>=cost -> {next} & {jam};"));
+            w(format!(
+                "  [jam] {live} & seen & b+refill>=cost -> {next} & {jam};"
+            ));
             w(format!("  [idle] {live} & seen -> {next} & {idle};"));
         } else {
             // Last cell: an unseen attempt falls here for sure; then the slot ends.
