@@ -5,7 +5,8 @@
 //! - [`exact`]: exact parsing of numbers and certified enclosures;
 //! - [`params`]: validated inputs (Assumption 1, Def:Communication, Theorem:consensus);
 //! - [`bounds`]: γ, Δ̂, Δ̲, Δ̃, q and the probability bounds of Lemma 2, Proposition 1 and
-//!   Proposition 3, exactly.
+//!   Proposition 3, exactly, and the exactly solved worst-case MDP of one window;
+//! - [`export`]: that MDP in the PRISM language.
 #![deny(missing_docs)]
 
 pub mod bounds;
@@ -22,3 +23,5 @@ pub mod rng;
 pub mod scenario;
 pub mod sim;
 pub mod stats;
+
+pub mod export;

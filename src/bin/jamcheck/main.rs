@@ -5,8 +5,10 @@ use std::process::ExitCode;
 
 mod bounds;
 mod check;
+mod export;
 mod reproduce;
 mod simulate;
+mod worst_case;
 
 /// Executable, checkable mathematics for randomized transmission under jamming.
 #[derive(Parser)]
@@ -27,6 +29,9 @@ enum Command {
     /// Reproduce the paper's numerical section (Table 1, Figures 5-7, the remark on T) and the
     /// self-triggered baseline, with JSON summaries, CSV data and SVG plots.
     Reproduce(reproduce::ReproduceArgs),
+    /// Export the worst-case MDP of one window to a model checker's language (PRISM).
+    #[command(subcommand)]
+    Export(export::ExportCommand),
 }
 
 fn main() -> ExitCode {
@@ -56,6 +61,7 @@ fn main() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Reproduce(args) => reproduce::run(args),
+        Command::Export(cmd) => export::run(cmd),
     });
     let Ok(result) = result else {
         return ExitCode::from(2);
