@@ -170,12 +170,20 @@ fn the_binary_uses_only_the_public_api() {
     let mut files = Vec::new();
     rust_files(&dir, &mut files);
     assert!(files.len() >= 4, "the CLI lives in src/bin/jamcheck/");
-    for f in files {
-        let code = code_of(&std::fs::read_to_string(&f).unwrap());
-        assert!(
-            !code.contains("crate::"),
-            "{} reaches into the crate",
-            f.display()
-        );
+    // `crate::` in the binary names its own modules (one file per subcommand), never the
+    // library's: those are reached as `jamcheck::…`.
+    let own: Vec<String> = files
+        .iter()
+        .map(|f| f.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for f in &files {
+        let code = code_of(&std::fs::read_to_string(f).unwrap());
+        for used in uses(&code) {
+            assert!(
+                own.contains(&used),
+                "{}: crate::{used} is not a CLI module",
+                f.display()
+            );
+        }
     }
 }
