@@ -85,6 +85,11 @@ pub trait Attack<S: Scalar>: Send {
     fn record(&mut self);
     /// The intervals [a, a + τ] with a ≤ `until` known so far (at most `cap` of them).
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)>;
+    /// Whether the whole attack is given in advance (an explicit schedule): it is then checked
+    /// against Assumption 1 up to the horizon, not only as far as the run went.
+    fn given_in_advance(&self) -> bool {
+        false
+    }
 }
 
 /// What an attacker may know of the attempts, which decides the claims of the paper that apply

@@ -144,6 +144,9 @@ impl<S: Scalar> Schedule<S> {
 }
 
 impl<S: Scalar> Attack<S> for Schedule<S> {
+    fn given_in_advance(&self) -> bool {
+        true
+    }
     fn kind(&self) -> &'static str {
         "schedule"
     }

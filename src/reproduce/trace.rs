@@ -65,6 +65,9 @@ impl Attack<f64> for Observed {
     fn intervals(&mut self, until: &f64, cap: usize) -> Vec<(f64, f64)> {
         self.inner.intervals(until, cap)
     }
+    fn given_in_advance(&self) -> bool {
+        self.inner.given_in_advance()
+    }
 }
 
 /// A run of `scenario` with `seed` exactly as [`crate::scenario::run_f64`] makes it (the same

@@ -14,6 +14,8 @@
 //! Both sides of sign_consistency are linear on each piece where no uʲ (j ∈ Nᵢ ∪ {i}) changes, so
 //! it is checked at the ends of the pieces; V + αG is convex on each piece between events (V'' =
 //! uᵀLu ≥ 0), so the Lyapunov inequality is checked at event times.
+use crate::exact::{tolerance, Scalar};
+use std::cmp::Ordering;
 use std::fmt;
 
 /// A claim of the paper checked by a monitor.
@@ -136,5 +138,169 @@ impl<S> Record<S> {
     /// Take the kept violations.
     pub fn into_violations(self) -> Vec<Violation<S>> {
         self.kept
+    }
+}
+
+/// The monitors of one run: the engine feeds them the quantities each claim is about (at the
+/// ends of linear pieces, at input changes, at the ends of instants) and they record the
+/// violations. They hold only their tolerances and what they have seen, none of the engine's
+/// state, so each check reads as the claim it tests.
+#[derive(Debug, Clone)]
+pub struct Monitors<S> {
+    record: Record<S>,
+    tol_state: S,
+    tol_lyap: S,
+    tol_time: S,
+    /// Per agent, the instant of the last sign-consistency report (one per agent and instant).
+    last_sign_violation: Vec<Option<S>>,
+}
+
+impl<S: Scalar> Monitors<S> {
+    /// Monitors for `n` agents, keeping at most `cap` violations per claim. The Lyapunov
+    /// tolerance is set by [`Monitors::set_v0`] once V(x(0)) is known.
+    pub fn new(n: usize, cap: usize) -> Self {
+        Self {
+            record: Record::new(cap),
+            tol_state: S::tolerance(tolerance::STATE_ABS),
+            tol_lyap: S::zero(),
+            tol_time: S::tolerance(tolerance::TIME_ABS),
+            last_sign_violation: vec![None; n],
+        }
+    }
+
+    /// Scale the Lyapunov tolerance to V(x(0)).
+    pub fn set_v0(&mut self, v0: &S) {
+        self.tol_lyap = S::tolerance(tolerance::LYAPUNOV_REL) * (S::one() + v0.clone());
+    }
+
+    /// KeyLemma: uⁱ may not drop from ±1 (to 0 or to ∓1) before πⁱ + Tⁱ. `old_u` → `new_u` at
+    /// t, `pi` = πⁱ, `hold` = Tⁱ; `cause` names the event.
+    #[allow(clippy::too_many_arguments)]
+    pub fn lemma1(
+        &mut self,
+        i: usize,
+        old_u: i8,
+        new_u: i8,
+        pi: Option<&S>,
+        hold: &S,
+        t: &S,
+        cause: &str,
+    ) {
+        if new_u == old_u || (new_u != 0 && new_u != -old_u) {
+            return;
+        }
+        if let Some(pi) = pi {
+            let until = pi.clone() + hold.clone();
+            if *t < until.clone() - self.tol_time.clone() {
+                let (pi_f, until_f) = (pi.to_f64(), until.to_f64());
+                self.record.push(Claim::Lemma1, t.clone(), Some(i), || {
+                    format!(
+                        "u changes from {old_u} to {new_u} ({cause}) at t = {} < π + T = {until_f} \
+                         (π = {pi_f})",
+                        t.to_f64()
+                    )
+                });
+            }
+        }
+    }
+
+    /// eq:res1 at an end t of a linear piece of agent i with uⁱ = `u` ≠ 0, aveⁱ(t) = `ave`,
+    /// πⁱ = `pi` and dⁱ = `degree`: uⁱaveⁱ ≥ ε − 2dⁱ(t − πⁱ) and uⁱaveⁱ > 0.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sign_consistency(
+        &mut self,
+        i: usize,
+        u: i8,
+        ave: &S,
+        pi: &S,
+        degree: usize,
+        eps: &S,
+        t: &S,
+    ) {
+        let ua = if u > 0 { ave.clone() } else { -ave.clone() };
+        let bound = eps.clone() - S::from_i64(2 * degree as i64) * (t.clone() - pi.clone());
+        let ok = ua >= bound.clone() - self.tol_state.clone()
+            && !(ua < -self.tol_state.clone() || (S::EXACT && ua.is_zero_value()));
+        if ok {
+            return;
+        }
+        // One report per agent and instant (a piece end is seen from both sides).
+        if let Some(last) = &self.last_sign_violation[i] {
+            if last.total_cmp(t) == Ordering::Equal {
+                return;
+            }
+        }
+        self.last_sign_violation[i] = Some(t.clone());
+        if ua < bound.clone() - self.tol_state.clone() {
+            let (ave_f, bound_f) = (ave.to_f64(), bound.to_f64());
+            self.record
+                .push(Claim::SignConsistency, t.clone(), Some(i), || {
+                    format!(
+                    "u = {u}, ave = {ave_f} but |ave| >= ε − 2d(t − π) = {bound_f} with the sign \
+                     of u is required (π = {})",
+                    pi.to_f64()
+                )
+                });
+        } else if ua < -self.tol_state.clone() || (S::EXACT && ua.is_zero_value()) {
+            let ave_f = ave.to_f64();
+            self.record
+                .push(Claim::SignConsistency, t.clone(), Some(i), || {
+                    format!("u = {u} but ave = {ave_f}: agent moves away from its neighbours")
+                });
+        }
+    }
+
+    /// eq:integral-ineq V ≤ V(0) − αG and eq:epsilon-integral G ≤ V(0)/α at t.
+    pub fn integrals(&mut self, v: &S, v0: &S, alpha: &S, g: &S, t: &S) {
+        let rhs = v0.clone() - alpha.clone() * g.clone();
+        if *v > rhs.clone() + self.tol_lyap.clone() {
+            let (v, r, g) = (v.to_f64(), rhs.to_f64(), g.to_f64());
+            self.record.push(Claim::Lyapunov, t.clone(), None, || {
+                format!("V = {v} > V(0) − αG = {r} (G = {g})")
+            });
+        }
+        if *alpha > S::zero() {
+            let bound = v0.clone() / alpha.clone();
+            if *g > bound.clone() + self.tol_lyap.clone() {
+                let (g, b) = (g.to_f64(), bound.to_f64());
+                self.record.push(Claim::ActiveTime, t.clone(), None, || {
+                    format!("∫Σg = {g} > V(0)/α = {b}")
+                });
+            }
+        }
+    }
+
+    /// eq:finalset for agent i at `what` (t_C or settle): aveⁱ recomputed from x has
+    /// |aveⁱ| ≤ ε.
+    pub fn consensus(&mut self, i: usize, ave_from_x: &S, eps: &S, t: &S, what: &str) {
+        if ave_from_x.abs() > eps.clone() + self.tol_state.clone() {
+            let a = ave_from_x.to_f64();
+            self.record.push(Claim::Consensus, t.clone(), Some(i), || {
+                format!("at {what}: |ave| = {} > ε recomputed from x", a.abs())
+            });
+        }
+    }
+
+    /// The run settled (every agent inside D_ε) while some input was nonzero.
+    pub fn settled_with_nonzero_input(&mut self, t: &S) {
+        self.record.push(Claim::Consensus, t.clone(), None, || {
+            "settled with a nonzero input".to_string()
+        });
+    }
+
+    /// Assumption 1: the attacker's budget `budget` < 0 at the end (`time`) of interval k.
+    pub fn assumption1(&mut self, time: S, budget: &S, interval: u64) {
+        let b = budget.to_f64();
+        self.record.push(Claim::Assumption1, time, None, || {
+            format!(
+                "budget b = {b} < 0 at the end of attack interval {}",
+                interval + 1
+            )
+        });
+    }
+
+    /// The record of what fired.
+    pub fn into_record(self) -> Record<S> {
+        self.record
     }
 }

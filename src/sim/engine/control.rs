@@ -1,0 +1,175 @@
+//! The protocol and the control law at the engine's events: an attempt (jammed or not, ũₖ,
+//! ûₖ, t̃ₖ and the next attempt time), the hold expiry, πⁱ and gⁱ, and window starts.
+//!
+//! ```text
+//! ũₖ = φₖ sign_ε(aveⁱ(tₖ))                                     (eq:utilde-def)
+//! ûₖ = ũₖ if ũₖ ≠ 0;  ũₖ₋₁ if ũₖ = 0, tₖ < tₖ₋₁ + T;  0 otherwise   (eq:uhat-def)
+//! t̃ₖ = tₖ + T if ũₖ ≠ 0;  tₖ₋₁ + T if ũₖ = 0, tₖ < tₖ₋₁ + T;  tₖ + T otherwise (eq:ttilde-def)
+//! ```
+use super::{Engine, EventKind};
+use crate::attack::AttemptContext;
+use crate::exact::Scalar;
+use crate::protocol::{AttemptOutcome, AttemptTimes};
+
+impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+    pub(super) fn attempt(&mut self, i: usize, t: &S) {
+        let k = self.agents[i].slot;
+        let jammed = {
+            let ctx = AttemptContext {
+                agent: i,
+                slot: k,
+                pending: &self.pending,
+            };
+            self.attack.jammed(t, &ctx)
+        };
+        let phi = !jammed;
+        if !self.frozen {
+            self.attempts[i] += 1;
+            self.successes[i] += phi as u64;
+        }
+        if let Some(w) = &mut self.windows {
+            let a = &mut self.agents[i];
+            a.phi_acc |= phi;
+            let gamma = self.sys.gammas[i];
+            if (k + 1) % gamma == 0 {
+                w.push_bit(i, a.phi_acc, phi);
+                a.phi_acc = false;
+            }
+        }
+        // Draw tₖ₊₁ now (the agent selects it at tₖ; a self-triggered agent from φₖ and aveⁱ(tₖ)).
+        let ave = self.ave_at(i, t);
+        let next = self.times.next_attempt(
+            i,
+            k + 1,
+            &AttemptOutcome {
+                time: t,
+                success: phi,
+                ave: &ave,
+                degree: self.sys.graph.degree(i),
+                epsilon: &self.sys.epsilon,
+            },
+        );
+        self.pending[i] = next.clone();
+        self.agents[i].slot = k + 1;
+        if let Some(tn) = &next {
+            self.push(tn.clone(), EventKind::Attempt, i);
+        }
+        if self.frozen {
+            return;
+        }
+        let hold = self.sys.holds[i].clone();
+        let u_tilde: i8 = if phi && ave.abs() >= *self.eps() {
+            if ave > S::zero() {
+                1
+            } else {
+                -1
+            }
+        } else {
+            0
+        };
+        let hold_next = self.times.holds_until_next_attempt();
+        let (u_hat, t_tilde) = match (&self.agents[i].prev, u_tilde) {
+            // Self-triggering: ũₖ is held until tₖ₊₁, with no hold expiry.
+            _ if hold_next => (u_tilde, t.clone() + hold.clone()),
+            (_, ut) if ut != 0 => (ut, t.clone() + hold.clone()),
+            (None, _) => (0, t.clone() + hold.clone()),
+            (Some((tp, utp)), _) => {
+                let until = tp.clone() + hold.clone();
+                if *t < until {
+                    (*utp, until)
+                } else {
+                    (0, t.clone() + hold.clone())
+                }
+            }
+        };
+        // Fast path: a failed (or in-band) attempt that keeps uⁱ changes no piece, and leaves
+        // the end of gⁱ as it was (with uⁱ ≠ 0 kept, ũₖ₋₁ = uⁱ ≠ 0, so πⁱ = tₖ₋₁ and the hold
+        // expiry is at πⁱ + Tⁱ; a redundant end-of-g event would be harmless).
+        let fast = u_tilde == 0 && u_hat == self.agents[i].u;
+        if !fast {
+            // End of the current piece of agent i (old u, old π).
+            self.check_piece(i, t);
+            if u_tilde != 0 {
+                self.k_attempt(i, t);
+            } else {
+                self.lemma1_check(i, u_hat, t, "attempt");
+            }
+            self.set_u(i, u_hat, t);
+            self.check_piece(i, t);
+        }
+        self.agents[i].prev = Some((t.clone(), u_tilde));
+        if u_hat != 0 && !hold_next && !matches!(&next, Some(tn) if t_tilde >= *tn) {
+            self.push(t_tilde, EventKind::Expiry, i);
+        } else {
+            self.cancel(EventKind::Expiry, i);
+        }
+        if !fast {
+            self.sync_g_end(i);
+        }
+    }
+
+    /// gⁱ ends at πⁱ + Tⁱ. Under the hypotheses a hold expiry is scheduled at exactly that time
+    /// and ends gⁱ too; only otherwise is a separate event needed.
+    pub(super) fn sync_g_end(&mut self, i: usize) {
+        let n = self.agents.len();
+        let a = &self.agents[i];
+        match (&a.pi, a.g_on) {
+            (Some(pi), true) => {
+                let end = pi.clone() + self.sys.holds[i].clone();
+                let by_expiry =
+                    matches!(self.queue.key(EventKind::Expiry.slot(n, i)), Some(k) if *k == end);
+                if by_expiry {
+                    self.cancel(EventKind::GEnd, i);
+                } else {
+                    self.push(end, EventKind::GEnd, i);
+                }
+            }
+            _ => self.cancel(EventKind::GEnd, i),
+        }
+    }
+
+    pub(super) fn expiry(&mut self, i: usize, t: &S) {
+        self.check_piece(i, t);
+        self.lemma1_check(i, 0, t, "hold expiry");
+        let a = &self.agents[i];
+        if a.g_on && matches!(&a.pi, Some(pi) if pi.clone() + self.sys.holds[i].clone() == *t) {
+            self.g_end(i, t);
+        }
+        self.set_u(i, 0, t);
+        self.sync_g_end(i);
+    }
+
+    /// A successful attempt with |aveⁱ| ≥ ε: πⁱ = t, gⁱ = 1 on [t, t + Tⁱ).
+    pub(super) fn k_attempt(&mut self, i: usize, t: &S) {
+        self.advance_integrals(t);
+        self.dirty = true;
+        let a = &mut self.agents[i];
+        a.pi = Some(t.clone());
+        if !a.g_on {
+            a.g_on = true;
+            self.g_on += 1;
+        }
+        // gⁱ's end is scheduled by sync_g_end once the hold expiry is known.
+    }
+
+    pub(super) fn g_end(&mut self, i: usize, t: &S) {
+        self.advance_integrals(t);
+        self.dirty = true;
+        let a = &mut self.agents[i];
+        if a.g_on {
+            a.g_on = false;
+            self.g_on -= 1;
+        }
+    }
+
+    pub(super) fn window_start(&mut self, i: usize, t: &S) {
+        let w = self.agents[i].next_window;
+        self.agents[i].next_window = w + 1;
+        let b = self.attack.budget(t);
+        if let Some(win) = &mut self.windows {
+            win.push_budget(i, b);
+        }
+        let next = S::from_i64(((w + 1) * self.sys.gammas[i]) as i64) * self.sys.deltas[i].clone();
+        self.push(next, EventKind::Window, i);
+    }
+}

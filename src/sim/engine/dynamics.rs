@@ -1,0 +1,226 @@
+//! The engine's dynamics between events: xⁱ and aveⁱ as affine functions of time, the ±ε
+//! crossings, input changes with their effect on the neighbours' slopes, and the Lyapunov
+//! bookkeeping.
+//!
+//! ```text
+//! ẋⁱ = uⁱ,  aveⁱ = Σ_{j∈Nᵢ}(xʲ − xⁱ),  (aveⁱ)' = mⁱ = Σ_{j∈Nᵢ} uʲ − dⁱuⁱ       (eq:scalar-dynamics)
+//! V = ½ xᵀLx,  V' = P = −Σ uⁱaveⁱ,  V'' = Q = uᵀLu,  G = ∫ Σ gⁱ
+//! ```
+use super::{Engine, EventKind};
+use crate::exact::Scalar;
+use crate::protocol::AttemptTimes;
+use std::cmp::Ordering;
+
+impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+    #[inline]
+    pub(super) fn x_at(&self, i: usize, t: &S) -> S {
+        let a = &self.agents[i];
+        match a.u {
+            0 => a.x.clone(),
+            1 => a.x.clone() + (t.clone() - a.xt.clone()),
+            _ => a.x.clone() - (t.clone() - a.xt.clone()),
+        }
+    }
+
+    #[inline]
+    pub(super) fn ave_at(&self, i: usize, t: &S) -> S {
+        let a = &self.agents[i];
+        if a.m == 0 {
+            a.ave.clone()
+        } else {
+            a.ave.clone() + S::from_i64(a.m) * (t.clone() - a.ave_t.clone())
+        }
+    }
+
+    /// aveⁱ from the states (O(dⁱ)); before `init` completes it reads x0.
+    pub(super) fn ave_from_x(&self, i: usize, t: &S) -> S {
+        let xi = if self.agents.len() == self.sys.graph.n() {
+            self.x_at(i, t)
+        } else {
+            self.sys.x0[i].clone()
+        };
+        let mut s = S::zero();
+        for &j in self.sys.graph.neighbors(i) {
+            let xj = if self.agents.len() == self.sys.graph.n() {
+                self.x_at(j as usize, t)
+            } else {
+                self.sys.x0[j as usize].clone()
+            };
+            s = s + (xj - xi.clone());
+        }
+        s
+    }
+
+    /// Rebase aveⁱ at t, recompute the inside status and schedule the next crossing of ±ε.
+    pub(super) fn refresh_status(&mut self, i: usize, t: &S) {
+        let ave = self.ave_at(i, t);
+        let eps = self.eps().clone();
+        let m = self.agents[i].m;
+        let inside = if ave.abs() < eps {
+            true
+        } else if ave.total_cmp(&eps) == Ordering::Equal {
+            m < 0
+        } else if ave.total_cmp(&-eps.clone()) == Ordering::Equal {
+            m > 0
+        } else {
+            false
+        };
+        let a = &mut self.agents[i];
+        a.ave = ave.clone();
+        a.ave_t = t.clone();
+        if inside != a.inside {
+            self.dirty = true;
+            a.inside = inside;
+            if inside {
+                self.inside += 1;
+            } else {
+                self.inside -= 1;
+            }
+        }
+        if m == 0 {
+            self.agents[i].cross = None;
+            return;
+        }
+        let target = if inside {
+            if m > 0 {
+                eps
+            } else {
+                -eps
+            }
+        } else if ave >= eps && m < 0 {
+            eps
+        } else if ave <= -eps.clone() && m > 0 {
+            -eps
+        } else {
+            self.agents[i].cross = None;
+            return;
+        };
+        let dt = (target - ave) / S::from_i64(m);
+        let tc = t.clone() + dt.max_of(S::zero());
+        let slot = EventKind::Cross.slot(self.agents.len(), i);
+        let earlier = !matches!(self.queue.key(slot), Some(k) if tc >= *k);
+        if earlier {
+            self.queue.set(slot, tc.clone());
+        }
+        self.agents[i].cross = Some(tc);
+    }
+
+    pub(super) fn crossing(&mut self, i: usize, t: &S) {
+        // Snap aveⁱ to the boundary it reaches (exact for BigRational, removes drift in f64).
+        let eps = self.eps().clone();
+        let a = &self.agents[i];
+        let boundary = if a.inside {
+            if a.m > 0 {
+                eps
+            } else {
+                -eps
+            }
+        } else if a.m < 0 {
+            eps
+        } else {
+            -eps
+        };
+        let a = &mut self.agents[i];
+        a.ave = boundary;
+        a.ave_t = t.clone();
+        self.refresh_status(i, t);
+    }
+
+    /// Change uⁱ at t, updating the slopes of aveʲ for j ∈ Nᵢ ∪ {i} and the Lyapunov terms.
+    pub(super) fn set_u(&mut self, i: usize, new_u: i8, t: &S) {
+        let old = self.agents[i].u;
+        if old == new_u {
+            return;
+        }
+        self.advance_integrals(t);
+        self.dirty = true;
+        let delta = (new_u - old) as i64;
+        let d = self.sys.graph.degree(i) as i64;
+        // Lyapunov: P = −Σ uʲ aveʲ, Q = uᵀLu.
+        let ave_i = self.ave_at(i, t);
+        self.p = self.p.clone() - S::from_i64(delta) * ave_i;
+        self.q += -2 * delta * self.agents[i].m + delta * delta * d;
+        // State.
+        let x = self.x_at(i, t);
+        {
+            let a = &mut self.agents[i];
+            a.x = x.clone();
+            a.xt = t.clone();
+            a.u = new_u;
+        }
+        if old == 0 {
+            self.moving += 1;
+        } else if new_u == 0 {
+            self.moving -= 1;
+        }
+        let graph = &self.sys.graph;
+        for k in 0..graph.degree(i) {
+            let j = graph.neighbors(i)[k] as usize;
+            self.check_piece(j, t);
+            let ave = self.ave_at(j, t);
+            let aj = &mut self.agents[j];
+            aj.ave = ave;
+            aj.ave_t = t.clone();
+            aj.m += delta;
+            self.refresh_status(j, t);
+        }
+        let ave = self.ave_at(i, t);
+        {
+            let a = &mut self.agents[i];
+            a.ave = ave;
+            a.ave_t = t.clone();
+            a.m -= d * delta;
+        }
+        self.refresh_status(i, t);
+        if let Some(tr) = &mut self.trace {
+            tr.states.push((t.clone(), i as u32, x, new_u));
+        }
+        if !S::EXACT {
+            self.changes_since_recompute += 1;
+            if self.changes_since_recompute >= self.recompute_every {
+                self.recompute_lyapunov(t);
+            }
+        }
+    }
+
+    pub(super) fn advance_integrals(&mut self, t: &S) {
+        let s = t.clone() - self.vt.clone();
+        if !s.is_zero_value() {
+            let q = S::from_i64(self.q);
+            self.v = self.v.clone()
+                + s.clone() * self.p.clone()
+                + s.clone() * s.clone() * q.clone() / S::from_i64(2);
+            self.p = self.p.clone() + s * q;
+            self.vt = t.clone();
+        }
+        let s = t.clone() - self.gt.clone();
+        if self.g_on != 0 && !s.is_zero_value() {
+            self.g = self.g.clone() + S::from_i64(self.g_on) * s;
+        }
+        self.gt = t.clone();
+    }
+
+    pub(super) fn recompute_lyapunov(&mut self, t: &S) {
+        let mut v = S::zero();
+        let mut q = 0i64;
+        for &(a, b) in self.sys.graph.edges() {
+            let d = self.x_at(a as usize, t) - self.x_at(b as usize, t);
+            v = v + d.clone() * d;
+            let du = (self.agents[a as usize].u - self.agents[b as usize].u) as i64;
+            q += du * du;
+        }
+        let mut p = S::zero();
+        for i in 0..self.agents.len() {
+            match self.agents[i].u {
+                0 => {}
+                1 => p = p - self.ave_at(i, t),
+                _ => p = p + self.ave_at(i, t),
+            }
+        }
+        self.v = v / S::from_i64(2);
+        self.p = p;
+        self.q = q;
+        self.vt = t.clone();
+        self.changes_since_recompute = 0;
+    }
+}

@@ -1,0 +1,535 @@
+//! The exact event-driven engine: states are piecewise linear, so it jumps from event to event
+//! (attempts, hold expiries t̃ₖ, crossings of ±ε by some aveⁱ, ends of gⁱ, analysis-window
+//! starts) with no time step.
+//!
+//! ```text
+//! ẋⁱ = uⁱ                                                     (eq:scalar-dynamics)
+//! ũₖ = φₖ sign_ε(aveⁱ(tₖ))                                     (eq:utilde-def)
+//! ûₖ = ũₖ if ũₖ ≠ 0;  ũₖ₋₁ if ũₖ = 0, tₖ < tₖ₋₁ + T;  0 otherwise;  û₀ = ũ₀   (eq:uhat-def)
+//! t̃ₖ = tₖ + T if ũₖ ≠ 0;  tₖ₋₁ + T if ũₖ = 0, tₖ < tₖ₋₁ + T;  tₖ + T otherwise (eq:ttilde-def)
+//! u = ûₖ on [tₖ, min(tₖ₊₁, t̃ₖ)), 0 on [min(tₖ₊₁, t̃ₖ), tₖ₊₁), 0 on [0, t₀)   (eq:control-input)
+//! ```
+//!
+//! Per agent the engine keeps xⁱ at its last change, uⁱ, and aveⁱ as an affine function
+//! (value at a reference time plus an integer slope mⁱ = Σ_{j∈Nᵢ} uʲ − dⁱuⁱ), so an attempt
+//! costs O(dⁱ) plus O(log n) queue work. Same-time events run in a fixed order (window start,
+//! hold expiry, end of gⁱ, attempt, crossing; then agent index), so runs are deterministic.
+//!
+//! The consensus status is right-continuous: agent i is *inside* at t when |aveⁱ| < ε on
+//! (t, t + δ). t_C is the first instant after whose events every agent is inside (0 included),
+//! which is exactly inf{t : x(t) ∈ D_ε} (subsec:Deterministic-Attacks). The run *settles* at the
+//! first instant with every agent inside and every uⁱ = 0: an absorbing state.
+mod control;
+mod dynamics;
+
+use super::monitor::{Monitors, Record};
+use super::queue::EventQueue;
+use super::trace::Trace;
+use super::window::Windows;
+use crate::attack::Attack;
+use crate::exact::Scalar;
+use crate::graph::Graph;
+use crate::protocol::AttemptTimes;
+use std::cmp::Ordering;
+
+/// The deterministic data of a run, in the engine's number type.
+#[derive(Debug, Clone)]
+pub struct System<S> {
+    /// The topology.
+    pub graph: Graph,
+    /// x(0).
+    pub x0: Vec<S>,
+    /// Δⁱ.
+    pub deltas: Vec<S>,
+    /// Tⁱ.
+    pub holds: Vec<S>,
+    /// ε.
+    pub epsilon: S,
+    /// γⁱ = min{k ∈ ℕ : kΔⁱ > κ/(1 − ρ)} (eq:gamma-def), computed exactly by the caller.
+    pub gammas: Vec<u64>,
+    /// Stop at this time at the latest.
+    pub horizon: S,
+}
+
+/// What to record in a run: the one run-options type of the engine and of the scenario-level
+/// entry points (`scenario::run`). The horizon belongs to the scenario ([`System::horizon`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Record φ̂ per Δ̂ⁱ-window with the budget at each window start (eq:phi_hat_def).
+    pub record_windows: bool,
+    /// After settling, keep simulating attempts and the attack (no state updates) up to the
+    /// horizon, so that every run contributes all its windows.
+    pub continue_after_settle: bool,
+    /// Record the trajectories for a trace.
+    pub trace: bool,
+    /// Keep at most this many violations per claim (all are counted).
+    pub max_violations_per_claim: usize,
+}
+
+impl Default for RunOptions {
+    /// No windows, stop at settle, no trace, 100 violations per claim.
+    fn default() -> Self {
+        Self {
+            record_windows: false,
+            continue_after_settle: false,
+            trace: false,
+            max_violations_per_claim: 100,
+        }
+    }
+}
+
+/// Everything a run produced.
+#[derive(Debug, Clone)]
+pub struct Outcome<S> {
+    /// First entry time into D_ε (None if not reached by the end).
+    pub t_consensus: Option<S>,
+    /// First time in D_ε with all inputs zero (absorbing).
+    pub t_settle: Option<S>,
+    /// Where the simulated state stops: t_settle, or the horizon.
+    pub end_time: S,
+    /// Attempts per agent up to t_settle (or the horizon).
+    pub attempts: Vec<u64>,
+    /// Successful attempts (φ = 1) per agent up to t_settle (or the horizon).
+    pub successes: Vec<u64>,
+    /// The monitors' findings.
+    pub record: Record<S>,
+    /// φ̂ per window and budgets, when asked.
+    pub windows: Option<Windows<S>>,
+    /// Trajectories, when asked.
+    pub trace: Option<Trace<S>>,
+    /// x(end_time).
+    pub final_x: Vec<S>,
+    /// V(x(0)) = ½ x(0)ᵀ L x(0).
+    pub v0: S,
+    /// ∫₀^end Σ gⁱ.
+    pub active_time: S,
+    /// α = minᵢ(ε − 2dⁱTⁱ).
+    pub alpha: S,
+    /// Events processed.
+    pub events: u64,
+}
+
+/// The kinds of event, in their same-time order: the queue slot of (kind, agent i) is
+/// kind·n + i, so same-time events run by kind, then by agent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum EventKind {
+    /// A Δ̂ⁱ-window starts (the budget is recorded).
+    Window = 0,
+    /// The hold of ûₖ expires at t̃ₖ (eq:ttilde-def).
+    Expiry = 1,
+    /// gⁱ ends at πⁱ + Tⁱ.
+    GEnd = 2,
+    /// Agent i attempts to communicate.
+    Attempt = 3,
+    /// aveⁱ crosses ±ε.
+    Cross = 4,
+}
+
+impl EventKind {
+    const ALL: [EventKind; 5] = [
+        EventKind::Window,
+        EventKind::Expiry,
+        EventKind::GEnd,
+        EventKind::Attempt,
+        EventKind::Cross,
+    ];
+
+    /// The queue slot of this kind for agent i of n.
+    #[inline]
+    fn slot(self, n: usize, i: usize) -> usize {
+        self as usize * n + i
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Agent<S> {
+    // dynamics
+    x: S,
+    xt: S,
+    u: i8,
+    ave: S,
+    ave_t: S,
+    m: i64,
+    inside: bool,
+    // protocol
+    slot: u64,
+    prev: Option<(S, i8)>,
+    next_window: u64,
+    /// The true next crossing of ±ε (the queue may hold an earlier, stale time: a crossing that
+    /// moves later is not re-sifted, it is re-queued when the stale time pops).
+    cross: Option<S>,
+    // monitors
+    pi: Option<S>,
+    g_on: bool,
+    phi_acc: bool,
+}
+
+struct Engine<'a, S: Scalar, A> {
+    sys: &'a System<S>,
+    opts: &'a RunOptions,
+    times: A,
+    attack: &'a mut dyn Attack<S>,
+    agents: Vec<Agent<S>>,
+    pending: Vec<Option<S>>,
+    queue: EventQueue<S>,
+    inside: usize,
+    moving: usize,
+    frozen: bool,
+    // Lyapunov bookkeeping: V, P = V', Q = V'' at time vt.
+    v: S,
+    p: S,
+    q: i64,
+    vt: S,
+    v0: S,
+    g: S,
+    g_on: i64,
+    gt: S,
+    alpha: S,
+    changes_since_recompute: u64,
+    /// Some uⁱ, gⁱ or inside status changed in the current instant (checks are due).
+    dirty: bool,
+    recompute_every: u64,
+    monitors: Monitors<S>,
+    attempts: Vec<u64>,
+    successes: Vec<u64>,
+    windows: Option<Windows<S>>,
+    trace: Option<Trace<S>>,
+    t_c: Option<S>,
+    t_settle: Option<S>,
+    events: u64,
+}
+
+/// Run the engine once.
+///
+/// `times` gives the attempt times (the randomized protocol or explicit ones); `attack` answers
+/// whether each attempt is jammed and what the budget is.
+pub fn simulate<S: Scalar, A: AttemptTimes<S>>(
+    sys: &System<S>,
+    times: A,
+    attack: &mut dyn Attack<S>,
+    opts: &RunOptions,
+) -> Outcome<S> {
+    let n = sys.graph.n();
+    assert_eq!(sys.x0.len(), n, "x0 has one entry per agent");
+    assert_eq!(sys.deltas.len(), n, "one Δ per agent");
+    assert_eq!(sys.holds.len(), n, "one T per agent");
+    assert_eq!(sys.gammas.len(), n, "one γ per agent");
+    if opts.trace {
+        attack.record();
+    }
+    let alpha = (0..n)
+        .map(|i| {
+            sys.epsilon.clone() - S::from_i64(2 * sys.graph.degree(i) as i64) * sys.holds[i].clone()
+        })
+        .reduce(|a, b| a.min_of(b))
+        .expect("n ≥ 1");
+    let mut e = Engine {
+        sys,
+        opts,
+        times,
+        attack,
+        agents: Vec::with_capacity(n),
+        pending: vec![None; n],
+        queue: EventQueue::new(
+            EventKind::ALL.len() * n,
+            EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n),
+        ),
+        inside: 0,
+        moving: 0,
+        frozen: false,
+        v: S::zero(),
+        p: S::zero(),
+        q: 0,
+        vt: S::zero(),
+        v0: S::zero(),
+        g: S::zero(),
+        g_on: 0,
+        gt: S::zero(),
+        alpha,
+        changes_since_recompute: 0,
+        dirty: false,
+        recompute_every: 4 * sys.graph.edges().len() as u64 + 64,
+        monitors: Monitors::new(n, opts.max_violations_per_claim),
+        attempts: vec![0; n],
+        successes: vec![0; n],
+        windows: opts
+            .record_windows
+            .then(|| Windows::new(sys.gammas.clone())),
+        trace: opts.trace.then(|| Trace {
+            states: Vec::new(),
+            attacks: Vec::new(),
+        }),
+        t_c: None,
+        t_settle: None,
+        events: 0,
+    };
+    e.init();
+    e.run();
+    e.finish()
+}
+
+impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+    fn eps(&self) -> &S {
+        &self.sys.epsilon
+    }
+
+    fn init(&mut self) {
+        let n = self.sys.graph.n();
+        let zero = S::zero();
+        for i in 0..n {
+            let ave = self.ave_from_x(i, &zero);
+            self.agents.push(Agent {
+                x: self.sys.x0[i].clone(),
+                xt: zero.clone(),
+                u: 0,
+                ave,
+                ave_t: zero.clone(),
+                m: 0,
+                inside: false,
+                slot: 0,
+                prev: None,
+                next_window: 0,
+                cross: None,
+                pi: None,
+                g_on: false,
+                phi_acc: false,
+            });
+        }
+        for i in 0..n {
+            self.refresh_status(i, &zero);
+            if let Some(t0) = self.times.attempt(i, 0) {
+                self.pending[i] = Some(t0.clone());
+                self.push(t0, EventKind::Attempt, i);
+            }
+            if self.windows.is_some() {
+                self.push(S::zero(), EventKind::Window, i);
+            }
+            if let Some(tr) = &mut self.trace {
+                tr.states
+                    .push((zero.clone(), i as u32, self.sys.x0[i].clone(), 0));
+            }
+        }
+        self.recompute_lyapunov(&zero);
+        self.v0 = self.v.clone();
+        self.monitors.set_v0(&self.v0);
+        self.end_of_instant(&zero);
+    }
+
+    #[inline]
+    fn push(&mut self, t: S, kind: EventKind, agent: usize) {
+        self.queue.set(kind.slot(self.agents.len(), agent), t);
+    }
+
+    #[inline]
+    fn cancel(&mut self, kind: EventKind, agent: usize) {
+        self.queue.remove(kind.slot(self.agents.len(), agent));
+    }
+
+    fn run(&mut self) {
+        if self.t_settle.is_some() && !self.opts.continue_after_settle {
+            return;
+        }
+        let n = self.agents.len();
+        // The queue's head, carried from the end-of-instant test of one event to the next
+        // (end_of_instant does not touch the queue).
+        let mut head = self.queue.peek();
+        while let Some((t, slot)) = head {
+            if t > self.sys.horizon {
+                break;
+            }
+            let (kind, i) = (EventKind::ALL[slot / n], slot % n);
+            // An attempt reschedules its own slot (tₖ₊₁ replaces tₖ at the top of the queue,
+            // one sift instead of a pop and a push); every other event is popped.
+            if kind != EventKind::Attempt {
+                self.queue.pop();
+            }
+            // A crossing that was moved or cancelled by another event of this instant is
+            // stale: skip its handler, but still fall through to the end-of-instant block
+            // below, which may be due for the changes made earlier at this very instant.
+            let mut stale = false;
+            if kind == EventKind::Cross {
+                match &self.agents[i].cross {
+                    None => stale = true,
+                    Some(c) if *c > t => {
+                        let c = c.clone();
+                        self.queue.set(slot, c);
+                        stale = true;
+                    }
+                    _ => {}
+                }
+            }
+            if !stale {
+                self.events += 1;
+                if !self.frozen {
+                    match kind {
+                        EventKind::Attempt => self.attempt(i, &t),
+                        EventKind::Expiry => self.expiry(i, &t),
+                        EventKind::GEnd => self.g_end(i, &t),
+                        EventKind::Cross => self.crossing(i, &t),
+                        EventKind::Window => self.window_start(i, &t),
+                    }
+                } else {
+                    match kind {
+                        EventKind::Attempt => self.attempt(i, &t),
+                        EventKind::Window => self.window_start(i, &t),
+                        _ => {}
+                    }
+                }
+            }
+            if kind == EventKind::Attempt && self.pending[i].is_none() {
+                self.cancel(EventKind::Attempt, i);
+            }
+            head = self.queue.peek();
+            let instant_over = head
+                .as_ref()
+                .map(|(next, _)| next.total_cmp(&t) != Ordering::Equal)
+                .unwrap_or(true);
+            if instant_over && !self.frozen && self.dirty {
+                self.dirty = false;
+                self.end_of_instant(&t);
+                if self.t_settle.is_some() {
+                    if !self.opts.continue_after_settle {
+                        return;
+                    }
+                    self.frozen = true;
+                }
+            }
+        }
+    }
+
+    fn lemma1_check(&mut self, i: usize, new_u: i8, t: &S, cause: &str) {
+        let a = &self.agents[i];
+        let hold = &self.sys.holds[i];
+        self.monitors
+            .lemma1(i, a.u, new_u, a.pi.as_ref(), hold, t, cause);
+    }
+
+    /// Sign consistency at an end of a linear piece of agent i.
+    fn check_piece(&mut self, i: usize, t: &S) {
+        let a = &self.agents[i];
+        if a.u == 0 {
+            return;
+        }
+        let Some(pi) = a.pi.clone() else {
+            return;
+        };
+        let u = a.u;
+        let ave = self.ave_at(i, t);
+        let degree = self.sys.graph.degree(i);
+        self.monitors
+            .sign_consistency(i, u, &ave, &pi, degree, &self.sys.epsilon, t);
+    }
+
+    fn check_integrals(&mut self, t: &S) {
+        self.monitors
+            .integrals(&self.v, &self.v0, &self.alpha, &self.g, t);
+    }
+
+    fn check_consensus_from_x(&mut self, t: &S, what: &str) {
+        for i in 0..self.agents.len() {
+            let ave = self.ave_from_x(i, t);
+            self.monitors.consensus(i, &ave, &self.sys.epsilon, t, what);
+        }
+        if what == "settle" && self.agents.iter().any(|a| a.u != 0) {
+            self.monitors.settled_with_nonzero_input(t);
+        }
+    }
+
+    fn end_of_instant(&mut self, t: &S) {
+        self.advance_integrals(t);
+        self.check_integrals(t);
+        let n = self.agents.len();
+        if self.inside == n {
+            if self.t_c.is_none() {
+                self.t_c = Some(t.clone());
+                self.check_consensus_from_x(t, "t_C");
+            }
+            if self.moving == 0 && self.t_settle.is_none() {
+                self.t_settle = Some(t.clone());
+                self.check_consensus_from_x(t, "settle");
+            }
+        }
+    }
+
+    fn finish(mut self) -> Outcome<S> {
+        let end = self
+            .t_settle
+            .clone()
+            .unwrap_or_else(|| self.sys.horizon.clone());
+        let state_end = if self.frozen || self.t_settle.is_some() {
+            end.clone()
+        } else {
+            self.sys.horizon.clone()
+        };
+        if self.t_settle.is_none() {
+            self.advance_integrals(&state_end);
+            self.check_integrals(&state_end);
+            for i in 0..self.agents.len() {
+                self.check_piece(i, &state_end);
+            }
+        } else {
+            // After settling x is constant, but gⁱ = 1[t − πⁱ < Tⁱ] may still be on (only
+            // outside KeyLemma's hypothesis Tⁱ < Δⁱ): add the rest of it to ∫Σg and check
+            // eq:integral-ineq once more, since V + αG only grows from here.
+            self.advance_integrals(&state_end);
+            let mut rest = S::zero();
+            for i in 0..self.agents.len() {
+                let a = &self.agents[i];
+                if let (true, Some(pi)) = (a.g_on, &a.pi) {
+                    let left = pi.clone() + self.sys.holds[i].clone() - state_end.clone();
+                    if left > S::zero() {
+                        rest = rest + left;
+                    }
+                }
+            }
+            if rest > S::zero() {
+                self.g = self.g.clone() + rest;
+                self.check_integrals(&state_end);
+            }
+        }
+        // An explicit schedule is checked against Assumption 1 up to the horizon even when the
+        // state settled earlier (it is a property of the attack, and cheap to finish); lazily
+        // generated attacks only as far as the run went.
+        let attack_end = if self.opts.continue_after_settle || self.attack.given_in_advance() {
+            self.sys.horizon.clone()
+        } else {
+            state_end.clone()
+        };
+        self.attack.finish(&attack_end);
+        for v in self.attack.take_violations() {
+            if v.time > attack_end {
+                continue;
+            }
+            self.monitors.assumption1(v.time, &v.budget, v.interval);
+        }
+        let final_x: Vec<S> = (0..self.agents.len())
+            .map(|i| self.x_at(i, &state_end))
+            .collect();
+        if let Some(tr) = &mut self.trace {
+            for (i, x) in final_x.iter().enumerate() {
+                tr.states
+                    .push((state_end.clone(), i as u32, x.clone(), self.agents[i].u));
+            }
+            tr.attacks = self.attack.intervals(&attack_end, 2_000_000);
+        }
+        let windows = self.windows.take().map(|mut w| {
+            w.truncate_to_complete();
+            w
+        });
+        Outcome {
+            t_consensus: self.t_c,
+            t_settle: self.t_settle,
+            end_time: state_end,
+            attempts: self.attempts,
+            successes: self.successes,
+            record: self.monitors.into_record(),
+            windows,
+            trace: self.trace,
+            final_x,
+            v0: self.v0,
+            active_time: self.g,
+            alpha: self.alpha,
+            events: self.events,
+        }
+    }
+}
