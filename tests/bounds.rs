@@ -1,6 +1,7 @@
 //! Theorem regression tests for the exact analysis core: every algebraic step that the proofs
 //! of Lemma 2, Proposition 1 and Proposition 3 use holds exactly, on random exact parameters.
 //! Each test is named in `proofs/` next to the step it checks.
+use approx::{assert_abs_diff_eq, assert_relative_eq};
 
 use jamcheck::bounds::lemma2::lemma2_interval_at;
 use jamcheck::bounds::{
@@ -327,7 +328,7 @@ fn paper_aware_example_by_hand() {
     let h = horizon(TailKind::Binomial, &l2, 1, &r(99, 100), w.delta_hat()).unwrap();
     let hl = h.windows.log10().unwrap().mid_approx();
     let expected_log = 4.605170185988091f64.log10() + 3703.236533597449;
-    assert!((hl - expected_log).abs() < 1e-9, "{hl} vs {expected_log}");
+    assert_abs_diff_eq!(hl, expected_log, epsilon = 1e-9);
     assert!(h.windows.exact_value().is_none());
     assert!(h.windows.enclosure().rel_width_approx() < 1e-15);
 }
@@ -345,10 +346,7 @@ fn gamma_one_billion_is_certified() {
     // log10(2q^γ) = log10 2 + γ·log10 q with q = Δ̃/Δ ≈ (1/2)(Δ̂ − 2)/(10⁹+1)/Δ
     let q = w.q().to_f64().unwrap();
     let expected = 2f64.log10() + 1e9 * q.log10();
-    assert!(
-        (log - expected).abs() / expected.abs() < 1e-12,
-        "{log} vs {expected}"
-    );
+    assert_relative_eq!(log, expected, max_relative = 1e-12,);
     let n = BigUint::from(1000u32);
     let t = tail(TailKind::Binomial, &l2, &n, 1).unwrap();
     assert!(t.is_positive());

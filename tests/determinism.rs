@@ -1,5 +1,6 @@
 //! Reproducibility and the presets: value-stable random streams, the same attempts under every
 //! attack, float and exact engines agreeing, windows recorded to the horizon.
+use approx::assert_abs_diff_eq;
 mod util;
 #[allow(unused_imports)]
 use util::*;
@@ -59,7 +60,7 @@ fn periodic_high_frequency_paper_deterministic_settles() {
     assert_eq!(o.record.total(), 0);
     // About 1 − ρ of the attempts succeed.
     let rate = o.successes.iter().sum::<u64>() as f64 / o.attempts.iter().sum::<u64>() as f64;
-    assert!((rate - 0.2).abs() < 0.02, "{rate}");
+    assert_abs_diff_eq!(rate, 0.2, epsilon = 0.02);
 }
 
 #[test]
@@ -72,10 +73,10 @@ fn float_and_exact_engines_agree() {
         assert_eq!(f.attempts, e.attempts, "seed {seed}");
         assert_eq!(f.successes, e.successes, "seed {seed}");
         let (tf, te) = (f.t_consensus.unwrap(), e.t_consensus.unwrap().to_f64());
-        assert!((tf - te).abs() < 1e-9, "seed {seed}: {tf} vs {te}");
+        assert_abs_diff_eq!(tf, te, epsilon = 1e-9);
         assert_eq!(e.record.total(), 0);
         for (a, b) in f.final_x.iter().zip(&e.final_x) {
-            assert!((a - b.to_f64()).abs() < 1e-9);
+            assert_abs_diff_eq!(*a, b.to_f64(), epsilon = 1e-9);
         }
     }
 }
@@ -98,7 +99,7 @@ fn float_and_exact_engines_agree_on_the_paper_presets() {
         assert_eq!(f.successes, e.successes, "{name}");
         assert_eq!(e.record.total(), 0, "{name}: {:?}", e.record.violations());
         for (a, b) in f.final_x.iter().zip(&e.final_x) {
-            assert!((a - b.to_f64()).abs() < 1e-12, "{name}");
+            assert_abs_diff_eq!(*a, b.to_f64(), epsilon = 1e-12);
         }
         let (wf, we) = (f.windows.unwrap(), e.windows.unwrap());
         assert_eq!(wf.phi_hat, we.phi_hat, "{name}");
@@ -122,11 +123,11 @@ fn windows_and_budgets_are_recorded_to_the_horizon() {
         assert_eq!(w.phi_hat[i].len(), w.budgets[i].len());
         // Periodic σ = 5: windows start at integers, where an attack interval ends:
         // b = κ − ρ(1 − ρ)/σ = 1/20 (and b(0) = κ).
-        assert!((w.budgets[i][0] - 0.1).abs() < 1e-12);
+        assert_abs_diff_eq!(w.budgets[i][0], 0.1, epsilon = 1e-12);
         assert!(w.budgets[i][1..].iter().all(|b| (b - 0.05).abs() < 1e-12));
         // γ = 1: φ̂ = φ, and P[φ = 1] = 1 − ρ = 1/2 per slot.
         let ones = w.phi_hat[i].count_ones() as f64 / w.phi_hat[i].len() as f64;
-        assert!((ones - 0.5).abs() < 0.15, "{ones}");
+        assert_abs_diff_eq!(ones, 0.5, epsilon = 0.15);
     }
     // Counts stop at t_settle even though attempts continue.
     assert!(o.attempts[0] < 100);

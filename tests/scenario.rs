@@ -1,4 +1,5 @@
 //! Scenario files: errors that name the key and the hypothesis, Assumption 1 decided exactly.
+use approx::assert_abs_diff_eq;
 mod util;
 #[allow(unused_imports)]
 use util::*;
@@ -33,7 +34,7 @@ fn schedule_breaking_assumption1_is_refused() {
         .filter(|v| v.claim == Claim::Assumption1)
         .collect();
     assert_eq!(v.len(), 1);
-    assert!((v[0].time - 3.1).abs() < 1e-12);
+    assert_abs_diff_eq!(v[0].time, 3.1, epsilon = 1e-12);
     // Inline intervals behave the same.
     let inline = text.replace(
         "file = \"attack.csv\"",
