@@ -48,16 +48,7 @@ pub(super) fn check(
             below_one("duty", duty)?;
         }
         AttackSpec::Pinpoint { width, .. } => {
-            if width.is_negative() {
-                return Err(ScenarioError::Param {
-                    path: "attack.width".into(),
-                    source: ParamError::Hypothesis {
-                        name: "width".into(),
-                        value: rational_string(width),
-                        requirement: "must be >= 0".into(),
-                    },
-                });
-            }
+            require(!width.is_negative(), "width", width, "must be >= 0")?;
         }
         AttackSpec::Schedule { bound, intervals } => {
             check_schedule(bound, intervals, schedule_source, c)?;
@@ -256,8 +247,9 @@ fn check_schedule(
     Ok(())
 }
 
-fn positive(name: &str, v: &BigRational, requirement: &str) -> Result<(), ScenarioError> {
-    if v.is_positive() {
+/// `attack.<name>` must satisfy `ok`; otherwise a hard error stating `requirement`.
+fn require(ok: bool, name: &str, v: &BigRational, requirement: &str) -> Result<(), ScenarioError> {
+    if ok {
         return Ok(());
     }
     Err(ScenarioError::Param {
@@ -270,16 +262,15 @@ fn positive(name: &str, v: &BigRational, requirement: &str) -> Result<(), Scenar
     })
 }
 
+fn positive(name: &str, v: &BigRational, requirement: &str) -> Result<(), ScenarioError> {
+    require(v.is_positive(), name, v, requirement)
+}
+
 fn below_one(name: &str, v: &BigRational) -> Result<(), ScenarioError> {
-    if v.is_positive() && *v < BigRational::one() {
-        return Ok(());
-    }
-    Err(ScenarioError::Param {
-        path: format!("attack.{name}"),
-        source: ParamError::Hypothesis {
-            name: name.into(),
-            value: rational_string(v),
-            requirement: "must be in (0, 1)".into(),
-        },
-    })
+    require(
+        v.is_positive() && *v < BigRational::one(),
+        name,
+        v,
+        "must be in (0, 1)",
+    )
 }

@@ -154,25 +154,13 @@ pub enum ScenarioError {
 /// common Δ for the aware attack, …): a `Scenario` that exists is one the reader would accept.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
-    name: String,
-    graph: Graph,
-    edges: Vec<(usize, usize)>,
-    x0: Vec<BigRational>,
-    protocol: ProtocolKind,
-    deltas: Vec<BigRational>,
-    holds: Vec<BigRational>,
-    epsilon: BigRational,
-    attack: AttackSpec,
-    horizon: BigRational,
-    seed: u64,
-    /// The label of the schedule's intervals in messages (`attack.intervals` or the CSV file).
-    schedule_source: String,
+    parts: Parts,
     allow_outside: bool,
     outside: Vec<String>,
 }
 
 /// The parts of a scenario before validation (what the reader produces).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 struct Parts {
     name: String,
     graph: Graph,
@@ -213,8 +201,8 @@ impl Scenario {
             message: e.to_string(),
         })?;
         let mut s = Self::parse(&text, path.parent(), allow_outside)?;
-        if s.name.is_empty() {
-            s.name = path.display().to_string();
+        if s.parts.name.is_empty() {
+            s.parts.name = path.display().to_string();
         }
         Ok(s)
     }
@@ -229,7 +217,7 @@ impl Scenario {
             .find(|(n, _)| *n == name)
             .ok_or_else(|| ScenarioError::UnknownPreset(name.to_string()))?;
         let mut s = Self::parse(text, None, allow_outside)?;
-        s.name = name.to_string();
+        s.parts.name = name.to_string();
         Ok(s)
     }
 
@@ -288,42 +276,14 @@ impl Scenario {
             });
         }
         Ok(Self {
-            name: p.name,
-            graph: p.graph,
-            edges: p.edges,
-            x0: p.x0,
-            protocol: p.protocol,
-            deltas: p.deltas,
-            holds: p.holds,
-            epsilon: p.epsilon,
-            attack: p.attack,
-            horizon: p.horizon,
-            seed: p.seed,
-            schedule_source: p.schedule_source,
+            parts: p,
             allow_outside,
             outside: c.outside,
         })
     }
 
-    fn parts(&self) -> Parts {
-        Parts {
-            name: self.name.clone(),
-            graph: self.graph.clone(),
-            edges: self.edges.clone(),
-            x0: self.x0.clone(),
-            protocol: self.protocol,
-            deltas: self.deltas.clone(),
-            holds: self.holds.clone(),
-            epsilon: self.epsilon.clone(),
-            attack: self.attack.clone(),
-            horizon: self.horizon.clone(),
-            seed: self.seed,
-            schedule_source: self.schedule_source.clone(),
-        }
-    }
-
     fn rebuilt(&self, edit: impl FnOnce(&mut Parts)) -> Result<Self, ScenarioError> {
-        let mut p = self.parts();
+        let mut p = self.parts.clone();
         edit(&mut p);
         Self::validate(p, self.allow_outside)
     }
@@ -380,7 +340,7 @@ impl Scenario {
 
     /// The same scenario under another name (for reports).
     pub fn with_name(mut self, name: impl Into<String>) -> Self {
-        self.name = name.into();
+        self.parts.name = name.into();
         self
     }
 
@@ -396,75 +356,76 @@ impl Scenario {
 
     /// A name (the preset's name, or the file's `name` key).
     pub fn name(&self) -> &str {
-        &self.name
+        &self.parts.name
     }
 
     /// The topology.
     pub fn graph(&self) -> &Graph {
-        &self.graph
+        &self.parts.graph
     }
 
     /// The edges as written (1-based).
     pub fn edges(&self) -> &[(usize, usize)] {
-        &self.edges
+        &self.parts.edges
     }
 
     /// x(0).
     pub fn x0(&self) -> &[BigRational] {
-        &self.x0
+        &self.parts.x0
     }
 
     /// The protocol.
     pub fn protocol(&self) -> ProtocolKind {
-        self.protocol
+        self.parts.protocol
     }
 
     /// Δⁱ, one per agent (the retry intervals Δ* for the self-triggered protocol).
     pub fn deltas(&self) -> &[BigRational] {
-        &self.deltas
+        &self.parts.deltas
     }
 
     /// Tⁱ, one per agent.
     pub fn holds(&self) -> &[BigRational] {
-        &self.holds
+        &self.parts.holds
     }
 
     /// ε.
     pub fn epsilon(&self) -> &BigRational {
-        &self.epsilon
+        &self.parts.epsilon
     }
 
     /// The attacker.
     pub fn attack(&self) -> &AttackSpec {
-        &self.attack
+        &self.parts.attack
     }
 
     /// The horizon of a run.
     pub fn horizon(&self) -> &BigRational {
-        &self.horizon
+        &self.parts.horizon
     }
 
     /// The default seed.
     pub fn seed(&self) -> u64 {
-        self.seed
+        self.parts.seed
     }
 
     /// n.
     pub fn n(&self) -> usize {
-        self.graph.n()
+        self.parts.graph.n()
     }
 
     /// The common Δ when all agents share it.
     pub fn common_delta(&self) -> Option<&BigRational> {
-        let d = &self.deltas[0];
-        self.deltas.iter().all(|x| x == d).then_some(d)
+        let d = &self.parts.deltas[0];
+        self.parts.deltas.iter().all(|x| x == d).then_some(d)
     }
 
     /// γⁱ (eq:gamma-def, from [`Window`]); 1 when the attack has no (κ, ρ) with ρ ∈ (0, 1).
     pub fn gammas(&self) -> Vec<u64> {
-        self.deltas
+        self.parts
+            .deltas
             .iter()
-            .map(|d| match self.attack.bound() {
+            .map(|d| match self.parts.attack.bound() {
                 Some(b) if b.within_assumption1() => {
                     Window::new(b, d).gamma_u64().unwrap_or(u64::MAX)
                 }
@@ -541,11 +502,11 @@ seed = 3
     #[test]
     fn reads_numbers_exactly() {
         let s = Scenario::parse(BASE, None, false).unwrap();
-        assert_eq!(s.x0[0], BigRational::new(1.into(), 2.into()));
-        assert_eq!(s.x0[2], BigRational::new((-1).into(), 2.into()));
-        assert_eq!(s.epsilon, BigRational::new(1.into(), 50.into()));
-        assert_eq!(s.holds[0], BigRational::new(1.into(), 1010.into()));
-        assert_eq!(s.seed, 3);
+        assert_eq!(s.x0()[0], BigRational::new(1.into(), 2.into()));
+        assert_eq!(s.x0()[2], BigRational::new((-1).into(), 2.into()));
+        assert_eq!(*s.epsilon(), BigRational::new(1.into(), 50.into()));
+        assert_eq!(s.holds()[0], BigRational::new(1.into(), 1010.into()));
+        assert_eq!(s.seed(), 3);
         assert!(!s.outside_hypotheses());
     }
 

@@ -17,19 +17,19 @@ impl Scenario {
     /// The deterministic data of the scenario in the number type S.
     pub fn system<S: Scalar>(&self) -> System<S> {
         System {
-            graph: self.graph.clone(),
-            x0: self.x0.iter().map(S::from_ratio).collect(),
-            deltas: self.deltas.iter().map(S::from_ratio).collect(),
-            holds: self.holds.iter().map(S::from_ratio).collect(),
-            epsilon: S::from_ratio(&self.epsilon),
+            graph: self.parts.graph.clone(),
+            x0: self.parts.x0.iter().map(S::from_ratio).collect(),
+            deltas: self.parts.deltas.iter().map(S::from_ratio).collect(),
+            holds: self.parts.holds.iter().map(S::from_ratio).collect(),
+            epsilon: S::from_ratio(&self.parts.epsilon),
             gammas: self.gammas(),
-            horizon: S::from_ratio(&self.horizon),
+            horizon: S::from_ratio(&self.parts.horizon),
         }
     }
 
     /// The scenario's attacker for a run with `seed`, in the number type S.
     pub fn build_attack<S: Scalar>(&self, seed: u64) -> Box<dyn Attack<S>> {
-        self.attack.build::<S>(seed, self.common_delta())
+        self.parts.attack.build::<S>(seed, self.common_delta())
     }
 }
 
@@ -44,7 +44,7 @@ pub fn run_against<S: Scalar>(
     opts: &RunOptions,
 ) -> Outcome<S> {
     let sys = scenario.system::<S>();
-    match scenario.protocol {
+    match scenario.protocol() {
         ProtocolKind::Randomized => {
             let times = RandomizedAttempts::new(seed, sys.deltas.clone());
             simulate(&sys, times, attack, opts)
