@@ -177,7 +177,9 @@ proptest! {
     /// The paper's tail is not monotone in N for M ≥ 2, but decreasing-then-increasing:
     /// its differences change sign at most once, from − to +; and the difference identity
     /// S_M(N+1) − S_M(N) = S_{M−1}(N) − p·S_M(N) holds exactly.
+    /// Slow certification (≈ 10 s in release): run with `--include-ignored`, as CI does.
     #[test]
+    #[ignore = "slow certification (≈ 10 s): cargo test --release -- --include-ignored"]
     fn paper_tail_unimodal_in_n(p in (1i64..60).prop_map(|x| r(x, 1000)), m in 1u64..6) {
         let one = BigRational::one();
         let s = |n: u64, m: u64| one.clone() - tail_exact(TailKind::Paper, &p, n, m);
