@@ -1,5 +1,7 @@
-//! Output files: every file the toolkit writes (traces, CSV data, SVG figures, PRISM models)
-//! goes through [`write_atomic`], so that a reader never sees a half-written file.
+//! Output: every file the toolkit writes (traces, CSV data, SVG figures, PRISM models) goes
+//! through [`write_atomic`], so that a reader never sees a half-written file; long Monte Carlo
+//! runs (`check`, `reproduce`) report their progress through [`Progress`] (the binary draws
+//! bars, tests pass [`NoProgress`]).
 use std::io::Write;
 use std::path::Path;
 
@@ -31,4 +33,25 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     written
+}
+
+/// Progress reporting for Monte Carlo sweeps (the binary draws bars; tests pass
+/// [`NoProgress`]).
+pub trait Progress: Sync {
+    /// A sweep of `total` runs starts.
+    fn begin(&self, label: &str, total: u64);
+    /// One run finished.
+    fn tick(&self);
+    /// The sweep finished.
+    fn end(&self);
+}
+
+/// No progress display.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoProgress;
+
+impl Progress for NoProgress {
+    fn begin(&self, _: &str, _: u64) {}
+    fn tick(&self) {}
+    fn end(&self) {}
 }

@@ -24,7 +24,6 @@ fn scenario(file: &str, allow_outside: bool) -> Scenario {
 fn cfg(replicates: u64) -> CheckConfig {
     CheckConfig {
         replicates,
-        progress: false,
         ..CheckConfig::default()
     }
 }

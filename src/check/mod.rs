@@ -20,6 +20,7 @@ pub mod verdict;
 
 pub use frequency::FrequencyClaim;
 
+use crate::output::{NoProgress, Progress};
 use crate::protocol::ProtocolKind;
 use crate::scenario::run_f64;
 use crate::scenario::Scenario;
@@ -61,8 +62,6 @@ pub struct CheckConfig {
     pub threads: Option<usize>,
     /// Stop as soon as every check is decided (UPPAAL-style sequential testing).
     pub until_decided: bool,
-    /// Show a progress bar on stderr when it is a terminal.
-    pub progress: bool,
 }
 
 impl Default for CheckConfig {
@@ -74,7 +73,6 @@ impl Default for CheckConfig {
             windows: None,
             threads: None,
             until_decided: false,
-            progress: true,
         }
     }
 }
@@ -171,15 +169,13 @@ fn run_batch(
     base: u64,
     range: std::ops::Range<u64>,
     prefix_len: usize,
-    bar: Option<&indicatif::ProgressBar>,
+    progress: &dyn Progress,
 ) -> Vec<Replicate> {
     range
         .into_par_iter()
         .map(|r| {
             let rep = run_replicate(scenario, base.wrapping_add(r), prefix_len);
-            if let Some(b) = bar {
-                b.inc(1);
-            }
+            progress.tick();
             rep
         })
         .collect()
@@ -187,9 +183,18 @@ fn run_batch(
 
 /// Check one scenario.
 pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
+    check_scenario_with(scenario, cfg, &NoProgress)
+}
+
+/// Check one scenario, reporting each finished replicate to `progress`.
+pub fn check_scenario_with(
+    scenario: &Scenario,
+    cfg: &CheckConfig,
+    progress: &dyn Progress,
+) -> ScenarioReport {
     let base = cfg.seed.unwrap_or(scenario.seed());
     // Windows per replicate that every run completes (the horizon fixes them).
-    let horizon = crate::scenario::approx(&scenario.horizon());
+    let horizon = crate::scenario::approx(scenario.horizon());
     let gammas = scenario.gammas();
     let min_windows = scenario
         .deltas()
@@ -216,11 +221,7 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
     // The scenario that is simulated: the same, run to the longer horizon when asked.
     let extended = horizon_override.and_then(|h| scenario.with_horizon(h).ok());
     let simulated = extended.as_ref().unwrap_or(scenario);
-    let bar = (cfg.progress && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
-        let b = indicatif::ProgressBar::new(cfg.replicates);
-        b.set_message(scenario.name().to_string());
-        b
-    });
+    progress.begin(scenario.name(), cfg.replicates);
     // Sequential mode looks at the data after R = 50, 100, 200, … replicates; the family-wise
     // α is split over the K planned looks (Bonferroni over looks), so stopping at the first
     // look that decides everything keeps the error rate ≤ α.
@@ -249,13 +250,7 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
         } else {
             cfg.replicates
         };
-        reps.extend(run_batch(
-            simulated,
-            base,
-            done..next,
-            prefix_len,
-            bar.as_ref(),
-        ));
+        reps.extend(run_batch(simulated, base, done..next, prefix_len, progress));
         report = evaluate(scenario, cfg, base, &reps, (n_windows, m_successes));
         // Decided: every frequency check that has trials is violated, vacuous, or holds with
         // its lower confidence limit above the bound. Checks without trials (an empty budget
@@ -271,9 +266,7 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
             break;
         }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    progress.end();
     report
 }
 
@@ -320,11 +313,28 @@ pub fn check_suite(
     scenarios: &[Scenario],
     cfg: &CheckConfig,
 ) -> Result<CheckReport, rayon::ThreadPoolBuildError> {
+    check_suite_with(scenarios, cfg, &NoProgress)
+}
+
+/// [`check_suite`], reporting progress (one sweep per scenario) to `progress`.
+///
+/// # Errors
+/// The thread pool could not be built.
+pub fn check_suite_with(
+    scenarios: &[Scenario],
+    cfg: &CheckConfig,
+    progress: &dyn Progress,
+) -> Result<CheckReport, rayon::ThreadPoolBuildError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = cfg.threads {
         builder = builder.num_threads(t);
     }
     let pool = builder.build()?;
-    let reports = pool.install(|| scenarios.iter().map(|s| check_scenario(s, cfg)).collect());
+    let reports = pool.install(|| {
+        scenarios
+            .iter()
+            .map(|s| check_scenario_with(s, cfg, progress))
+            .collect()
+    });
     Ok(CheckReport::new(cfg.alpha, reports))
 }

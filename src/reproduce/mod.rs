@@ -136,25 +136,7 @@ impl From<crate::params::ParamError> for ReproduceError {
     }
 }
 
-/// Progress reporting for the sweeps (the binary draws bars; tests pass [`NoProgress`]).
-pub trait Progress: Sync {
-    /// A sweep of `total` runs starts.
-    fn begin(&self, label: &str, total: u64);
-    /// One run finished.
-    fn tick(&self);
-    /// The sweep finished.
-    fn end(&self);
-}
-
-/// No progress display.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct NoProgress;
-
-impl Progress for NoProgress {
-    fn begin(&self, _: &str, _: u64) {}
-    fn tick(&self) {}
-    fn end(&self) {}
-}
+pub use crate::output::{NoProgress, Progress};
 
 /// How to run the experiments.
 pub struct Options<'a> {

@@ -1,6 +1,7 @@
 //! `jamcheck check`: the paper's claims next to what the simulator measures (the main job).
+use crate::progress::Bars;
 use anyhow::{Context, Result};
-use jamcheck::check::{check_suite, CheckConfig, DEFAULT_SUITE};
+use jamcheck::check::{check_suite_with, CheckConfig, DEFAULT_SUITE};
 use jamcheck::exact::parse_natural;
 use jamcheck::scenario::Scenario;
 use num_traits::ToPrimitive;
@@ -95,9 +96,8 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
         windows,
         threads: args.threads,
         until_decided: args.until_decided,
-        progress: !args.json,
     };
-    let report = check_suite(&scenarios, &cfg)?;
+    let report = check_suite_with(&scenarios, &cfg, &Bars::on_stderr(args.json))?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report.to_json())?);
     } else {

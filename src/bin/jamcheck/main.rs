@@ -6,6 +6,7 @@ use std::process::ExitCode;
 mod bounds;
 mod check;
 mod export;
+mod progress;
 mod reproduce;
 mod simulate;
 mod worst_case;

@@ -1,14 +1,12 @@
 //! `jamcheck reproduce`: runs the experiments of [`jamcheck::reproduce`], writes per experiment
 //! `<name>.json`, CSV data and SVG figures into `--out`, and prints the reports (or, with
 //! `--json`, one JSON object keyed by experiment).
+use crate::progress::Bars;
 use anyhow::Context;
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
-use jamcheck::reproduce::{self, Experiment, Options, Progress};
-use std::io::IsTerminal;
+use jamcheck::reproduce::{self, Experiment, Options};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Mutex;
 use std::time::Instant;
 
 /// Arguments of `jamcheck reproduce`.
@@ -31,38 +29,6 @@ pub struct ReproduceArgs {
     json: bool,
 }
 
-/// Progress bars on stderr, only when it is a terminal.
-struct Bars {
-    bar: Mutex<Option<ProgressBar>>,
-    enabled: bool,
-}
-
-impl Progress for Bars {
-    fn begin(&self, label: &str, total: u64) {
-        if !self.enabled {
-            return;
-        }
-        let pb = ProgressBar::new(total);
-        pb.set_style(
-            ProgressStyle::with_template("{prefix:>7} [{bar:40}] {pos}/{len} runs ({elapsed})")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
-        );
-        pb.set_prefix(label.to_string());
-        *self.bar.lock().unwrap_or_else(|e| e.into_inner()) = Some(pb);
-    }
-    fn tick(&self) {
-        if let Some(pb) = self.bar.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
-            pb.inc(1);
-        }
-    }
-    fn end(&self) {
-        if let Some(pb) = self.bar.lock().unwrap_or_else(|e| e.into_inner()).take() {
-            pb.finish_and_clear();
-        }
-    }
-}
-
 /// Run `jamcheck reproduce`.
 ///
 /// # Errors
@@ -78,10 +44,7 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let bars = Bars {
-        bar: Mutex::new(None),
-        enabled: std::io::stderr().is_terminal(),
-    };
+    let bars = Bars::on_stderr(false);
     let opts = Options {
         runs: args.runs,
         seed: args.seed,
