@@ -550,6 +550,26 @@ seed = 3
     }
 
     #[test]
+    fn errors_return_their_source() {
+        use std::error::Error;
+        let text = BASE.replace("hold_divisor = \"1.01\"", "hold = \"0.0015\"");
+        let e = Scenario::parse(&text, None, false).unwrap_err();
+        let src = e.source().expect("the ParamError behind it");
+        assert!(src.to_string().starts_with("T[1] = 3/2000"), "{src}");
+        let e = Scenario::parse(
+            &BASE.replace("epsilon = 0.02", "epsilon = \"x\""),
+            None,
+            false,
+        )
+        .unwrap_err();
+        let param = e.source().expect("ParamError");
+        assert!(
+            param.source().is_some(),
+            "the number's parse error: {param}"
+        );
+    }
+
+    #[test]
     fn presets_parse() {
         for (name, _) in PRESETS {
             let s = Scenario::preset(name, false).unwrap();
