@@ -34,6 +34,11 @@ pub enum GraphError {
         /// The agent, 1-based.
         agent: usize,
     },
+    /// An agent number above [`MAX_AGENTS`].
+    TooMany {
+        /// The agent, 1-based.
+        agent: usize,
+    },
     /// The graph has several connected components.
     Disconnected {
         /// An agent not reachable from agent 1, 1-based.
@@ -54,6 +59,10 @@ impl fmt::Display for GraphError {
                 f,
                 "agent {agent} appears in no edge (agents must be exactly 1..n)"
             ),
+            Self::TooMany { agent } => write!(
+                f,
+                "an edge names agent {agent}; at most {MAX_AGENTS} agents are supported"
+            ),
             Self::Disconnected { agent } => write!(
                 f,
                 "the graph is not connected: agent {agent} cannot be reached from agent 1 \
@@ -64,6 +73,9 @@ impl fmt::Display for GraphError {
 }
 
 impl std::error::Error for GraphError {}
+
+/// Largest number of agents n of a graph read from edges.
+pub const MAX_AGENTS: usize = 1_000_000;
 
 /// An undirected connected graph on agents 0..n (1..n in the paper's numbering).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -90,7 +102,23 @@ impl Graph {
             if a == b {
                 return Err(GraphError::SelfLoop { agent: a });
             }
+            if a.max(b) > MAX_AGENTS {
+                return Err(GraphError::TooMany { agent: a.max(b) });
+            }
             n = n.max(a).max(b);
+        }
+        // k edges touch at most 2k agents: with n larger, an agent is missing. Find the first
+        // one from the agents named, without allocating anything of size n.
+        if n > 2 * edges.len() {
+            let mut named: Vec<usize> = edges.iter().flat_map(|&(a, b)| [a, b]).collect();
+            named.sort_unstable();
+            named.dedup();
+            let agent = named
+                .iter()
+                .enumerate()
+                .find(|(k, &a)| a != k + 1)
+                .map_or(named.len() + 1, |(k, _)| k + 1);
+            return Err(GraphError::Missing { agent });
         }
         let mut seen = std::collections::HashSet::with_capacity(edges.len());
         let mut zero_based = Vec::with_capacity(edges.len());
@@ -252,6 +280,16 @@ mod tests {
             Err(GraphError::ZeroIndex { edge: 1 })
         );
         assert_eq!(Graph::from_edges(&[]), Err(GraphError::Empty));
+        assert_eq!(
+            Graph::from_edges(&[(1, 2), (2, 100_000)]),
+            Err(GraphError::Missing { agent: 3 })
+        );
+        assert_eq!(
+            Graph::from_edges(&[(6, 1_000_000_000_000_000_000)]),
+            Err(GraphError::TooMany {
+                agent: 1_000_000_000_000_000_000
+            })
+        );
     }
 
     #[test]

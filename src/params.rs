@@ -21,7 +21,10 @@ use num_traits::{One, Signed};
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ParamError {
     /// The text is not an exact number.
-    #[error("{name} = {input:?} cannot be read: {source}")]
+    #[error(
+        "{name} = {} cannot be read: {source}",
+        crate::exact::quote_input(input)
+    )]
     Parse {
         /// Parameter name as the user knows it (`rho`, `delta[2]`, …).
         name: String,
@@ -65,8 +68,14 @@ pub fn parse_param(name: &str, input: &str) -> Result<BigRational, ParamError> {
 /// `p/q`, or for very long values an approximate decimal (`≈ 1.0e-4000`) so that messages
 /// stay readable.
 pub fn short_rational(value: &BigRational) -> String {
+    short_rational_within(value, 60)
+}
+
+/// `p/q` when it has at most `max_len` characters, else an approximate decimal
+/// (`≈ 1.000e-4000`), for labels and messages.
+pub fn short_rational_within(value: &BigRational, max_len: usize) -> String {
     let s = rational_string(value);
-    if s.len() <= 60 {
+    if s.len() <= max_len {
         return s;
     }
     let sign = if value.numer().sign() == num_bigint::Sign::Minus {

@@ -30,6 +30,9 @@ use num_traits::{One, ToPrimitive, Zero};
 
 /// Largest M accepted (the tails are sums of M terms).
 pub const MAX_SUCCESSES: u64 = 1_000_000;
+/// Largest M accepted by the horizon inversion ([`horizon`]): every bisection step sums M
+/// terms at up to 512 bits (≈ 5 s in all at M = 10⁴ in a release build, 280 s at M = 10⁶).
+pub const MAX_HORIZON_SUCCESSES: u64 = 10_000;
 /// Largest M for which tails are computed exactly.
 const MAX_EXACT_SUCCESSES: u64 = 10_000;
 
@@ -121,14 +124,18 @@ pub fn horizon(
     if *c <= BigRational::zero() || *c >= BigRational::one() {
         return Err(ParamError::Hypothesis {
             name: "confidence".into(),
-            value: crate::exact::rational_string(c),
+            value: crate::params::short_rational(c),
             requirement: "must be in (0, 1)".into(),
         });
     }
-    if m > MAX_SUCCESSES {
+    if m > MAX_HORIZON_SUCCESSES {
         return Err(ParamError::Inconsistent {
             name: "successes".into(),
-            message: format!("M = {m} is above the supported maximum {MAX_SUCCESSES}"),
+            message: format!(
+                "M = {m} is above the maximum {MAX_HORIZON_SUCCESSES} supported with --confidence \
+                 (each step of the horizon search sums M terms; --windows N accepts M up to \
+                 {MAX_SUCCESSES})"
+            ),
         });
     }
     // Some(true): certainly ≥ c; Some(false): certainly < c; None: undecided.

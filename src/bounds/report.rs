@@ -5,7 +5,10 @@ use super::prop3::{check_windows, horizon, tail, Horizon, TailKind};
 use super::{lemma2_bound, prop1_bound, prop1_improved, Window};
 use crate::exact::certified::Certified;
 use crate::exact::rational_string;
-use crate::params::{ParamError, Params};
+use crate::params::{short_rational_within, ParamError, Params};
+
+/// Longest exact number in a row label; longer ones are shown as `≈ 1.000e-4000`.
+const LABEL_DIGITS: usize = 24;
 use num_bigint::BigUint;
 use num_rational::BigRational;
 use serde_json::{json, Map, Value};
@@ -251,7 +254,8 @@ impl BoundsReport {
                 ("p_det⁺ = 1−(1−p_det)^γ".into(), with_log(&a.prop1_improved)),
             ];
             if let (Some(t), Some((n, m))) = (&a.tails, &self.query.windows) {
-                let tag = format!("N = {n}, M = {m}");
+                let n = BigRational::from_integer(n.clone().into());
+                let tag = format!("N = {}, M = {m}", short_rational_within(&n, LABEL_DIGITS));
                 rows.push((format!("Prop. 3 paper ({tag})"), vacuity(&t.paper)));
                 rows.push(("P[Bin(N,2q^γ) ≥ M]".to_string(), vacuity(&t.binomial)));
                 rows.push(("P[Bin(N,p_det) ≥ M]".to_string(), vacuity(&t.prop1)));
@@ -261,7 +265,7 @@ impl BoundsReport {
                 ));
             }
             if let (Some(h), Some((c, m))) = (&a.horizons, &self.query.confidence) {
-                let tag = format!("c = {}, M = {m}", rational_string(c));
+                let tag = format!("c = {}, M = {m}", short_rational_within(c, LABEL_DIGITS));
                 for (name, hz) in [
                     ("paper", &h.paper),
                     ("binomial 2q^γ", &h.binomial),

@@ -198,7 +198,9 @@ impl Certified {
 /// when the value is in f64's normal range, else the four-digit lower end).
 pub fn short_sci(i: &Interval) -> String {
     let f = i.mid_approx();
-    if f.is_finite() && (f == 0.0 || f.abs() > 1e-300) && f.abs() < 1e300 {
+    let zero = i.lo().signum() == 0 && i.hi().signum() == 0;
+    // f64 underflows to 0 (and overflows) far from the value: then the enclosure's own digits.
+    if zero || (f.is_finite() && f != 0.0 && f.abs() > 1e-300 && f.abs() < 1e300) {
         format!("{f:.3e}")
     } else {
         i.sci_lo(4)

@@ -67,6 +67,7 @@ pub use dyadic::{Dyadic, Round};
 pub use elementary::{ln10, ln2};
 pub use interval::Interval;
 pub use parse::{
-    parse_natural, parse_rational, rational_string, ParseNumberError, MAX_DIGITS, MAX_EXPONENT,
+    parse_natural, parse_rational, quote_input, rational_string, ParseNumberError, MAX_DIGITS,
+    MAX_EXPONENT, QUOTE_CHARS,
 };
 pub use scalar::Scalar;

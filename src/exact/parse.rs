@@ -21,6 +21,21 @@ pub const MAX_DIGITS: usize = 4096;
 /// Largest magnitude of a decimal exponent accepted in one literal.
 pub const MAX_EXPONENT: i64 = 4096;
 
+/// Most characters of a user's input quoted back in a message.
+pub const QUOTE_CHARS: usize = 80;
+
+/// `s` as a quoted string for messages, cut to its first [`QUOTE_CHARS`] characters (with the
+/// full length stated) so that a 100 kB input is not echoed back whole.
+pub fn quote_input(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= QUOTE_CHARS {
+        format!("{s:?}")
+    } else {
+        let head: String = s.chars().take(QUOTE_CHARS).collect();
+        format!("{head:?}… ({n} characters)")
+    }
+}
+
 /// Why a string is not an exact number.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum ParseNumberError {
@@ -47,7 +62,9 @@ impl fmt::Display for ParseNumberError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Empty => write!(f, "empty number"),
-            Self::Invalid { input, reason } => write!(f, "'{input}' is not a number ({reason})"),
+            Self::Invalid { input, reason } => {
+                write!(f, "{} is not a number ({reason})", quote_input(input))
+            }
             Self::ZeroDenominator => write!(f, "division by zero"),
             Self::TooLong => write!(
                 f,

@@ -229,7 +229,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         let r: Vec<RunResult> = (0..seeds)
             .into_par_iter()
             .map(|r| {
-                let o = run_f64(&s, opts.seed + r, &cfg);
+                let o = run_f64(&s, opts.seed.wrapping_add(r), &cfg);
                 (o.t_consensus, o.attempts.iter().sum())
             })
             .collect();
@@ -275,7 +275,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             } else {
                 &scenarios[c].1
             };
-            let o = run_f64(s, opts.seed + r, &cfg);
+            let o = run_f64(s, opts.seed.wrapping_add(r), &cfg);
             opts.progress.tick();
             (o.t_consensus, o.attempts.iter().sum())
         })
@@ -360,7 +360,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
         for (r, x) in rnd_runs.iter().enumerate() {
             rows.push(format!(
                 "{label},randomized,{},{},{}",
-                opts.seed + r as u64,
+                opts.seed.wrapping_add(r as u64),
                 x.0.map(|t| t.to_string()).unwrap_or_default(),
                 x.1
             ));

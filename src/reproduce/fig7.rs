@@ -52,7 +52,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     let times: Vec<Option<f64>> = tasks
         .par_iter()
         .map(|&(c, r)| {
-            let t = run_f64(&scenarios[c].2, opts.seed + r, &cfg).t_consensus;
+            let t = run_f64(&scenarios[c].2, opts.seed.wrapping_add(r), &cfg).t_consensus;
             opts.progress.tick();
             t
         })
@@ -85,7 +85,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             for (r, t) in ts.iter().enumerate() {
                 rows.push(format!(
                     "{kappa},{rho},{},{}",
-                    opts.seed + r as u64,
+                    opts.seed.wrapping_add(r as u64),
                     t.map(|t| t.to_string()).unwrap_or_default()
                 ));
             }

@@ -128,7 +128,7 @@ pub fn simulate(
     let results: Vec<(Option<f64>, u64)> = tasks
         .par_iter()
         .map(|&(c, r)| {
-            let out = run_f64(&scenarios[c], seed + r, &cfg);
+            let out = run_f64(&scenarios[c], seed.wrapping_add(r), &cfg);
             progress.tick();
             (out.t_consensus, out.attempts.iter().sum())
         })
@@ -197,9 +197,16 @@ pub fn rises(t: &Table) -> Vec<Vec<(f64, f64)>> {
             (0..t.cells[i].len())
                 .map(
                     |j| match (t.cells[i][j].mean_se(), t.cells[i + 1][j].mean_se()) {
-                        (Some((m1, e1, _)), Some((m2, e2, _))) => {
+                        (Some((m1, e1, n1)), Some((m2, e2, n2))) => {
                             let d = m2 - m1;
-                            (d, d / (e1 * e1 + e2 * e2).sqrt().max(f64::MIN_POSITIVE))
+                            let se = (e1 * e1 + e2 * e2).sqrt();
+                            // One run has no standard error, and no spread gives none either:
+                            // z is undefined then, not astronomically large.
+                            if n1 < 2 || n2 < 2 || !(se > 0.0) {
+                                (d, f64::NAN)
+                            } else {
+                                (d, d / se)
+                            }
                         }
                         _ => (f64::NAN, f64::NAN),
                     },
@@ -265,7 +272,7 @@ pub fn report(table: &Table) -> Result<Output, ReproduceError> {
          on paper-deterministic; {} runs per cell, seeds {}..{}\n\n",
         table.runs,
         table.seed,
-        table.seed + table.runs.saturating_sub(1)
+        table.seed.wrapping_add(table.runs.saturating_sub(1))
     );
     text.push_str("         ");
     for s in &sig {
@@ -312,8 +319,18 @@ pub fn report(table: &Table) -> Result<Output, ReproduceError> {
     for i in 0..rise.len() {
         for (j, s) in sig.iter().enumerate() {
             let (d, z) = rise[i][j];
+            let z = if z.is_finite() {
+                format!("{z:.0} standard errors")
+            } else {
+                let n = |k: usize| table.cells[k][j].mean_se().map_or(0, |m| m.2);
+                if n(i).min(n(i + 1)) < 2 {
+                    "n/a (one run)".to_string()
+                } else {
+                    "n/a (no spread)".to_string()
+                }
+            };
             text.push_str(&format!(
-                "  rising in ρ: σ = {}: m_C(ρ={}) − m_C(ρ={}) = {d:+.3} ({z:.0} standard errors)\n",
+                "  rising in ρ: σ = {}: m_C(ρ={}) − m_C(ρ={}) = {d:+.3} ({z})\n",
                 sigma_name(*s),
                 rho[i + 1],
                 rho[i]
@@ -397,7 +414,7 @@ pub fn report(table: &Table) -> Result<Output, ReproduceError> {
                         "{},{},{r},{},{},{a}",
                         c.rho,
                         c.sigma,
-                        table.seed + r as u64,
+                        table.seed.wrapping_add(r as u64),
                         t.map(|t| t.to_string()).unwrap_or_default()
                     )
                 })

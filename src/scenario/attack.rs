@@ -7,17 +7,22 @@ use crate::attack::periodic::Periodic;
 use crate::attack::schedule::{check_intervals, parse_csv};
 use crate::attack::{first_budget_violation, AttackSpec};
 use crate::exact::rational_string;
-use crate::params::{check_rho, DurationBound, ParamError};
+use crate::params::{check_rho, short_rational, DurationBound, ParamError};
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
 use std::path::PathBuf;
 use toml::Value;
+
+/// Largest expected number f·horizon of intervals of a random attack (each one is drawn and
+/// simulated; the paper's high-frequency example has ≈ 7935 in [0, 5]).
+pub const MAX_RANDOM_INTERVALS: u64 = 10_000_000;
 
 /// Every check of `spec` (the reader's and the builders' one home for them).
 pub(super) fn check(
     spec: &AttackSpec,
     deltas: &[BigRational],
     schedule_source: &str,
+    horizon: &BigRational,
     c: &mut Checker,
 ) -> Result<(), ScenarioError> {
     if let Some(b) = spec.bound() {
@@ -46,6 +51,23 @@ pub(super) fn check(
         } => {
             positive("frequency", frequency, "must be > 0")?;
             below_one("duty", duty)?;
+            // Every interval of the random attack is drawn and simulated: f·horizon of them.
+            let expected = frequency * horizon;
+            if expected > BigRational::from_integer(MAX_RANDOM_INTERVALS.into()) {
+                return Err(ScenarioError::Param {
+                    path: "attack.frequency".into(),
+                    source: ParamError::Hypothesis {
+                        name: "frequency".into(),
+                        value: short_rational(frequency),
+                        requirement: format!(
+                            "is too high for this horizon: the random attack would draw about \
+                             frequency × horizon = {} intervals, above the limit {MAX_RANDOM_INTERVALS} \
+                             (lower the frequency or the horizon)",
+                            short_rational(&expected.round())
+                        ),
+                    },
+                });
+            }
         }
         AttackSpec::Pinpoint { width, .. } => {
             require(!width.is_negative(), "width", width, "must be >= 0")?;

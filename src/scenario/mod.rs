@@ -37,6 +37,7 @@ mod report;
 mod run;
 mod toml;
 
+pub use attack::MAX_RANDOM_INTERVALS;
 pub use run::{run, run_against, run_exact, run_f64};
 
 use crate::attack::schedule::ScheduleError;
@@ -264,7 +265,9 @@ impl Scenario {
                 c.hypothesis("protocol.hold", r)?;
             }
         }
-        attack::check(&p.attack, &p.deltas, &p.schedule_source, &mut c)?;
+        for (i, x) in p.x0.iter().enumerate() {
+            check_state_range(&format!("initial.x[{}]", i + 1), x)?;
+        }
         if !p.horizon.is_positive() {
             return Err(ScenarioError::Param {
                 path: "run.horizon".into(),
@@ -275,6 +278,8 @@ impl Scenario {
                 },
             });
         }
+        toml::check_f64_range("run.horizon", "horizon", &p.horizon)?;
+        attack::check(&p.attack, &p.deltas, &p.schedule_source, &p.horizon, &mut c)?;
         Ok(Self {
             parts: p,
             allow_outside,
@@ -420,6 +425,24 @@ impl Scenario {
         self.parts.deltas.iter().all(|x| x == d).then_some(d)
     }
 
+    /// Σᵢ horizon/Δⁱ: the expected number of transmission attempts of one run over the whole
+    /// horizon (an estimate of the events a trace records; `inf` when it overflows f64).
+    pub fn expected_attempts(&self) -> f64 {
+        let h = approx(&self.parts.horizon);
+        self.parts.deltas.iter().map(|d| h / approx(d)).sum()
+    }
+
+    /// Σᵢ horizon/(γⁱΔⁱ): the Δ̂ⁱ-windows one run records with `record_windows`.
+    pub fn expected_windows(&self) -> f64 {
+        let h = approx(&self.parts.horizon);
+        self.parts
+            .deltas
+            .iter()
+            .zip(self.gammas())
+            .map(|(d, g)| h / (approx(d) * g as f64))
+            .sum()
+    }
+
     /// γⁱ (eq:gamma-def, from [`Window`]); 1 when the attack has no (κ, ρ) with ρ ∈ (0, 1).
     pub fn gammas(&self) -> Vec<u64> {
         self.parts
@@ -463,6 +486,28 @@ impl Checker {
         }
         Ok(())
     }
+}
+
+/// Largest |xⁱ(0)|: V(x) = ½ Σ (xⁱ − xʲ)² must stay finite in the `f64` simulator (else the
+/// Lyapunov monitors would silently read `inf`).
+pub const MAX_STATE_LOG10: u32 = 100;
+
+fn check_state_range(path: &str, x: &BigRational) -> Result<(), ScenarioError> {
+    let big = BigRational::from_integer(num_bigint::BigInt::from(10u32).pow(MAX_STATE_LOG10));
+    if x.abs() > big {
+        return Err(ScenarioError::Param {
+            path: path.to_string(),
+            source: ParamError::Hypothesis {
+                name: "x".into(),
+                value: crate::params::short_rational(x),
+                requirement: format!(
+                    "is too large: |xⁱ(0)| ≤ 1e{MAX_STATE_LOG10} keeps V(x) = ½ Σ (xⁱ − xʲ)² \
+                     finite in the f64 simulator"
+                ),
+            },
+        });
+    }
+    Ok(())
 }
 
 fn key_err(path: &str, message: impl Into<String>) -> ScenarioError {

@@ -2,12 +2,14 @@
 //! so that a missing, unknown or mistyped key is an error naming its path. This reader only
 //! parses; the paper's hypotheses are checked on the whole scenario by `Scenario::validate`.
 use super::{key_err, Checker, Parts, ScenarioError};
-use crate::exact::rational_string;
+use crate::exact::{rational_string, QUOTE_CHARS};
 use crate::graph::Graph;
-use crate::params::{check_kappa, check_rho, parse_param, DurationBound, ParamError};
+use crate::params::{
+    check_kappa, check_rho, parse_param, short_rational, DurationBound, ParamError,
+};
 use crate::protocol::{self_triggered_hold, ProtocolKind};
 use num_rational::BigRational;
-use num_traits::Signed;
+use num_traits::{Signed, Zero};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use toml::Value;
@@ -49,6 +51,19 @@ pub(super) fn type_name(v: &Value) -> &'static str {
 pub(super) struct Section {
     pub(super) path: String,
     pub(super) map: BTreeMap<String, Value>,
+    /// Every key the reader asked for (the candidates of "did you mean").
+    known: Vec<String>,
+}
+
+/// The known key closest to `k`, when it is close enough to be a typo of it.
+fn closest<'a>(k: &str, known: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    known
+        .into_iter()
+        .filter(|c| *c != k)
+        .map(|c| (strsim::jaro_winkler(k, c), c))
+        .filter(|(score, _)| *score >= 0.8)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, c)| c)
 }
 
 impl Section {
@@ -56,10 +71,12 @@ impl Section {
         Self {
             path: path.to_string(),
             map: table.into_iter().collect(),
+            known: Vec::new(),
         }
     }
 
     pub(super) fn key(&self, k: &str) -> String {
+        let k = &short_key(k);
         if self.path.is_empty() {
             k.to_string()
         } else {
@@ -68,12 +85,24 @@ impl Section {
     }
 
     pub(super) fn take(&mut self, k: &str) -> Option<Value> {
+        if !self.known.iter().any(|x| x == k) {
+            self.known.push(k.to_string());
+        }
         self.map.remove(k)
     }
 
     pub(super) fn require(&mut self, k: &str) -> Result<Value, ScenarioError> {
-        self.take(k)
-            .ok_or_else(|| key_err(&self.key(k), "missing key"))
+        match self.take(k) {
+            Some(v) => Ok(v),
+            None => {
+                // A leftover key that looks like this one is probably a typo of it.
+                let typo = closest(k, self.map.keys().map(String::as_str))
+                    .filter(|t| closest(t, [k]).is_some())
+                    .map(|t| format!(" (found {}: did you mean {k}?)", self.key(t)))
+                    .unwrap_or_default();
+                Err(key_err(&self.key(k), format!("missing key{typo}")))
+            }
+        }
     }
 
     pub(super) fn table(&mut self, k: &str) -> Result<Section, ScenarioError> {
@@ -99,11 +128,54 @@ impl Section {
 
     pub(super) fn finish(self) -> Result<(), ScenarioError> {
         if let Some(k) = self.map.keys().next() {
-            let known = "";
-            return Err(key_err(&self.key(k), format!("unknown key{known}")));
+            let hint = closest(k, self.known.iter().map(String::as_str))
+                .map(|c| format!("; did you mean {}?", self.key(c)))
+                .unwrap_or_default();
+            return Err(key_err(&self.key(k), format!("unknown key{hint}")));
         }
         Ok(())
     }
+}
+
+/// A key as quoted in messages: at most [`QUOTE_CHARS`] characters.
+fn short_key(k: &str) -> String {
+    if k.chars().count() <= QUOTE_CHARS {
+        k.to_string()
+    } else {
+        format!("{}…", k.chars().take(QUOTE_CHARS).collect::<String>())
+    }
+}
+
+/// Largest magnitude of a number in a scenario: the simulator computes in `f64`, whose range
+/// ends near 1.8·10³⁰⁸; 10³⁰⁰ leaves room for the sums and products of one step.
+pub(super) const MAX_MAGNITUDE_LOG10: i32 = 300;
+
+/// |r| ∈ {0} ∪ [10⁻³⁰⁰, 10³⁰⁰], so that its `f64` image is finite and nonzero when r is.
+pub(super) fn check_f64_range(
+    path: &str,
+    name: &str,
+    r: &BigRational,
+) -> Result<(), ScenarioError> {
+    if r.is_zero() {
+        return Ok(());
+    }
+    let big =
+        BigRational::from_integer(num_bigint::BigInt::from(10u32).pow(MAX_MAGNITUDE_LOG10 as u32));
+    let a = r.abs();
+    if a > big || a.recip() > big {
+        return Err(ScenarioError::Param {
+            path: path.to_string(),
+            source: ParamError::Hypothesis {
+                name: name.to_string(),
+                value: short_rational(r),
+                requirement: format!(
+                    "is outside the range the f64 simulator represents: scenario numbers must \
+                     be 0 or of magnitude in [1e-{MAX_MAGNITUDE_LOG10}, 1e{MAX_MAGNITUDE_LOG10}]"
+                ),
+            },
+        });
+    }
+    Ok(())
 }
 
 pub(super) fn number(path: &str, name: &str, v: &Value) -> Result<BigRational, ScenarioError> {
@@ -116,10 +188,12 @@ pub(super) fn number(path: &str, name: &str, v: &Value) -> Result<BigRational, S
             ),
         )
     })?;
-    parse_param(name, &text).map_err(|source| ScenarioError::Param {
+    let r = parse_param(name, &text).map_err(|source| ScenarioError::Param {
         path: path.to_string(),
         source,
-    })
+    })?;
+    check_f64_range(path, name, &r)?;
+    Ok(r)
 }
 
 pub(super) fn number_list(
@@ -169,10 +243,32 @@ impl Reader {
                 ))
             }
         };
-        if x0.len() != n {
+        if x0.len() < n {
+            // The edges name more agents than initial.x gives values for: blame the edge.
+            let (k, (a, b)) = edges
+                .iter()
+                .enumerate()
+                .find(|(_, (a, b))| (*a).max(*b) > x0.len())
+                .map(|(k, e)| (k, *e))
+                .unwrap_or((0, (n, n)));
+            return Err(key_err(
+                &format!("graph.edges[{}]", k + 1),
+                format!(
+                    "[{a}, {b}] names agent {}, but initial.x gives {} values (agents 1..{}); \
+                     the edges define n = {n} agents",
+                    a.max(b),
+                    x0.len(),
+                    x0.len()
+                ),
+            ));
+        }
+        if x0.len() > n {
             return Err(key_err(
                 "initial.x",
-                format!("expected {n} values (one per agent), found {}", x0.len()),
+                format!(
+                    "expected {n} values (one per agent of graph.edges, agents 1..{n}), found {}",
+                    x0.len()
+                ),
             ));
         }
         initial.finish()?;
@@ -194,7 +290,21 @@ impl Reader {
         let delta_key = if self_triggered { "retry" } else { "delta" };
         let deltas = self.per_agent(&mut proto, delta_key, delta_key, n)?;
         let epsilon = number("protocol.epsilon", "epsilon", &proto.require("epsilon")?)?;
+        let proto_has_hold = proto.map.contains_key("hold");
         let holds = match (proto.take("hold"), proto.take("hold_divisor")) {
+            (Some(_), _) | (_, Some(_)) if self_triggered => {
+                let key = if proto_has_hold {
+                    "protocol.hold"
+                } else {
+                    "protocol.hold_divisor"
+                };
+                return Err(key_err(
+                    key,
+                    "the self-triggered protocol takes no hold: it holds its input until the \
+                     next attempt, and the monitors read Tⁱ = ε/(4dⁱ) (derived from epsilon and \
+                     the graph); remove this key",
+                ));
+            }
             (Some(_), Some(_)) => {
                 return Err(key_err(
                     "protocol.hold_divisor",
@@ -234,10 +344,22 @@ impl Reader {
         let seed = match run.take("seed") {
             None => 0,
             Some(Value::Integer(i)) if i >= 0 => i as u64,
-            Some(Value::String(s)) => s
-                .trim()
-                .parse::<u64>()
-                .map_err(|_| key_err("run.seed", format!("{s:?} is not a natural number")))?,
+            Some(Value::Integer(i)) => {
+                return Err(key_err(
+                    "run.seed",
+                    format!("must be ≥ 0 (a natural number 0..={}), found {i}", u64::MAX),
+                ))
+            }
+            Some(Value::String(s)) => s.trim().parse::<u64>().map_err(|_| {
+                key_err(
+                    "run.seed",
+                    format!(
+                        "{} is not a natural number 0..={} (seeds must be ≥ 0)",
+                        crate::exact::quote_input(&s),
+                        u64::MAX
+                    ),
+                )
+            })?,
             Some(other) => {
                 return Err(key_err(
                     "run.seed",

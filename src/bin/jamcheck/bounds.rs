@@ -1,8 +1,9 @@
 //! `jamcheck bounds`: the paper's analytic quantities, exactly or as certified enclosures.
 use anyhow::Result;
+use jamcheck::bounds::prop3::MAX_SUCCESSES;
 use jamcheck::bounds::report::{BoundsReport, Query};
 use jamcheck::exact::parse_natural;
-use jamcheck::params::{parse_param, ParamError, Params};
+use jamcheck::params::{parse_param, short_rational, ParamError, Params};
 use num_traits::ToPrimitive;
 use std::process::ExitCode;
 
@@ -22,7 +23,7 @@ pub struct BoundsArgs {
     /// Number N of Δ̂-windows for the tails of Proposition 3.
     #[arg(long, allow_hyphen_values = true)]
     windows: Option<String>,
-    /// Number M of successful windows (default 1).
+    /// Number M of successful windows (default 1; at most 10^6, and 10^4 with --confidence).
     #[arg(long, allow_hyphen_values = true)]
     successes: Option<String>,
     /// Confidence c ∈ (0, 1): print the smallest N whose tail bound reaches c.
@@ -45,16 +46,27 @@ fn natural(name: &str, s: &str) -> Result<num_bigint::BigUint, ParamError> {
     })
 }
 
+/// A natural number as messages show it (approximate past 60 digits).
+fn short_natural(n: &num_bigint::BigUint) -> String {
+    short_rational(&num_rational::BigRational::from_integer(n.clone().into()))
+}
+
 /// Run the command.
 pub fn run(args: BoundsArgs) -> Result<ExitCode> {
     let params = Params::parse(&args.kappa, &args.rho, &args.delta)?;
     let m = match &args.successes {
         Some(s) => {
             let m = natural("successes", s)?;
-            m.to_u64().ok_or_else(|| ParamError::Inconsistent {
-                name: "successes".into(),
-                message: format!("M = {m} is too large"),
-            })?
+            m.to_u64()
+                .filter(|m| *m <= MAX_SUCCESSES)
+                .ok_or_else(|| ParamError::Inconsistent {
+                    name: "successes".into(),
+                    message: format!(
+                        "M = {} is above the supported maximum {MAX_SUCCESSES} (Proposition 3's \
+                         tails are sums of M terms)",
+                        short_natural(&m)
+                    ),
+                })?
         }
         None => 1,
     };
@@ -88,11 +100,11 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         if let Some(w) = &worst {
             crate::worst_case::add_json(&mut json, w);
         }
-        println!("{}", serde_json::to_string_pretty(&json)?);
+        crate::outln!("{}", serde_json::to_string_pretty(&json)?)?;
     } else {
-        print!("{}", report.to_human());
+        crate::out!("{}", report.to_human())?;
         if let Some(w) = &worst {
-            print!("{}", crate::worst_case::human(w));
+            crate::out!("{}", crate::worst_case::human(w))?;
         }
     }
     Ok(ExitCode::SUCCESS)

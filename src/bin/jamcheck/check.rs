@@ -17,16 +17,18 @@ pub struct CheckArgs {
     /// Without --scenario/--preset the default suite runs.
     #[arg(long, value_name = "NAME", help = jamcheck::scenario::preset_help())]
     preset: Option<String>,
-    /// Replicates R per scenario (the maximum with --until-decided).
+    /// Replicates R per scenario (the maximum with --until-decided); at most 10^7, and the
+    /// replicates kept must fit in 1 GiB.
     #[arg(long, default_value = "200")]
     replicates: String,
-    /// Family-wise significance level α (Holm).
+    /// Family-wise significance level α (Holm), in [1e-15, 1).
     #[arg(long, default_value = "0.001")]
     alpha: String,
     /// Base seed S (replicate r uses S + r); default: the scenario's seed.
     #[arg(long)]
     seed: Option<u64>,
-    /// N windows for the Proposition 3 checks (default: the windows every replicate completes).
+    /// N windows for the Proposition 3 checks (default: the windows every replicate completes);
+    /// at most 10^6.
     #[arg(long, requires = "successes")]
     windows: Option<String>,
     /// M successes for the Proposition 3 checks.
@@ -46,11 +48,30 @@ pub struct CheckArgs {
     json: bool,
 }
 
-fn count(name: &str, s: &str) -> Result<u64> {
-    parse_natural(s)
-        .ok()
-        .and_then(|n| n.to_u64())
-        .with_context(|| format!("{name} = {s:?} must be a natural number"))
+/// Largest `--replicates` R accepted.
+pub const MAX_REPLICATES: u64 = 10_000_000;
+/// Largest `--windows` N accepted (every replicate records its N windows).
+pub const MAX_WINDOWS: u64 = 1_000_000;
+/// Memory the kept replicates may take, in bytes (1 GiB).
+pub const MAX_MEMORY: f64 = 1_073_741_824.0;
+/// Smallest α accepted: the Holm and per-look levels divide it further, and the Beta
+/// quantiles of the Clopper–Pearson intervals are unreliable far below 10⁻¹⁰⁰.
+pub const MIN_ALPHA: f64 = 1e-15;
+
+fn count(name: &str, s: &str, max: u64) -> Result<u64> {
+    let n = parse_natural(s).ok().with_context(|| {
+        format!(
+            "{name} = {} must be a natural number (at most {max})",
+            jamcheck::exact::quote_input(s)
+        )
+    })?;
+    match n.to_u64() {
+        Some(v) if v <= max => Ok(v),
+        _ => anyhow::bail!(
+            "{name} = {} is too large: at most {max} is supported",
+            jamcheck::exact::quote_input(s)
+        ),
+    }
 }
 
 /// Run the command: exit 0 when nothing is violated, 1 when something is.
@@ -64,19 +85,28 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
             .map(|n| Scenario::preset(n, allow))
             .collect::<Result<_, _>>()?,
     };
-    let replicates = count("replicates", &args.replicates)?;
+    let replicates = count("replicates", &args.replicates, MAX_REPLICATES)?;
     if replicates == 0 {
         anyhow::bail!("replicates = 0: at least one replicate is needed");
     }
     let alpha: f64 = args
         .alpha
+        .trim()
         .parse()
         .ok()
-        .filter(|a: &f64| *a > 0.0 && *a < 1.0)
-        .with_context(|| format!("alpha = {:?} must be a number in (0, 1)", args.alpha))?;
+        .filter(|a: &f64| (MIN_ALPHA..1.0).contains(a))
+        .with_context(|| {
+            format!(
+                "alpha = {} must be a number in [{MIN_ALPHA:e}, 1)",
+                jamcheck::exact::quote_input(&args.alpha)
+            )
+        })?;
     let windows = match (&args.windows, &args.successes) {
         (Some(n), Some(m)) => {
-            let (n, m) = (count("windows", n)?, count("successes", m)?);
+            let (n, m) = (
+                count("windows", n, MAX_WINDOWS)?,
+                count("successes", m, MAX_WINDOWS)?,
+            );
             if n == 0 || m > n {
                 anyhow::bail!(
                     "windows N = {n}, successes M = {m}: Proposition 3 (PropositionLowerBound) needs N ≥ 1 and M ≤ N"
@@ -86,6 +116,32 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
         }
         _ => None,
     };
+    // Every kept replicate holds, per agent, its window counts and φ̂ bits.
+    for sc in &scenarios {
+        let windows_per_run = match windows {
+            Some((n, _)) => (n + 1) as f64 * sc.n() as f64,
+            None => sc.expected_windows(),
+        };
+        let per_replicate = 256.0 * sc.n() as f64 + windows_per_run + 128.0;
+        if !(replicates as f64 * per_replicate <= MAX_MEMORY) {
+            anyhow::bail!(
+                "replicates = {replicates}: scenario {} keeps about {per_replicate:.3e} bytes per \
+                 replicate ({} agents, {windows_per_run:.3e} windows), above the memory limit of \
+                 1 GiB; at most {} replicates here",
+                sc.name(),
+                sc.n(),
+                (MAX_MEMORY / per_replicate).floor()
+            );
+        }
+        if args.windows.is_none() && !(sc.expected_windows() <= 2e7) {
+            anyhow::bail!(
+                "scenario {}: a run has about {:.3e} Δ̂-windows (Σᵢ horizon/Δ̂ⁱ), above the \
+                 limit 2e7; shorten run.horizon",
+                sc.name(),
+                sc.expected_windows(),
+            );
+        }
+    }
     if args.threads == Some(0) {
         anyhow::bail!("threads = 0: at least one thread is needed");
     }
@@ -99,9 +155,9 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
     };
     let report = check_suite_with(&scenarios, &cfg, &Bars::on_stderr(args.json))?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+        crate::outln!("{}", serde_json::to_string_pretty(&report.to_json())?)?;
     } else {
-        print!("{}", report.to_human());
+        crate::out!("{}", report.to_human())?;
     }
     Ok(if report.any_violated() {
         ExitCode::from(1)

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 mod bounds;
 mod check;
 mod export;
+mod out;
 mod progress;
 mod reproduce;
 mod simulate;
@@ -44,8 +45,8 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    // Last line of defence: inputs are validated before any computation, but should an
-    // internal limit still be hit, report it as an error (exit 2) instead of a crash.
+    // Last line of defence: inputs are validated before any computation, so a panic is a bug
+    // of jamcheck, reported as such (exit 2) instead of a crash.
     std::panic::set_hook(Box::new(|info| {
         let what = info
             .payload()
@@ -53,9 +54,11 @@ fn main() -> ExitCode {
             .map(|s| s.to_string())
             .or_else(|| info.payload().downcast_ref::<String>().cloned())
             .unwrap_or_else(|| "unknown".into());
-        eprintln!(
-            "error: internal limit reached ({what}); the input is outside the supported range"
-        );
+        let place = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        eprintln!("error: internal error, please report: {what}{place}");
     }));
     let result = std::panic::catch_unwind(move || match cli.command {
         Command::Bounds(args) => bounds::run(args),
@@ -69,6 +72,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        // The reader of standard output went away (`jamcheck … | head`): end quietly.
+        Err(e) if out::is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::from(2)

@@ -9,13 +9,16 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+/// Largest `--runs` accepted (Table 1 keeps about 64 bytes per run and cell).
+pub const MAX_RUNS: u64 = 1_000_000;
+
 /// Arguments of `jamcheck reproduce`.
 #[derive(Args, Debug)]
 pub struct ReproduceArgs {
     /// Which experiment: table1, fig5, fig6, fig7, hold, baseline or all.
     #[arg(default_value = "all")]
     experiment: String,
-    /// Monte Carlo runs per Table 1 cell (fig7 and hold use min(runs, 10) seeds).
+    /// Monte Carlo runs per Table 1 cell, 1 to 10^6 (fig7 and hold use min(runs, 10) seeds).
     #[arg(long, default_value_t = 50)]
     runs: u64,
     /// First seed S (replicate r uses S + r).
@@ -39,8 +42,11 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     } else {
         vec![args.experiment.parse()?]
     };
-    if args.runs == 0 {
-        anyhow::bail!("--runs must be at least 1");
+    if args.runs == 0 || args.runs > MAX_RUNS {
+        anyhow::bail!(
+            "--runs {}: must be between 1 and {MAX_RUNS} (Table 1 keeps every run of its cells)",
+            args.runs
+        );
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
@@ -76,17 +82,17 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         if args.json {
             all.insert(exp.name().into(), summary);
         } else {
-            println!("{}", out.text);
-            println!("  wrote {} ({secs:.1} s)\n", written.join(", "));
+            crate::outln!("{}", out.text)?;
+            crate::outln!("  wrote {} ({secs:.1} s)\n", written.join(", "))?;
         }
     }
     if args.json {
-        println!(
+        crate::outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::Value::Object(all))?
-        );
+        )?;
     } else {
-        println!("total {:.1} s", start.elapsed().as_secs_f64());
+        crate::outln!("total {:.1} s", start.elapsed().as_secs_f64())?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -11,7 +11,7 @@ use jamcheck::scenario::{run_exact, run_f64};
 use jamcheck::sim::{Claim, Outcome, RunOptions, Trace};
 use num_rational::BigRational;
 use rayon::prelude::*;
-use serde_json::{json, Value};
+use serde_json::Value;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -31,13 +31,15 @@ pub struct SimulateArgs {
     /// First seed (default: the scenario's run.seed).
     #[arg(long)]
     seed: Option<u64>,
-    /// Number of runs, with seeds S, S+1, ….
+    /// Number of runs, with seeds S, S+1, … (1 to 10^9; results are printed as they finish, in
+    /// seed order).
     #[arg(long, default_value_t = 1)]
     runs: u64,
     /// Print JSON.
     #[arg(long)]
     json: bool,
-    /// Write the first run's states, inputs and attack intervals as CSV.
+    /// Write the first run's states, inputs and attack intervals as CSV (refused when a run
+    /// makes more than 5·10^6 attempts Σᵢ horizon/Δⁱ).
     #[arg(long, value_name = "FILE.csv")]
     trace: Option<PathBuf>,
     /// Run scenarios that break a hypothesis of the paper (the runs are marked as such).
@@ -48,13 +50,24 @@ pub struct SimulateArgs {
     horizon: Option<String>,
     /// Also record φ̂ per Δ̂-window (eq:phi_hat_def) and report its summary; attempts and the
     /// attack are then simulated up to the horizon even after settling, so that every window is
-    /// complete (the counts still stop at t_settle).
+    /// complete (the counts still stop at t_settle). Refused past 2·10^7 windows Σᵢ horizon/Δ̂ⁱ.
     #[arg(long)]
     windows: bool,
     /// Compute in exact rationals instead of f64 (slow; the same attempt times).
     #[arg(long)]
     exact: bool,
 }
+
+/// Largest `--runs` accepted (runs are streamed: memory does not grow with it).
+pub const MAX_RUNS: u64 = 1_000_000_000;
+/// Largest expected number of attempts Σᵢ horizon/Δⁱ of a run recorded with `--trace` (the
+/// trace is held in memory before it is written: about 100 bytes per attempt).
+pub const MAX_TRACE_ATTEMPTS: f64 = 5e6;
+/// Largest expected number of windows Σᵢ horizon/Δ̂ⁱ of a run recorded with `--windows`
+/// (about 10 bytes per window and agent, per run in flight).
+pub const MAX_RECORDED_WINDOWS: f64 = 2e7;
+/// Runs simulated in parallel before their results are printed (in seed order).
+const CHUNK: u64 = 1024;
 
 struct RunReport {
     seed: u64,
@@ -65,6 +78,8 @@ struct RunReport {
     attempts: u64,
     successes: u64,
     summary_of_violations: String,
+    /// Per agent (γⁱ, completed windows, windows with φ̂ = 1), with `--windows`.
+    windows: Option<Vec<(u64, u64, u64)>>,
 }
 
 fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
@@ -83,7 +98,76 @@ fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
         attempts: o.attempts.iter().sum(),
         successes: o.successes.iter().sum(),
         summary_of_violations,
+        windows: o.windows.as_ref().map(|w| {
+            w.gamma
+                .iter()
+                .zip(&w.phi_hat)
+                .map(|(g, b)| (*g, b.len() as u64, b.count_ones() as u64))
+                .collect()
+        }),
     }
+}
+
+/// `text` with every line but the first indented by `pad` spaces (to nest pretty JSON).
+fn nest(text: &str, pad: usize, first: bool) -> String {
+    let indent = " ".repeat(pad);
+    text.lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k == 0 && !first {
+                l.to_string()
+            } else {
+                format!("{indent}{l}")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// What the text summary needs of all runs (kept online: memory does not grow with --runs).
+#[derive(Default)]
+struct Totals {
+    runs: u64,
+    reached: u64,
+    sum_t_c: f64,
+    violations: u64,
+    /// Per agent (γⁱ, windows, φ̂ = 1).
+    windows: Vec<(u64, u64, u64)>,
+}
+
+impl Totals {
+    fn add(&mut self, r: &RunReport) {
+        self.runs += 1;
+        if let Some(t) = r.t_c {
+            self.reached += 1;
+            self.sum_t_c += t;
+        }
+        self.violations += r.violations;
+        if let Some(w) = &r.windows {
+            if self.windows.is_empty() {
+                self.windows = w.iter().map(|(g, _, _)| (*g, 0, 0)).collect();
+            }
+            for (t, (_, n, ones)) in self.windows.iter_mut().zip(w) {
+                t.1 += n;
+                t.2 += ones;
+            }
+        }
+    }
+}
+
+fn phi_summary(w: &[(u64, u64, u64)]) -> String {
+    w.iter()
+        .enumerate()
+        .map(|(i, (g, n, ones))| {
+            let f = if *n == 0 {
+                "n/a".to_string()
+            } else {
+                format!("{:.4}", *ones as f64 / *n as f64)
+            };
+            format!("agent {} (γ = {g}): {ones}/{n} = {f}", i + 1)
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
 }
 
 /// Run the command.
@@ -91,17 +175,18 @@ fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
 /// # Errors
 /// Bad scenarios or options (the message names the key or parameter), unwritable traces.
 pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
+    if args.runs == 0 || args.runs > MAX_RUNS {
+        anyhow::bail!("--runs {}: must be between 1 and {MAX_RUNS}", args.runs);
+    }
     let scenario = match (&args.scenario, &args.preset) {
         (Some(p), _) => Scenario::from_file(p, args.allow_outside_hypotheses)?,
         (None, Some(name)) => Scenario::preset(name, args.allow_outside_hypotheses)?,
         (None, None) => anyhow::bail!("give --scenario FILE or --preset NAME"),
     };
-    if args.runs == 0 {
-        anyhow::bail!("--runs must be at least 1");
-    }
     let scenario = match &args.horizon {
         Some(h) => {
-            let r = parse_rational(h).map_err(|e| anyhow::anyhow!("--horizon {h:?}: {e}"))?;
+            let r =
+                parse_rational(h).map_err(|e| anyhow::anyhow!("--horizon {}: {e}", quote(h)))?;
             if r <= BigRational::from_integer(0.into()) {
                 anyhow::bail!("--horizon must be > 0");
             }
@@ -109,6 +194,25 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
         None => scenario,
     };
+    if args.trace.is_some() {
+        let est = scenario.expected_attempts();
+        if !(est <= MAX_TRACE_ATTEMPTS) {
+            anyhow::bail!(
+                "--trace: a run of this scenario makes about {est:.3e} attempts (Σᵢ horizon/Δⁱ), \
+                 above the trace limit {MAX_TRACE_ATTEMPTS:.0e}; shorten the horizon (--horizon)"
+            );
+        }
+    }
+    if args.windows {
+        let est = scenario.expected_windows();
+        if !(est <= MAX_RECORDED_WINDOWS) {
+            anyhow::bail!(
+                "--windows: a run of this scenario has about {est:.3e} Δ̂-windows \
+                 (Σᵢ horizon/Δ̂ⁱ), above the limit {MAX_RECORDED_WINDOWS:.0e}; shorten the \
+                 horizon (--horizon)"
+            );
+        }
+    }
     let first = args.seed.unwrap_or(scenario.seed());
     let outside = scenario.outside_hypotheses();
     let cfg = |trace: bool| RunOptions {
@@ -117,95 +221,116 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         trace,
         ..RunOptions::default()
     };
-    let seeds: Vec<u64> = (0..args.runs).map(|k| first.wrapping_add(k)).collect();
-    let mut trace_text = None;
-    let reports: Vec<RunReport> = seeds
-        .par_iter()
-        .enumerate()
-        .map(|(k, &seed)| {
-            let want_trace = k == 0 && args.trace.is_some();
-            if args.exact {
-                let o = run_exact(&scenario, seed, &cfg(want_trace));
-                (
-                    report(seed, &o, outside),
-                    want_trace.then(|| o.trace.as_ref().map(Trace::to_csv).unwrap_or_default()),
-                )
-            } else {
-                let o = run_f64(&scenario, seed, &cfg(want_trace));
-                (
-                    report(seed, &o, outside),
-                    want_trace.then(|| o.trace.as_ref().map(Trace::to_csv).unwrap_or_default()),
-                )
-            }
-        })
-        .collect::<Vec<_>>()
-        .into_iter()
-        .map(|(r, t)| {
-            if t.is_some() {
-                trace_text = t;
-            }
-            r
-        })
-        .collect();
-    if let (Some(path), Some(text)) = (&args.trace, &trace_text) {
-        jamcheck::output::write_atomic(path, text.as_bytes())
-            .with_context(|| format!("cannot write trace {}", path.display()))?;
-    }
-    let total_violations: u64 = reports.iter().map(|r| r.violations).sum();
-    if args.json {
-        let out = json!({
-            "scenario": scenario.to_json(),
-            "runs": reports.iter().map(|r| r.json.clone()).collect::<Vec<_>>(),
-        });
-        println!("{}", serde_json::to_string_pretty(&out)?);
-    } else {
-        let fmt = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.4}"));
-        println!(
-            "scenario {} (n = {}, attack {}){}",
-            scenario.name(),
-            scenario.n(),
-            scenario.attack().kind(),
-            if outside {
-                ", OUTSIDE the paper's hypotheses"
-            } else {
-                ""
-            }
-        );
-        for r in &reports {
-            println!(
-                "  seed {}: t_C = {}, t_settle = {}, attempts {} (successes {}), violations: {}",
-                r.seed,
-                fmt(r.t_c),
-                fmt(r.t_settle),
-                r.attempts,
-                r.successes,
-                if r.violations == 0 {
-                    "none".to_string()
-                } else {
-                    r.summary_of_violations.clone()
-                }
-            );
-        }
-        let reached: Vec<f64> = reports.iter().filter_map(|r| r.t_c).collect();
-        let mean = if reached.is_empty() {
-            None
+    let one = |k: u64| -> (RunReport, Option<String>) {
+        let seed = first.wrapping_add(k);
+        let want_trace = k == 0 && args.trace.is_some();
+        if args.exact {
+            let o = run_exact(&scenario, seed, &cfg(want_trace));
+            (
+                report(seed, &o, outside),
+                want_trace.then(|| o.trace.as_ref().map(Trace::to_csv).unwrap_or_default()),
+            )
         } else {
-            Some(reached.iter().sum::<f64>() / reached.len() as f64)
-        };
-        println!(
+            let o = run_f64(&scenario, seed, &cfg(want_trace));
+            (
+                report(seed, &o, outside),
+                want_trace.then(|| o.trace.as_ref().map(Trace::to_csv).unwrap_or_default()),
+            )
+        }
+    };
+    let fmt = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.4}"));
+    let mut totals = Totals::default();
+    let mut done = 0u64;
+    while done < args.runs {
+        let end = done.saturating_add(CHUNK).min(args.runs);
+        let chunk: Vec<(RunReport, Option<String>)> =
+            (done..end).into_par_iter().map(one).collect();
+        for (r, t) in chunk {
+            if let (Some(path), Some(text)) = (&args.trace, &t) {
+                jamcheck::output::write_atomic(path, text.as_bytes())
+                    .with_context(|| format!("cannot write trace {}", path.display()))?;
+            }
+            if r.seed == first && done == 0 {
+                if args.json {
+                    crate::out!("{{\n  \"runs\": [\n")?;
+                } else {
+                    crate::outln!(
+                        "scenario {} (n = {}, attack {}){}",
+                        scenario.name(),
+                        scenario.n(),
+                        scenario.attack().kind(),
+                        if outside {
+                            ", OUTSIDE the paper's hypotheses"
+                        } else {
+                            ""
+                        }
+                    )?;
+                }
+            }
+            if args.json {
+                let sep = if totals.runs == 0 { "" } else { ",\n" };
+                crate::out!(
+                    "{sep}{}",
+                    nest(&serde_json::to_string_pretty(&r.json)?, 4, true)
+                )?;
+            } else {
+                crate::outln!(
+                    "  seed {}: t_C = {}, t_settle = {}, attempts {} (successes {}), violations: {}",
+                    r.seed,
+                    fmt(r.t_c),
+                    fmt(r.t_settle),
+                    r.attempts,
+                    r.successes,
+                    if r.violations == 0 {
+                        "none".to_string()
+                    } else {
+                        r.summary_of_violations.clone()
+                    }
+                )?;
+                if let Some(w) = &r.windows {
+                    crate::outln!("    φ̂ = 1 windows: {}", phi_summary(w))?;
+                }
+            }
+            totals.add(&r);
+        }
+        done = end;
+    }
+    if args.json {
+        crate::outln!(
+            "\n  ],\n  \"scenario\": {}\n}}",
+            nest(
+                &serde_json::to_string_pretty(&scenario.to_json())?,
+                2,
+                false
+            )
+        )?;
+    } else {
+        let mean = (totals.reached > 0).then(|| totals.sum_t_c / totals.reached as f64);
+        crate::outln!(
             "total: {} runs, {} reached consensus (mean t_C = {}), {} violations",
-            reports.len(),
-            reached.len(),
+            totals.runs,
+            totals.reached,
             fmt(mean),
-            total_violations
-        );
+            totals.violations
+        )?;
+        if !totals.windows.is_empty() {
+            crate::outln!(
+                "φ̂ over all runs (eq:phi_hat_def; Lemma 2 bounds P[φ̂ = 1] below by 2q^γ): {}",
+                phi_summary(&totals.windows)
+            )?;
+        }
         if let Some(p) = &args.trace {
-            println!("trace of seed {} written to {}", first, p.display());
+            crate::outln!("trace of seed {} written to {}", first, p.display())?;
         }
     }
-    Ok(if total_violations > 0 {
+    Ok(if totals.violations > 0 {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// At most 80 characters of a user's input, for messages.
+fn quote(s: &str) -> String {
+    jamcheck::exact::quote_input(s)
 }

@@ -1,0 +1,43 @@
+//! Standard output that reports its errors instead of panicking (`println!` panics on a full
+//! disk or a closed pipe): every command prints through [`print`].
+use std::io::Write;
+
+/// A failed write to standard output (the OS's message is kept).
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write to standard output")]
+pub struct StdoutError(#[source] pub std::io::Error);
+
+/// Write `text` to standard output and flush it.
+///
+/// # Errors
+/// [`StdoutError`] with the system's error (ENOSPC, EPIPE, …).
+pub fn print(text: &str) -> Result<(), StdoutError> {
+    let mut lock = std::io::stdout().lock();
+    lock.write_all(text.as_bytes())
+        .and_then(|()| lock.flush())
+        .map_err(StdoutError)
+}
+
+/// Whether `e` is a closed standard output pipe (the reader went away): not an error.
+pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<StdoutError>()
+            .is_some_and(|s| s.0.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// `println!` through [`print`], returning its error.
+#[macro_export]
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::out::print(&format!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` through [`print`], returning its error.
+#[macro_export]
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::out::print(&format!($($arg)*))
+    };
+}
