@@ -33,6 +33,8 @@ pub const MAX_SUCCESSES: u64 = 1_000_000;
 /// Largest M accepted by the horizon inversion ([`horizon`]): every bisection step sums M
 /// terms at up to 512 bits (≈ 5 s in all at M = 10⁴ in a release build, 280 s at M = 10⁶).
 pub const MAX_HORIZON_SUCCESSES: u64 = 10_000;
+/// The confidence c of [`horizon`] must satisfy 1 − c ≥ 10^−MAX_CONFIDENCE_NINES.
+pub const MAX_CONFIDENCE_NINES: usize = 100;
 /// Largest M for which tails are computed exactly.
 const MAX_EXACT_SUCCESSES: u64 = 10_000;
 
@@ -128,6 +130,22 @@ pub fn horizon(
             requirement: "must be in (0, 1)".into(),
         });
     }
+    // Near 1 the tails cannot be told from c at the working precision (512 bits at most).
+    let gap = BigRational::one() - c;
+    let min_gap = BigRational::new(
+        BigInt::one(),
+        num_traits::pow(BigInt::from(10u32), MAX_CONFIDENCE_NINES),
+    );
+    if gap < min_gap {
+        return Err(ParamError::Hypothesis {
+            name: "confidence".into(),
+            value: format!("1 − {}", crate::params::short_rational(&gap)),
+            requirement: format!(
+                "is too close to 1: at most 1 − 10^-{MAX_CONFIDENCE_NINES} is supported (the \
+                 tails are compared with c at up to 512 bits)"
+            ),
+        });
+    }
     if m > MAX_HORIZON_SUCCESSES {
         return Err(ParamError::Inconsistent {
             name: "successes".into(),
@@ -182,7 +200,9 @@ pub fn horizon(
     let limit = 1i64 << 60;
     let too_far = || ParamError::Inconsistent {
         name: "confidence".into(),
-        message: "the horizon exceeds 2^(2^60) windows".into(),
+        message: "the horizon search found no N ≤ 2^(2^60) windows whose tail certainly \
+                  reaches c"
+            .into(),
     };
     let mut k = guess;
     let mut step = 1i64;

@@ -97,3 +97,103 @@ pub fn preset_text(name: &str) -> String {
         .1
         .to_string()
 }
+
+/// What a run of the binary under a deadline gave: its output, or `None` when it had to be
+/// killed (a hang).
+pub struct Timed {
+    pub output: Option<Output>,
+    pub seconds: f64,
+}
+
+/// Run `jamcheck args` and kill it after `limit` seconds.
+pub fn jamcheck_timed(args: &[&str], limit: f64) -> Timed {
+    use std::io::Read;
+    use std::process::Stdio;
+    let start = std::time::Instant::now();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_jamcheck"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run jamcheck");
+    // Drain the pipes on threads so that a chatty child cannot block on a full pipe.
+    let mut out = child.stdout.take().expect("stdout");
+    let mut err = child.stderr.take().expect("stderr");
+    let t_out = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        let _ = out.read_to_end(&mut v);
+        v
+    });
+    let t_err = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        let _ = err.read_to_end(&mut v);
+        v
+    });
+    loop {
+        if let Some(status) = child.try_wait().expect("wait") {
+            let stdout = t_out.join().unwrap_or_default();
+            let stderr = t_err.join().unwrap_or_default();
+            return Timed {
+                output: Some(Output {
+                    status,
+                    stdout,
+                    stderr,
+                }),
+                seconds: start.elapsed().as_secs_f64(),
+            };
+        }
+        if start.elapsed().as_secs_f64() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Timed {
+                output: None,
+                seconds: start.elapsed().as_secs_f64(),
+            };
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+/// A fresh scratch directory for one test.
+pub fn scratch(tag: &str) -> std::path::PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let d = std::env::temp_dir().join(format!(
+        "jamcheck-{tag}-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch dir");
+    d
+}
+
+/// A scenario file with `text` in a scratch directory.
+pub fn scenario_file(tag: &str, text: &str) -> std::path::PathBuf {
+    let p = scratch(tag).join("s.toml");
+    std::fs::write(&p, text).expect("write scenario");
+    p
+}
+
+/// The checks every run on hostile input must pass: it ended (no hang), with status 0, 1 or
+/// 2 (no signal: no abort, no out-of-memory kill), without a panic, and its error message
+/// quotes no long piece of the input.
+pub fn assert_clean(args: &[&str], t: &Timed, limit: f64) {
+    let Some(o) = &t.output else {
+        panic!("hang: jamcheck {args:?} still running after {limit} s");
+    };
+    let err = stderr(o);
+    assert!(
+        matches!(o.status.code(), Some(0..=2)),
+        "jamcheck {args:?}: status {:?}, stderr {err}",
+        o.status
+    );
+    assert!(
+        !err.contains("internal error") && !err.contains("panicked"),
+        "jamcheck {args:?}: {err}"
+    );
+    if o.status.code() == Some(2) {
+        assert!(err.starts_with("error: "), "jamcheck {args:?}: {err}");
+        assert!(err.len() < 1500, "jamcheck {args:?}: message of {} bytes", err.len());
+    }
+}
