@@ -33,7 +33,13 @@ fn paper_aware_with(from: &str, to: &str) -> String {
 
 #[test]
 fn trace_to_dev_null_writes_through_and_keeps_the_device() {
-    let o = jamcheck(&["simulate", "--preset", "paper-aware", "--trace", "/dev/null"]);
+    let o = jamcheck(&[
+        "simulate",
+        "--preset",
+        "paper-aware",
+        "--trace",
+        "/dev/null",
+    ]);
     assert_eq!(code(&o), Some(0), "{}", stderr(&o));
     let m = std::fs::symlink_metadata("/dev/null").unwrap();
     assert!(m.file_type().is_char_device(), "/dev/null was replaced");
@@ -42,7 +48,13 @@ fn trace_to_dev_null_writes_through_and_keeps_the_device() {
 #[test]
 fn trace_to_dev_full_is_an_error_with_the_os_message() {
     let err = refused(
-        &["simulate", "--preset", "paper-aware", "--trace", "/dev/full"],
+        &[
+            "simulate",
+            "--preset",
+            "paper-aware",
+            "--trace",
+            "/dev/full",
+        ],
         &["/dev/full", "No space left on device"],
     );
     assert!(!err.contains("outside the supported range"), "{err}");
@@ -70,7 +82,11 @@ fn trace_through_a_symlink_replaces_the_target_and_keeps_the_link() {
         .file_type()
         .is_symlink());
     let text = std::fs::read_to_string(&target).unwrap();
-    assert!(text.starts_with("record,t,agent,x,u,end\n"), "{}", &text[..20]);
+    assert!(
+        text.starts_with("record,t,agent,x,u,end\n"),
+        "{}",
+        &text[..20]
+    );
     // A dangling link gets its target created.
     let dangling = d.join("dangling.csv");
     std::os::unix::fs::symlink("new.csv", &dangling).unwrap();
@@ -168,7 +184,13 @@ fn a_closed_stdout_pipe_ends_quietly() {
 #[test]
 fn huge_run_counts_are_refused_with_their_limit() {
     refused(
-        &["simulate", "--preset", "paper-aware", "--runs", "1000000000000"],
+        &[
+            "simulate",
+            "--preset",
+            "paper-aware",
+            "--runs",
+            "1000000000000",
+        ],
         &["--runs", "1000000000"],
     );
     refused(
@@ -251,7 +273,8 @@ fn long_traces_and_window_records_are_refused_with_their_limit() {
 
 #[test]
 fn a_random_attack_of_frequency_1e12_is_refused() {
-    let text = preset_text("paper-deterministic").replace("frequency = \"1587\"", "frequency = \"1e12\"");
+    let text =
+        preset_text("paper-deterministic").replace("frequency = \"1587\"", "frequency = \"1e12\"");
     let p = scenario_file("freq", &text);
     refused(
         &["simulate", "--scenario", p.to_str().unwrap()],
@@ -288,7 +311,15 @@ fn a_tiny_alpha_is_refused_up_front() {
 #[test]
 fn seeds_near_the_end_of_u64_do_not_overflow() {
     let max = u64::MAX.to_string();
-    let o = jamcheck(&["simulate", "--preset", "paper-aware", "--seed", &max, "--runs", "2"]);
+    let o = jamcheck(&[
+        "simulate",
+        "--preset",
+        "paper-aware",
+        "--seed",
+        &max,
+        "--runs",
+        "2",
+    ]);
     assert_eq!(code(&o), Some(0), "{}", stderr(&o));
     let d = scratch("seed");
     let o = jamcheck(&[
@@ -370,11 +401,17 @@ fn states_beyond_f64_are_refused_at_input() {
 #[test]
 fn long_inputs_are_quoted_short() {
     let long = "1".repeat(100_000);
-    let err = refused(&["bounds", "--kappa", &long], &["kappa", "100000 characters"]);
+    let err = refused(
+        &["bounds", "--kappa", &long],
+        &["kappa", "100000 characters"],
+    );
     assert!(err.len() < 400, "{} bytes", err.len());
     let text = paper_aware_with("epsilon = \"0.02\"", &format!("epsilon = \"{long}x\""));
     let p = scenario_file("long", &text);
-    let err = refused(&["simulate", "--scenario", p.to_str().unwrap()], &["epsilon"]);
+    let err = refused(
+        &["simulate", "--scenario", p.to_str().unwrap()],
+        &["epsilon"],
+    );
     assert!(err.len() < 400, "{} bytes", err.len());
 }
 
@@ -390,7 +427,10 @@ fn typos_get_a_did_you_mean() {
         &["simulate", "--scenario", p.to_str().unwrap()],
         &["protocol.epsilon", "did you mean"],
     );
-    let p = scenario_file("typo3", &paper_aware_with("seed = 1", "seed = 1\nhorizn = 3"));
+    let p = scenario_file(
+        "typo3",
+        &paper_aware_with("seed = 1", "seed = 1\nhorizn = 3"),
+    );
     refused(
         &["simulate", "--scenario", p.to_str().unwrap()],
         &["run.horizn: unknown key; did you mean run.horizon?"],
@@ -426,7 +466,14 @@ fn an_edge_beyond_initial_x_is_blamed_on_the_edge() {
 
 #[test]
 fn simulate_windows_prints_its_summary_in_text_mode() {
-    let o = jamcheck(&["simulate", "--preset", "paper-aware", "--windows", "--runs", "2"]);
+    let o = jamcheck(&[
+        "simulate",
+        "--preset",
+        "paper-aware",
+        "--windows",
+        "--runs",
+        "2",
+    ]);
     assert_eq!(code(&o), Some(0), "{}", stderr(&o));
     let out = stdout(&o);
     assert!(out.contains("φ̂ = 1 windows: agent 1 (γ = "), "{out}");
@@ -448,7 +495,16 @@ fn labels_stay_short_for_huge_arguments() {
 
 #[test]
 fn simulate_json_streams_the_same_document() {
-    let o = jamcheck(&["simulate", "--preset", "paper-aware", "--seed", "1", "--runs", "3", "--json"]);
+    let o = jamcheck(&[
+        "simulate",
+        "--preset",
+        "paper-aware",
+        "--seed",
+        "1",
+        "--runs",
+        "3",
+        "--json",
+    ]);
     assert_eq!(code(&o), Some(0), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["runs"].as_array().unwrap().len(), 3);
@@ -456,7 +512,14 @@ fn simulate_json_streams_the_same_document() {
     // The streamed document holds what single runs give.
     for k in 0..3u64 {
         let seed = (k + 1).to_string();
-        let one = jamcheck(&["simulate", "--preset", "paper-aware", "--seed", &seed, "--json"]);
+        let one = jamcheck(&[
+            "simulate",
+            "--preset",
+            "paper-aware",
+            "--seed",
+            &seed,
+            "--json",
+        ]);
         let w: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
         assert_eq!(v["runs"][k as usize], w["runs"][0]);
         assert_eq!(v["scenario"], w["scenario"]);

@@ -9,7 +9,9 @@
 //!
 //! Inputs are bounded so that no string can make us allocate without limit: at most
 //! [`MAX_DIGITS`] digits in a literal and a decimal exponent of magnitude at most
-//! [`MAX_EXPONENT`].
+//! [`MAX_EXPONENT`]; the value of a literal has at most [`MAX_DIGITS`] digits in its numerator
+//! and in its denominator (so `1e4095` is accepted and `1e4096` is not), which makes every
+//! accepted literal readable again from its `p/q` form.
 
 use num_bigint::BigInt;
 use num_rational::BigRational;
@@ -206,6 +208,14 @@ fn parse_literal(s: &str, whole: &str) -> Result<BigRational, ParseNumberError> 
     if exp.abs() > MAX_EXPONENT || exp10.abs() > MAX_EXPONENT + MAX_DIGITS as i64 {
         return Err(ParseNumberError::TooLong);
     }
+    // The value itself keeps within MAX_DIGITS digits on each side of its fraction, so that
+    // what is accepted in one notation is accepted written out as p/q (`rational_string`).
+    if !significant.is_empty()
+        && (significant.len() as i64 + exp10.max(0) > MAX_DIGITS as i64
+            || 1 - exp10.min(0) > MAX_DIGITS as i64)
+    {
+        return Err(ParseNumberError::TooLong);
+    }
     let mant: BigInt = if significant.is_empty() {
         BigInt::zero()
     } else {
@@ -268,6 +278,10 @@ mod tests {
             parse_rational("1e999999999"),
             Err(ParseNumberError::TooLong)
         );
+        assert!(parse_rational("1e4095").is_ok());
+        assert_eq!(parse_rational("1e4096"), Err(ParseNumberError::TooLong));
+        assert!(parse_rational("1e-4095").is_ok());
+        assert_eq!(parse_rational("1e-4096"), Err(ParseNumberError::TooLong));
         assert_eq!(
             parse_rational(&"9".repeat(MAX_DIGITS + 1)),
             Err(ParseNumberError::TooLong)

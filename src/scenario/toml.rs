@@ -18,11 +18,26 @@ use toml::Value;
 pub(super) fn read(text: &str, base: Option<&Path>) -> Result<Parts, ScenarioError> {
     let table: toml::Table = text
         .parse()
-        .map_err(|e: toml::de::Error| ScenarioError::Toml(e.to_string().trim().to_string()))?;
+        .map_err(|e: toml::de::Error| ScenarioError::Toml(short_lines(e.to_string().trim())))?;
     let mut r = Reader {
         base: base.map(Path::to_path_buf),
     };
     r.scenario(table)
+}
+
+/// The parser's message with every line cut to [`QUOTE_CHARS`] characters (it quotes the
+/// offending line of the file, which may be 100 kB long).
+fn short_lines(msg: &str) -> String {
+    msg.lines()
+        .map(|l| {
+            if l.chars().count() <= QUOTE_CHARS {
+                l.to_string()
+            } else {
+                format!("{}…", l.chars().take(QUOTE_CHARS).collect::<String>())
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The TOML form of a number: its shortest decimal representation.

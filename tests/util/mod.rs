@@ -194,6 +194,10 @@ pub fn assert_clean(args: &[&str], t: &Timed, limit: f64) {
     );
     if o.status.code() == Some(2) {
         assert!(err.starts_with("error: "), "jamcheck {args:?}: {err}");
-        assert!(err.len() < 1500, "jamcheck {args:?}: message of {} bytes", err.len());
+        assert!(
+            err.len() < 1500,
+            "jamcheck {args:?}: message of {} bytes",
+            err.len()
+        );
     }
 }

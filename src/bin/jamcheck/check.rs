@@ -4,6 +4,7 @@ use anyhow::{Context, Result};
 use jamcheck::check::{check_suite_with, CheckConfig, DEFAULT_SUITE};
 use jamcheck::exact::parse_natural;
 use jamcheck::scenario::Scenario;
+use num_rational::BigRational;
 use num_traits::ToPrimitive;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -54,6 +55,8 @@ pub const MAX_REPLICATES: u64 = 10_000_000;
 pub const MAX_WINDOWS: u64 = 1_000_000;
 /// Memory the kept replicates may take, in bytes (1 GiB).
 pub const MAX_MEMORY: f64 = 1_073_741_824.0;
+/// Largest expected number of attempts of one replicate (Σᵢ horizon/Δⁱ).
+pub const MAX_ATTEMPTS: f64 = 1e10;
 /// Smallest α accepted: the Holm and per-look levels divide it further, and the Beta
 /// quantiles of the Clopper–Pearson intervals are unreliable far below 10⁻¹⁰⁰.
 pub const MIN_ALPHA: f64 = 1e-15;
@@ -118,6 +121,35 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
     };
     // Every kept replicate holds, per agent, its window counts and φ̂ bits.
     for sc in &scenarios {
+        // With N windows the runs are extended to (N + 1)·max Δ̂ⁱ (as `check` does): that
+        // scenario must pass every check too, and its attempts are what a replicate costs.
+        let mut attempts = sc.expected_attempts();
+        if let Some((n, _)) = windows {
+            let max_hat = sc
+                .deltas()
+                .iter()
+                .zip(sc.gammas())
+                .map(|(d, g)| d * BigRational::from_integer(g.into()))
+                .max();
+            if let Some(h) = max_hat.map(|m| m * BigRational::from_integer((n + 1).into())) {
+                if h > *sc.horizon() {
+                    let ext = sc.with_horizon(h).with_context(|| {
+                        format!(
+                            "--windows {n}: scenario {} run over N + 1 windows",
+                            sc.name()
+                        )
+                    })?;
+                    attempts = ext.expected_attempts();
+                }
+            }
+        }
+        if !(attempts <= MAX_ATTEMPTS) {
+            anyhow::bail!(
+                "scenario {}: a replicate makes about {attempts:.3e} attempts (Σᵢ horizon/Δⁱ), \
+                 above the limit {MAX_ATTEMPTS:.0e} per run",
+                sc.name()
+            );
+        }
         let windows_per_run = match windows {
             Some((n, _)) => (n + 1) as f64 * sc.n() as f64,
             None => sc.expected_windows(),

@@ -60,6 +60,9 @@ pub struct SimulateArgs {
 
 /// Largest `--runs` accepted (runs are streamed: memory does not grow with it).
 pub const MAX_RUNS: u64 = 1_000_000_000;
+/// Largest expected number of attempts Σᵢ horizon/Δⁱ of one run (a run is simulated event by
+/// event: 10¹⁰ attempts take hours).
+pub const MAX_ATTEMPTS: f64 = 1e10;
 /// Largest expected number of attempts Σᵢ horizon/Δⁱ of a run recorded with `--trace` (the
 /// trace is held in memory before it is written: about 100 bytes per attempt).
 pub const MAX_TRACE_ATTEMPTS: f64 = 5e6;
@@ -194,8 +197,14 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
         None => scenario,
     };
+    let est = scenario.expected_attempts();
+    if !(est <= MAX_ATTEMPTS) {
+        anyhow::bail!(
+            "a run of this scenario makes about {est:.3e} attempts (Σᵢ horizon/Δⁱ), above the \
+             limit {MAX_ATTEMPTS:.0e} per run; shorten the horizon (--horizon) or lengthen Δ"
+        );
+    }
     if args.trace.is_some() {
-        let est = scenario.expected_attempts();
         if !(est <= MAX_TRACE_ATTEMPTS) {
             anyhow::bail!(
                 "--trace: a run of this scenario makes about {est:.3e} attempts (Σᵢ horizon/Δⁱ), \
