@@ -250,19 +250,25 @@ fn long_traces_and_window_records_are_refused_with_their_limit() {
             "--preset",
             "paper-aware",
             "--horizon",
-            "1e9",
+            "1e4",
             "--trace",
             "/dev/null",
         ],
         &["--trace", "5e6", "--horizon"],
     );
+    // Without an attack γ = 1: one window per attempt, 6·10⁷ of them.
+    let text = paper_aware_with(
+        "kind = \"aware\"\nkappa = \"0.2\"\nrho = \"0.8\"",
+        "kind = \"none\"",
+    );
+    let p = scenario_file("windows", &text);
     refused(
         &[
             "simulate",
-            "--preset",
-            "paper-aware",
+            "--scenario",
+            p.to_str().unwrap(),
             "--horizon",
-            "1e12",
+            "1e4",
             "--windows",
         ],
         &["--windows", "2e7"],
@@ -524,4 +530,30 @@ fn simulate_json_streams_the_same_document() {
         assert_eq!(v["runs"][k as usize], w["runs"][0]);
         assert_eq!(v["scenario"], w["scenario"]);
     }
+}
+
+#[test]
+fn absurd_thread_counts_are_refused() {
+    refused(
+        &["check", "--preset", "paper-aware", "--threads", "100000"],
+        &["threads", "1024"],
+    );
+}
+
+#[test]
+fn long_command_line_values_are_quoted_short() {
+    let seed = "9".repeat(500);
+    let err = refused(
+        &["simulate", "--preset", "paper-aware", "--seed", &seed],
+        &["--seed", "500 characters"],
+    );
+    assert!(err.len() < 400, "{err}");
+}
+
+#[test]
+fn plain_runs_past_the_attempt_limit_are_refused() {
+    refused(
+        &["simulate", "--preset", "paper-aware", "--horizon", "1e12"],
+        &["attempts", "1e10"],
+    );
 }

@@ -206,6 +206,23 @@ mod regressions {
     }
 
     #[test]
+    fn unknown_kinds_are_quoted_short() {
+        // Found by scenario_parse_never_panics: `attack.kind = "999…"` (5000 characters) was
+        // echoed whole in "unknown attack …".
+        for (from, to) in [
+            ("kind = \"aware\"", "kind = \"X\""),
+            ("kind = \"randomized\"", "kind = \"X\""),
+        ] {
+            let text = PRESETS[2]
+                .1
+                .replace(from, &to.replace('X', &"9".repeat(5000)));
+            let e = Scenario::parse(&text, None, false).unwrap_err().to_string();
+            assert!(e.len() < 400, "{} bytes: {}", e.len(), &e[..100]);
+            assert!(e.contains("5000 characters"), "{}", &e[..100]);
+        }
+    }
+
+    #[test]
     fn a_long_toml_line_is_quoted_short() {
         // Found by scenario_parse_never_panics: the TOML parser quotes the offending line
         // whole (a 5000-digit bare key value gave a 5 kB message).

@@ -96,7 +96,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<(BigRational, BigRational)>, Schedule
         let num = |s: &str| {
             parse_rational(s).map_err(|e| ScheduleError::Csv {
                 line: i + 1,
-                message: format!("{s:?} cannot be read: {e}"),
+                message: format!("{} cannot be read: {e}", crate::exact::quote_input(s)),
             })
         };
         out.push((num(fields[0])?, num(fields[1])?));

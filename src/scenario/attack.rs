@@ -170,8 +170,9 @@ impl Reader {
                 return Err(key_err(
                     "attack.kind",
                     format!(
-                        "unknown attack {other:?} (known: none, schedule, periodic, random, \
-                         aware, clairvoyant, pinpoint)"
+                        "unknown attack {} (known: none, schedule, periodic, random, \
+                         aware, clairvoyant, pinpoint)",
+                        crate::exact::quote_input(other)
                     ),
                 ))
             }

@@ -143,9 +143,9 @@ pub enum ScenarioError {
     },
     /// No preset has that name.
     #[error(
-        "unknown preset {name:?}; the presets are {}",
-        preset_names().collect::<Vec<_>>().join(", "),
-        name = .0
+        "unknown preset {}; the presets are {}",
+        crate::exact::quote_input(.0),
+        preset_names().collect::<Vec<_>>().join(", ")
     )]
     UnknownPreset(String),
 }

@@ -295,7 +295,8 @@ impl Reader {
                 return Err(key_err(
                     "protocol.kind",
                     format!(
-                        "unknown protocol {other:?} (known: \"randomized\", \"self-triggered\")"
+                        "unknown protocol {} (known: \"randomized\", \"self-triggered\")",
+                        crate::exact::quote_input(other)
                     ),
                 ))
             }

@@ -35,7 +35,7 @@ pub struct CheckArgs {
     /// M successes for the Proposition 3 checks.
     #[arg(long, requires = "windows")]
     successes: Option<String>,
-    /// Worker threads (default: all cores); results do not depend on it.
+    /// Worker threads, 1 to 1024 (default: all cores); results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
     /// Stop as soon as every check is decided at α (sequential testing).
@@ -55,6 +55,8 @@ pub const MAX_REPLICATES: u64 = 10_000_000;
 pub const MAX_WINDOWS: u64 = 1_000_000;
 /// Memory the kept replicates may take, in bytes (1 GiB).
 pub const MAX_MEMORY: f64 = 1_073_741_824.0;
+/// Most worker threads (`--threads`; spawning 10⁵ threads takes minutes).
+pub const MAX_THREADS: usize = 1024;
 /// Largest expected number of attempts of one replicate (Σᵢ horizon/Δⁱ).
 pub const MAX_ATTEMPTS: f64 = 1e10;
 /// Smallest α accepted: the Holm and per-look levels divide it further, and the Beta
@@ -174,8 +176,12 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
             );
         }
     }
-    if args.threads == Some(0) {
-        anyhow::bail!("threads = 0: at least one thread is needed");
+    match args.threads {
+        Some(0) => anyhow::bail!("threads = 0: at least one thread is needed"),
+        Some(t) if t > MAX_THREADS => {
+            anyhow::bail!("threads = {t}: at most {MAX_THREADS} worker threads are supported")
+        }
+        _ => {}
     }
     let cfg = CheckConfig {
         replicates,

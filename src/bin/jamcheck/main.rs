@@ -40,9 +40,13 @@ fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
+            if !e.use_stderr() {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            // clap quotes the offending argument whole: cut it as our own messages do.
+            eprint!("{}", cut_quotes(&e.render().to_string()));
+            return ExitCode::from(2);
         }
     };
     // Last line of defence: inputs are validated before any computation, so a panic is a bug
@@ -93,4 +97,22 @@ fn message(e: &anyhow::Error) -> String {
         }
     }
     text
+}
+
+/// `text` with every '…'-quoted piece longer than 80 characters cut to its first 80.
+fn cut_quotes(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(4096));
+    for (k, piece) in text.split('\'').enumerate() {
+        if k > 0 {
+            out.push('\'');
+        }
+        let n = piece.chars().count();
+        if k % 2 == 1 && n > jamcheck::exact::QUOTE_CHARS {
+            out.extend(piece.chars().take(jamcheck::exact::QUOTE_CHARS));
+            out.push_str(&format!("… ({n} characters)"));
+        } else {
+            out.push_str(piece);
+        }
+    }
+    out
 }
