@@ -223,6 +223,18 @@ mod regressions {
     }
 
     #[test]
+    fn a_duty_within_rounding_of_one_is_refused() {
+        // Found by scenario_parse_never_panics: duty = 0.999999999999999999999999 is in (0, 1)
+        // exactly but 1.0 in f64, and the random attacker asserted duty < 1.
+        let text = PRESETS[0]
+            .1
+            .replace("duty = \"0.8\"", "duty = \"0.999999999999999999999999\"");
+        assert_ne!(text, PRESETS[0].1);
+        let e = Scenario::parse(&text, None, true).unwrap_err().to_string();
+        assert!(e.contains("attack.duty"), "{e}");
+    }
+
+    #[test]
     fn a_long_toml_line_is_quoted_short() {
         // Found by scenario_parse_never_panics: the TOML parser quotes the offending line
         // whole (a 5000-digit bare key value gave a 5 kB message).

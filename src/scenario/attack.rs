@@ -51,6 +51,15 @@ pub(super) fn check(
         } => {
             positive("frequency", frequency, "must be > 0")?;
             below_one("duty", duty)?;
+            // The attacker draws its durations in f64: duty must stay below 1 there too.
+            let d = super::approx(duty);
+            require(
+                d > 0.0 && d < 1.0,
+                "duty",
+                duty,
+                "is within f64 rounding of 1: the random attack draws its on/off durations in \
+                 f64, which needs duty ≤ 1 − 10^-15",
+            )?;
             // Every interval of the random attack is drawn and simulated: f·horizon of them.
             let expected = frequency * horizon;
             if expected > BigRational::from_integer(MAX_RANDOM_INTERVALS.into()) {
