@@ -202,7 +202,7 @@ pub fn rises(t: &Table) -> Vec<Vec<(f64, f64)>> {
                             let se = (e1 * e1 + e2 * e2).sqrt();
                             // One run has no standard error, and no spread gives none either:
                             // z is undefined then, not astronomically large.
-                            if n1 < 2 || n2 < 2 || !(se > 0.0) {
+                            if n1 < 2 || n2 < 2 || se.is_nan() || se <= 0.0 {
                                 (d, f64::NAN)
                             } else {
                                 (d, d / se)

@@ -116,3 +116,8 @@ fn cut_quotes(text: &str) -> String {
     }
     out
 }
+
+/// `x > limit`, or `x` is NaN: a size estimate past its limit.
+pub(crate) fn exceeds(x: f64, limit: f64) -> bool {
+    x.is_nan() || x > limit
+}

@@ -198,23 +198,21 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         None => scenario,
     };
     let est = scenario.expected_attempts();
-    if !(est <= MAX_ATTEMPTS) {
+    if crate::exceeds(est, MAX_ATTEMPTS) {
         anyhow::bail!(
             "a run of this scenario makes about {est:.3e} attempts (Σᵢ horizon/Δⁱ), above the \
              limit {MAX_ATTEMPTS:.0e} per run; shorten the horizon (--horizon) or lengthen Δ"
         );
     }
-    if args.trace.is_some() {
-        if !(est <= MAX_TRACE_ATTEMPTS) {
-            anyhow::bail!(
-                "--trace: a run of this scenario makes about {est:.3e} attempts (Σᵢ horizon/Δⁱ), \
-                 above the trace limit {MAX_TRACE_ATTEMPTS:.0e}; shorten the horizon (--horizon)"
-            );
-        }
+    if args.trace.is_some() && crate::exceeds(est, MAX_TRACE_ATTEMPTS) {
+        anyhow::bail!(
+            "--trace: a run of this scenario makes about {est:.3e} attempts (Σᵢ horizon/Δⁱ), \
+             above the trace limit {MAX_TRACE_ATTEMPTS:.0e}; shorten the horizon (--horizon)"
+        );
     }
     if args.windows {
         let est = scenario.expected_windows();
-        if !(est <= MAX_RECORDED_WINDOWS) {
+        if crate::exceeds(est, MAX_RECORDED_WINDOWS) {
             anyhow::bail!(
                 "--windows: a run of this scenario has about {est:.3e} Δ̂-windows \
                  (Σᵢ horizon/Δ̂ⁱ), above the limit {MAX_RECORDED_WINDOWS:.0e}; shorten the \
