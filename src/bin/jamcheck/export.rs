@@ -57,7 +57,13 @@ pub fn run(cmd: ExportCommand) -> Result<ExitCode> {
     })?;
     let m = cells.to_u64().ok_or_else(|| ParamError::Inconsistent {
         name: "cells".into(),
-        message: format!("m = {cells} is too large"),
+        message: format!(
+            "m = {} is too large: the worst-case MDP has at most 2^27 states \
+             (γ slots × m cells × bucket levels)",
+            jamcheck::params::short_rational(&num_rational::BigRational::from_integer(
+                cells.clone().into()
+            ))
+        ),
     })?;
     let window = Window::new(params.bound(), delta);
     let export = worst_case_prism(params.bound(), &window, m).context("--cells")?;

@@ -61,7 +61,7 @@ pub struct SimulateArgs {
 /// Largest `--runs` accepted (runs are streamed: memory does not grow with it).
 pub const MAX_RUNS: u64 = 1_000_000_000;
 /// Largest expected number of attempts Σᵢ horizon/Δⁱ of one run (a run is simulated event by
-/// event: 10¹⁰ attempts take hours).
+/// event: 10¹⁰ attempts take tens of minutes in a release build).
 pub const MAX_ATTEMPTS: f64 = 1e10;
 /// Largest expected number of attempts Σᵢ horizon/Δⁱ of a run recorded with `--trace` (the
 /// trace is held in memory before it is written: about 100 bytes per attempt).

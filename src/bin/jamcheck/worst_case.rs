@@ -25,7 +25,13 @@ pub struct AgentWorstCase {
 pub fn compute(params: &Params, cells: &BigUint) -> Result<Vec<AgentWorstCase>> {
     let m = cells.to_u64().ok_or_else(|| ParamError::Inconsistent {
         name: "worst-case-cells".into(),
-        message: format!("M = {cells} is too large"),
+        message: format!(
+            "M = {} is too large: the worst-case MDP has at most 2^27 states \
+             (γ slots × M cells × bucket levels)",
+            jamcheck::params::short_rational(&num_rational::BigRational::from_integer(
+                cells.clone().into()
+            ))
+        ),
     })?;
     params
         .deltas()
