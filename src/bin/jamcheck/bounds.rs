@@ -100,11 +100,11 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         if let Some(w) = &worst {
             crate::worst_case::add_json(&mut json, w);
         }
-        crate::outln!("{}", serde_json::to_string_pretty(&json)?)?;
+        outln!("{}", serde_json::to_string_pretty(&json)?)?;
     } else {
-        crate::out!("{}", report.to_human())?;
+        out!("{}", report.to_human())?;
         if let Some(w) = &worst {
-            crate::out!("{}", crate::worst_case::human(w))?;
+            out!("{}", crate::worst_case::human(w))?;
         }
     }
     Ok(ExitCode::SUCCESS)

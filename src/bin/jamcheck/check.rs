@@ -145,7 +145,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
                 }
             }
         }
-        if crate::exceeds(attempts, MAX_ATTEMPTS) {
+        if crate::limits::exceeds(attempts, MAX_ATTEMPTS) {
             anyhow::bail!(
                 "scenario {}: a replicate makes about {attempts:.3e} attempts (Σᵢ horizon/Δⁱ), \
                  above the limit {MAX_ATTEMPTS:.0e} per run",
@@ -157,7 +157,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
             None => sc.expected_windows(),
         };
         let per_replicate = 256.0 * sc.n() as f64 + windows_per_run + 128.0;
-        if crate::exceeds(replicates as f64 * per_replicate, MAX_MEMORY) {
+        if crate::limits::exceeds(replicates as f64 * per_replicate, MAX_MEMORY) {
             anyhow::bail!(
                 "replicates = {replicates}: scenario {} keeps about {per_replicate:.3e} bytes per \
                  replicate ({} agents, {windows_per_run:.3e} windows), above the memory limit of \
@@ -167,7 +167,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
                 (MAX_MEMORY / per_replicate).floor()
             );
         }
-        if args.windows.is_none() && crate::exceeds(sc.expected_windows(), 2e7) {
+        if args.windows.is_none() && crate::limits::exceeds(sc.expected_windows(), 2e7) {
             anyhow::bail!(
                 "scenario {}: a run has about {:.3e} Δ̂-windows (Σᵢ horizon/Δ̂ⁱ), above the \
                  limit 2e7; shorten run.horizon",
@@ -193,9 +193,9 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
     };
     let report = check_suite_with(&scenarios, &cfg, &Bars::on_stderr(args.json))?;
     if args.json {
-        crate::outln!("{}", serde_json::to_string_pretty(&report.to_json())?)?;
+        outln!("{}", serde_json::to_string_pretty(&report.to_json())?)?;
     } else {
-        crate::out!("{}", report.to_human())?;
+        out!("{}", report.to_human())?;
     }
     Ok(if report.any_violated() {
         ExitCode::from(1)

@@ -78,7 +78,7 @@ pub fn run(cmd: ExportCommand) -> Result<ExitCode> {
         .with_context(|| format!("cannot write {}", args.out.display()))?;
     write_atomic(&props, export.properties.as_bytes())
         .with_context(|| format!("cannot write {}", props.display()))?;
-    crate::outln!("wrote model {}", args.out.display())?;
-    crate::outln!("wrote properties {}", props.display())?;
+    outln!("wrote model {}", args.out.display())?;
+    outln!("wrote properties {}", props.display())?;
     Ok(ExitCode::SUCCESS)
 }

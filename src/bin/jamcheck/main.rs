@@ -3,9 +3,25 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+/// `println!` through [`out::print`], returning its error (declared before the subcommand
+/// modules so that they see it).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::out::print(&format!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` through [`out::print`], returning its error.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::out::print(&format!($($arg)*))
+    };
+}
+
 mod bounds;
 mod check;
 mod export;
+mod limits;
 mod out;
 mod progress;
 mod reproduce;
@@ -115,9 +131,4 @@ fn cut_quotes(text: &str) -> String {
         }
     }
     out
-}
-
-/// `x > limit`, or `x` is NaN: a size estimate past its limit.
-pub(crate) fn exceeds(x: f64, limit: f64) -> bool {
-    x.is_nan() || x > limit
 }

@@ -25,19 +25,3 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
             .is_some_and(|s| s.0.kind() == std::io::ErrorKind::BrokenPipe)
     })
 }
-
-/// `println!` through [`print`], returning its error.
-#[macro_export]
-macro_rules! outln {
-    ($($arg:tt)*) => {
-        $crate::out::print(&format!("{}\n", format_args!($($arg)*)))
-    };
-}
-
-/// `print!` through [`print`], returning its error.
-#[macro_export]
-macro_rules! out {
-    ($($arg:tt)*) => {
-        $crate::out::print(&format!($($arg)*))
-    };
-}

@@ -82,17 +82,17 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
         if args.json {
             all.insert(exp.name().into(), summary);
         } else {
-            crate::outln!("{}", out.text)?;
-            crate::outln!("  wrote {} ({secs:.1} s)\n", written.join(", "))?;
+            outln!("{}", out.text)?;
+            outln!("  wrote {} ({secs:.1} s)\n", written.join(", "))?;
         }
     }
     if args.json {
-        crate::outln!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::Value::Object(all))?
         )?;
     } else {
-        crate::outln!("total {:.1} s", start.elapsed().as_secs_f64())?;
+        outln!("total {:.1} s", start.elapsed().as_secs_f64())?;
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -198,13 +198,13 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         None => scenario,
     };
     let est = scenario.expected_attempts();
-    if crate::exceeds(est, MAX_ATTEMPTS) {
+    if crate::limits::exceeds(est, MAX_ATTEMPTS) {
         anyhow::bail!(
             "a run of this scenario makes about {est:.3e} attempts (Σᵢ horizon/Δⁱ), above the \
              limit {MAX_ATTEMPTS:.0e} per run; shorten the horizon (--horizon) or lengthen Δ"
         );
     }
-    if args.trace.is_some() && crate::exceeds(est, MAX_TRACE_ATTEMPTS) {
+    if args.trace.is_some() && crate::limits::exceeds(est, MAX_TRACE_ATTEMPTS) {
         anyhow::bail!(
             "--trace: a run of this scenario makes about {est:.3e} attempts (Σᵢ horizon/Δⁱ), \
              above the trace limit {MAX_TRACE_ATTEMPTS:.0e}; shorten the horizon (--horizon)"
@@ -212,7 +212,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     }
     if args.windows {
         let est = scenario.expected_windows();
-        if crate::exceeds(est, MAX_RECORDED_WINDOWS) {
+        if crate::limits::exceeds(est, MAX_RECORDED_WINDOWS) {
             anyhow::bail!(
                 "--windows: a run of this scenario has about {est:.3e} Δ̂-windows \
                  (Σᵢ horizon/Δ̂ⁱ), above the limit {MAX_RECORDED_WINDOWS:.0e}; shorten the \
@@ -259,9 +259,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             }
             if r.seed == first && done == 0 {
                 if args.json {
-                    crate::out!("{{\n  \"runs\": [\n")?;
+                    out!("{{\n  \"runs\": [\n")?;
                 } else {
-                    crate::outln!(
+                    outln!(
                         "scenario {} (n = {}, attack {}){}",
                         scenario.name(),
                         scenario.n(),
@@ -276,12 +276,12 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             }
             if args.json {
                 let sep = if totals.runs == 0 { "" } else { ",\n" };
-                crate::out!(
+                out!(
                     "{sep}{}",
                     nest(&serde_json::to_string_pretty(&r.json)?, 4, true)
                 )?;
             } else {
-                crate::outln!(
+                outln!(
                     "  seed {}: t_C = {}, t_settle = {}, attempts {} (successes {}), violations: {}",
                     r.seed,
                     fmt(r.t_c),
@@ -295,7 +295,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
                     }
                 )?;
                 if let Some(w) = &r.windows {
-                    crate::outln!("    φ̂ = 1 windows: {}", phi_summary(w))?;
+                    outln!("    φ̂ = 1 windows: {}", phi_summary(w))?;
                 }
             }
             totals.add(&r);
@@ -303,7 +303,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         done = end;
     }
     if args.json {
-        crate::outln!(
+        outln!(
             "\n  ],\n  \"scenario\": {}\n}}",
             nest(
                 &serde_json::to_string_pretty(&scenario.to_json())?,
@@ -313,7 +313,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         )?;
     } else {
         let mean = (totals.reached > 0).then(|| totals.sum_t_c / totals.reached as f64);
-        crate::outln!(
+        outln!(
             "total: {} runs, {} reached consensus (mean t_C = {}), {} violations",
             totals.runs,
             totals.reached,
@@ -321,13 +321,13 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
             totals.violations
         )?;
         if !totals.windows.is_empty() {
-            crate::outln!(
+            outln!(
                 "φ̂ over all runs (eq:phi_hat_def; Lemma 2 bounds P[φ̂ = 1] below by 2q^γ): {}",
                 phi_summary(&totals.windows)
             )?;
         }
         if let Some(p) = &args.trace {
-            crate::outln!("trace of seed {} written to {}", first, p.display())?;
+            outln!("trace of seed {} written to {}", first, p.display())?;
         }
     }
     Ok(if totals.violations > 0 {
