@@ -33,6 +33,7 @@
 //! the reader runs), the reader of the TOML form (`toml`, `attack`), and the entry points that
 //! run one replicate of a scenario ([`run`], [`run_f64`], [`run_exact`]).
 mod attack;
+pub mod precision;
 mod report;
 mod run;
 mod toml;
@@ -567,6 +568,30 @@ seed = 3
             param.source().is_some(),
             "the number's parse error: {param}"
         );
+    }
+
+    #[test]
+    fn float_resolution_guard_fires_on_extreme_periodic_attacks() {
+        use crate::attack::AttackSpec;
+        use crate::params::DurationBound;
+        let r = |p: i64, q: i64| BigRational::new(p.into(), q.into());
+        let s = Scenario::preset("nonvacuous", false).unwrap();
+        assert_eq!(s.float_unresolved(), None);
+        for p in PRESETS {
+            let s = Scenario::preset(p.0, false).unwrap();
+            assert_eq!(s.float_unresolved(), None, "{}", p.0);
+        }
+        // σ = 10^15 with H = 30: H·σ·2^-40 ≈ 2.7·10^4 ≫ min(ρ, 1 − ρ); σ = 10^5 is fine.
+        let bound = DurationBound::new(r(1, 1), r(1, 2)).unwrap();
+        for (sigma, resolved) in [(1_000_000_000_000_000i64, false), (100_000, true)] {
+            let s = s
+                .with_attack(AttackSpec::Periodic {
+                    bound: bound.clone(),
+                    sigma: r(sigma, 1),
+                })
+                .unwrap();
+            assert_eq!(s.float_unresolved().is_none(), resolved, "σ = {sigma}");
+        }
     }
 
     #[test]

@@ -1,0 +1,102 @@
+//! Whether the fast `f64` engine can resolve a scenario's time scales up to its horizon H, or
+//! the run must be made in exact arithmetic: no verdict may rest on float error.
+//!
+//! ```text
+//! f64 resolves t ∈ [0, H] to H·2⁻⁵³; we ask for a margin of 2¹³ below every time scale s:
+//!     s ≥ H·2⁻⁴⁰   for s ∈ {Δⁱ, Tⁱ}
+//! periodic (eq:example_attacks): the phase tσ mod 1 must be resolved against ρ and 1 − ρ:
+//!     H·σ·2⁻⁴⁰ ≤ min(ρ, 1 − ρ)
+//! random: interval ends are dyadics on the grid 2⁻⁴⁰, exact in f64 for t < 2¹², so H < 2¹²
+//! pinpoint: width w = 0 or w ≥ H·2⁻⁴⁰;  schedule: every length and gap ≥ H·2⁻⁴⁰
+//! ```
+//! (Found by σ = 10¹⁴ and 10¹⁵ periodic attacks on `nonvacuous`, where f64 never reaches
+//! consensus while the exact run does.)
+use super::Scenario;
+use crate::attack::AttackSpec;
+use crate::exact::rational_string;
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use num_traits::{One, Signed};
+
+/// The margin: time scales must be ≥ H·2^-RESOLUTION_BITS.
+pub const RESOLUTION_BITS: u32 = 40;
+
+impl Scenario {
+    /// `None` when the f64 engine resolves every time scale of the scenario up to its horizon;
+    /// otherwise the reason why the run must be exact.
+    pub fn float_unresolved(&self) -> Option<String> {
+        let h = self.horizon().clone();
+        let floor = &h / BigRational::from_integer(BigInt::one() << RESOLUTION_BITS);
+        let small = |what: &str, s: &BigRational| -> Option<String> {
+            (s.is_positive() && *s < floor).then(|| {
+                format!(
+                    "{what} = {} is below H·2^-{RESOLUTION_BITS} for the horizon H = {}",
+                    rational_string(s),
+                    rational_string(&h)
+                )
+            })
+        };
+        for (i, d) in self.deltas().iter().enumerate() {
+            if let Some(r) = small(&format!("Δ[{}]", i + 1), d) {
+                return Some(r);
+            }
+        }
+        for (i, t) in self.holds().iter().enumerate() {
+            // Tⁱ: the hold expiries πⁱ + Tⁱ are compared with attempt times.
+            if let Some(r) = small(&format!("T[{}]", i + 1), t) {
+                return Some(r);
+            }
+        }
+        match self.attack() {
+            AttackSpec::Periodic { bound, sigma } => {
+                let rho = bound.rho();
+                let one = BigRational::one();
+                if rho.is_positive() && *rho < one {
+                    let margin = rho.clone().min(&one - rho);
+                    // H·σ·2⁻⁴⁰ = σ·floor must stay ≤ min(ρ, 1 − ρ).
+                    if sigma * &floor > margin {
+                        return Some(format!(
+                            "the periodic attack's phase tσ (σ = {}) is not resolved by f64 up to \
+                             H = {}: H·σ·2^-{RESOLUTION_BITS} > min(ρ, 1 − ρ)",
+                            rational_string(sigma),
+                            rational_string(&h)
+                        ));
+                    }
+                }
+            }
+            AttackSpec::Random { .. } => {
+                if h >= BigRational::from_integer(BigInt::one() << 12) {
+                    return Some(format!(
+                        "the random attack's interval ends are exact in f64 only for t < 2^12; \
+                         H = {}",
+                        rational_string(&h)
+                    ));
+                }
+            }
+            AttackSpec::Pinpoint { width, .. } => {
+                if let Some(r) = small("the pinpoint width", width) {
+                    return Some(r);
+                }
+            }
+            AttackSpec::Schedule { intervals, .. } => {
+                let mut last_end: Option<BigRational> = None;
+                for (k, (a, tau)) in intervals.iter().enumerate() {
+                    if let Some(r) = small(&format!("interval {} length", k + 1), tau) {
+                        return Some(r);
+                    }
+                    if let Some(e) = &last_end {
+                        let gap = a - e;
+                        if let Some(r) = small(&format!("the gap before interval {}", k + 1), &gap)
+                        {
+                            return Some(r);
+                        }
+                    }
+                    last_end = Some(a + tau);
+                }
+            }
+            AttackSpec::Aware { .. } | AttackSpec::None { .. } | AttackSpec::Clairvoyant { .. } => {
+            }
+        }
+        None
+    }
+}
