@@ -1,5 +1,6 @@
 //! `jamcheck bounds`: the paper's analytic quantities, exactly or as certified enclosures.
 use anyhow::Result;
+use jamcheck::bounds::aware_exact::AwareSection; // tight
 use jamcheck::bounds::report::{BoundsReport, Query};
 use jamcheck::exact::parse_natural;
 use jamcheck::params::{parse_param, ParamError, Params};
@@ -31,6 +32,18 @@ pub struct BoundsArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
+    // tight: begin
+    /// `aware`: also compute the exact window probabilities under the communication-aware
+    /// attack eq:wiser-h-tau-1 (needs a common Δ and --agents).
+    #[arg(long, value_parser = ["aware"])]
+    attack: Option<String>,
+    /// Number N ≥ 1 of agents, for --attack aware.
+    #[arg(long)]
+    agents: Option<u64>,
+    /// Number K (1 ≤ K ≤ N) of targeted agents, for --attack aware (default N).
+    #[arg(long)]
+    targets: Option<u64>,
+    // tight: end
 }
 
 fn natural(name: &str, s: &str) -> Result<num_bigint::BigUint, ParamError> {
@@ -65,6 +78,16 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         Some(s) => Some((parse_param("confidence", s)?, m)),
         None => None,
     };
+    // tight: begin
+    let aware = match (&args.attack, args.agents) {
+        (Some(_), Some(n)) => Some(AwareSection::compute(&params, n, args.targets)?),
+        (Some(_), None) => anyhow::bail!("--attack aware needs --agents N (N ≥ 1)"),
+        (None, _) if args.agents.is_some() || args.targets.is_some() => {
+            anyhow::bail!("--agents/--targets need --attack aware")
+        }
+        (None, _) => None,
+    };
+    // tight: end
     let report = BoundsReport::compute(
         params,
         Query {
@@ -73,9 +96,18 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         },
     )?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report.to_json())?);
+        let mut v = report.to_json();
+        if let Some(a) = &aware {
+            v["aware_exact"] = a.to_json(); // tight
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         print!("{}", report.to_human());
+        // tight: begin
+        if let (Some(a), Some(first)) = (&aware, report.agents().first()) {
+            print!("{}", a.ladder(&first.lemma2, &first.lemma2_tight));
+        }
+        // tight: end
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -4,8 +4,15 @@
 //! |---|---|---|
 //! | Δ̲, γ, Δ̂, Δ̃, q | eq:gamma-def, eq:Delta-hat-def, eq:qdef | [`window`] |
 //! | 2q^γ | Lemma:Positive-prob | [`lemma2`] |
+//! | c^γ/γ! (every attempt-oblivious attacker; beyond the paper) | Lemma:Positive-prob | [`lemma2_tight`] |
+//! | exact P[φ̂ = 1 \| b] for eq:wiser-h-tau-1 | Lemma:Positive-prob, eq:wiser-h-tau-1 | [`aware_exact`] |
 //! | p_det = 1 − ρ − κ/Δ̂, p_det⁺ = 1 − (1 − p_det)^γ | proposition:persistency_async | [`prop1`] |
 //! | tails and horizons | PropositionLowerBound | [`prop3`] |
+// tight: begin (sharper Lemma 2, exact aware-attack window probabilities)
+pub mod aware_exact;
+pub mod lemma2_tight;
+pub use lemma2_tight::lemma2_tight_bound;
+// tight: end
 pub mod certified;
 pub mod lemma2;
 pub mod prop1;

@@ -4,6 +4,9 @@
 use super::certified::Certified;
 use super::prop3::{check_windows, horizon, tail, Horizon, TailKind};
 use super::{lemma2_bound, prop1_bound, prop1_improved, Window};
+// tight: begin
+use super::lemma2_tight_bound;
+// tight: end
 use crate::exact::rational_string;
 use crate::params::{ParamError, Params};
 use num_bigint::BigUint;
@@ -53,6 +56,10 @@ pub struct AgentBounds {
     pub window: Window,
     /// 2q^γ (Lemma 2).
     pub lemma2: Certified,
+    // tight: begin
+    /// c^γ/γ! (sharper Lemma 2, every attacker not knowing attempt times; per agent).
+    pub lemma2_tight: Certified,
+    // tight: end
     /// p_det (Proposition 1).
     pub prop1: Certified,
     /// p_det⁺.
@@ -84,6 +91,7 @@ impl BoundsReport {
         for delta in params.deltas() {
             let window = Window::new(params.bound(), delta);
             let lemma2 = lemma2_bound(&window);
+            let lemma2_tight = lemma2_tight_bound(&window); // tight
             let prop1 = Certified::exact(prop1_bound(params.bound(), &window));
             let prop1_improved = prop1_improved(params.bound(), &window);
             let tails = match &query.windows {
@@ -110,6 +118,7 @@ impl BoundsReport {
             agents.push(AgentBounds {
                 window,
                 lemma2,
+                lemma2_tight, // tight
                 prop1,
                 prop1_improved,
                 tails,
@@ -143,6 +152,16 @@ impl BoundsReport {
                     .to_string(),
             );
         }
+        // tight: begin
+        notes.push(
+            "lemma2_tight = c^γ/γ! (c = γ(1−ρ) − κ/Δ) bounds every attacker satisfying \
+             Assumption 1 that does not know attempt times in advance (it may observe past \
+             attempts and randomise), per agent and so also for different Δⁱ \
+             (proofs/lemma2-tight.md); it implies 2q^γ. For attacks that do not depend on the \
+             attempts, p_det⁺ remains the larger bound"
+                .to_string(),
+        );
+        // tight: end
         notes.push(
             "lemma2/prop3 bound communication-aware attacks (eq:wiser-h-tau-1); prop1/\
              prop1_improved and their tails bound deterministic attacks \
@@ -247,6 +266,18 @@ impl BoundsReport {
                 ),
                 ("q = Δ̃/Δ".into(), Certified::exact(w.q().clone()).human()),
                 ("Lemma 2: 2q^γ".into(), with_log(&a.lemma2)),
+                // tight: begin
+                (
+                    "sharper Lemma 2: c^γ/γ! (any attacker)".into(),
+                    format!(
+                        "{}{}",
+                        with_log(&a.lemma2_tight),
+                        gain_decades(&a.lemma2_tight, &a.lemma2)
+                            .map(|g| format!("  (+{g:.2} decades over 2q^γ)"))
+                            .unwrap_or_default()
+                    ),
+                ),
+                // tight: end
                 ("Prop. 1: p_det = 1−ρ−κ/Δ̂".into(), with_log(&a.prop1)),
                 ("p_det⁺ = 1−(1−p_det)^γ".into(), with_log(&a.prop1_improved)),
             ];
@@ -297,6 +328,14 @@ fn with_log(c: &Certified) -> String {
     }
 }
 
+// tight: begin
+/// log10(tight) − log10(2q^γ) (approximate: midpoint of the certified difference).
+fn gain_decades(tight: &Certified, paper: &Certified) -> Option<f64> {
+    let (t, p) = (tight.log10()?, paper.log10()?);
+    Some(t.sub(&p, super::certified::PREC).mid_approx())
+}
+// tight: end
+
 fn vacuity(c: &Certified) -> String {
     if c.is_nonpositive() {
         format!("{}  VACUOUS (≤ 0)", c.human())
@@ -334,6 +373,12 @@ fn agent_json(a: &AgentBounds) -> Map<String, Value> {
     );
     m.insert("q".into(), json!(rational_string(w.q())));
     m.insert("lemma2".into(), a.lemma2.to_json());
+    // tight: begin
+    m.insert("lemma2_tight".into(), a.lemma2_tight.to_json());
+    if let Some(g) = gain_decades(&a.lemma2_tight, &a.lemma2) {
+        m.insert("lemma2_tight_gain_decades".into(), json!(g));
+    }
+    // tight: end
     m.insert("prop1".into(), a.prop1.to_json());
     m.insert("prop1_improved".into(), a.prop1_improved.to_json());
     if let Some(t) = &a.tails {
