@@ -24,7 +24,7 @@
 //! rational breakpoints and coefficients; [`aware_exact`] computes it exactly with
 //! [`BigRational`]s, reports the value at full budget b = κ and the minimum over b ∈ [0, κ]
 //! (exact when attained at a breakpoint or endpoint, else a certified enclosure obtained by
-//! Sturm isolation of the critical points), and refuses sizes beyond [`MAX_GAMMA`],
+//! Descartes-rule isolation of the critical points), and refuses sizes beyond [`MAX_GAMMA`],
 //! [`MAX_DEGREE`] or [`MAX_PIECES`] with [`AwareExactError::OutOfReach`]. By
 //! `proofs/lemma2-tight.md` the minimum is ≥ c^γ/γ! ([`super::lemma2_tight`]).
 
@@ -164,35 +164,6 @@ impl Poly {
             acc = acc.mul(&lin).add(&Poly::constant(c.clone()));
         }
         acc
-    }
-    /// Remainder of the division by `d` (d ≠ 0).
-    fn rem(&self, d: &Poly) -> Poly {
-        let mut r = self.0.clone();
-        let dl = d.0.len();
-        let lead = d.0.last().expect("d ≠ 0").clone();
-        while r.len() >= dl && !r.is_empty() {
-            let k = r.last().expect("non-empty") / &lead;
-            let shift = r.len() - dl;
-            for (j, dc) in d.0.iter().enumerate() {
-                r[shift + j] -= &k * dc;
-            }
-            r.pop();
-            while r.last().is_some_and(Zero::is_zero) {
-                r.pop();
-            }
-        }
-        Poly::new(r)
-    }
-    /// Exact division by (x − a), assuming p(a) = 0.
-    fn deflate(&self, a: &Q) -> Poly {
-        let n = self.0.len();
-        let mut q = vec![Q::zero(); n.saturating_sub(1)];
-        let mut carry = Q::zero();
-        for i in (1..n).rev() {
-            carry = &self.0[i] + carry * a;
-            q[i - 1] = carry.clone();
-        }
-        Poly::new(q)
     }
     /// A bound on |p(x)| for |x| ≤ m.
     fn abs_bound(&self, m: &Q) -> Q {
@@ -345,12 +316,7 @@ impl Model {
         let c = Poly::constant(f_kappa);
         let top = &self.kappa + &self.rho_delta;
         if top > self.kappa {
-            h.push((
-                self.kappa.clone(),
-                top,
-                c.clone(),
-                self.antiderivative(&c),
-            ));
+            h.push((self.kappa.clone(), top, c.clone(), self.antiderivative(&c)));
         }
         let mut bps = vec![Q::zero(), self.kappa.clone()];
         if self.r_delta < self.kappa {
@@ -506,6 +472,26 @@ pub fn aware_exact(
             gamma.saturating_mul(targets)
         )));
     }
+    if bound.kappa().is_zero() {
+        // No budget: s(0) = 0, so nothing is ever blocked (the jam [lΔ, lΔ] has measure zero
+        // and catches an attempt with probability 0).
+        let one = Certified::exact(Q::one());
+        return Ok(AwareExact {
+            agents,
+            targets,
+            gamma,
+            success: Piecewise {
+                pieces: vec![Piece {
+                    lo: Q::zero(),
+                    hi: Q::zero(),
+                    poly: Poly::constant(Q::one()),
+                }],
+            },
+            at_full_budget: one.clone(),
+            min_over_budget: one,
+            argmin: Certified::exact(Q::zero()),
+        });
+    }
     let model = Model::new(bound, w.delta(), k);
     let mut f = Piecewise {
         pieces: vec![Piece {
@@ -588,7 +574,10 @@ fn minimum(p: &Piecewise) -> (Certified, Certified) {
         (Certified::exact(v_lo), Certified::exact(b_lo))
     } else {
         let b_hi = winners.iter().map(|c| c.b_hi.clone()).max().expect("≥ 1");
-        (certified_range(&v_lo, &best_hi), certified_range(&b_lo, &b_hi))
+        (
+            certified_range(&v_lo, &best_hi),
+            certified_range(&b_lo, &b_hi),
+        )
     }
 }
 
@@ -602,12 +591,30 @@ fn sign(x: &Q) -> i32 {
     }
 }
 
-/// Sign changes of a Sturm chain at x (zeros skipped).
-fn sign_changes(chain: &[Poly], x: &Q) -> usize {
+/// A positive multiple of `p` with coprime integer coefficients (same signs and roots,
+/// smaller numbers).
+fn primitive(p: &Poly) -> Poly {
+    use num_integer::Integer;
+    if p.is_zero() {
+        return Poly::zero();
+    }
+    let lcm = p.0.iter().fold(BigInt::one(), |acc, c| acc.lcm(c.denom()));
+    let ints: Vec<BigInt> = p.0.iter().map(|c| (c * &lcm).to_integer()).collect();
+    let g = ints.iter().fold(BigInt::zero(), |acc, c| acc.gcd(c));
+    Poly::new(ints.into_iter().map(|c| Q::from_integer(c / &g)).collect())
+}
+
+/// Descartes' bound on the number of roots of `p` in (lo, hi): the sign changes of the
+/// coefficients of (1+x)^n p((lo + hi·x)/(1+x)) (0 proves there is none).
+fn descartes_bound(p: &Poly, lo: &Q, hi: &Q) -> usize {
+    let r = primitive(&p.compose_affine(&(hi - lo), lo));
+    let mut rev = r.0.clone();
+    rev.reverse();
+    let u = Poly::new(rev).compose_affine(&Q::one(), &Q::one());
     let mut last = 0;
     let mut n = 0;
-    for p in chain {
-        let s = sign(&p.eval(x));
+    for c in &u.0 {
+        let s = sign(c);
         if s != 0 {
             if last != 0 && s != last {
                 n += 1;
@@ -619,74 +626,80 @@ fn sign_changes(chain: &[Poly], x: &Q) -> usize {
 }
 
 /// Push certified enclosures of the interior local minima of `poly` on (lo, hi).
+///
+/// The roots of p′ are isolated by Descartes' rule of signs with bisection (Vincent–Collins–
+/// Akritas): an interval whose bound is 0 holds no root, one whose bound is 1 exactly one; a
+/// root where p′ goes from − to + is a local minimum, refined by bisection on the sign of p′.
+/// Each minimum on [u, v] is enclosed by [m − L(v−u), m], m = min(p(u), p(v)), L ≥ |p′| on
+/// [u, v] (mean-value theorem); intervals that stay ambiguous past the depth limit are emitted
+/// with the same (valid, if loose) enclosure.
 fn local_minima(poly: &Poly, lo: &Q, hi: &Q, out: &mut Vec<Candidate>) {
     let dp = poly.derivative();
     if dp.is_zero() {
         return;
     }
-    // Remove the roots at the endpoints; on (lo, hi), sign(dp) = sign(d)·(−1)^{mult at hi}.
-    let mut d = dp.clone();
-    let mut flip = 1;
-    while d.eval(lo).is_zero() && !d.is_zero() {
-        d = d.deflate(lo);
-    }
-    while d.eval(hi).is_zero() && !d.is_zero() {
-        d = d.deflate(hi);
-        flip = -flip;
-    }
-    if d.degree().unwrap_or(0) == 0 {
-        return;
-    }
-    let mut chain = vec![d.clone(), d.derivative()];
-    while !chain.last().expect("non-empty").is_zero() {
-        let n = chain.len();
-        let r = chain[n - 2].rem(&chain[n - 1]).scale(&-Q::one());
-        if r.is_zero() {
-            break;
-        }
-        chain.push(r);
-    }
-    let total = sign_changes(&chain, lo) - sign_changes(&chain, hi);
-    let mut stack = vec![(lo.clone(), hi.clone(), total)];
+    let d = primitive(&dp);
+    let emit = |u: Q, v: Q, out: &mut Vec<Candidate>| {
+        let lip = dp.abs_bound(&u.abs().max(v.abs()));
+        let best = poly.eval(&u).min(poly.eval(&v));
+        out.push(Candidate {
+            v_lo: &best - lip * (&v - &u),
+            v_hi: best,
+            b_lo: u,
+            b_hi: v,
+        });
+    };
     let two = Q::from_integer(2.into());
-    let mut steps = 0usize;
-    while let Some((u, v, n)) = stack.pop() {
-        if n == 0 {
-            continue;
-        }
-        steps += 1;
-        let m_max = u.abs().max(v.abs());
-        let lip = dp.abs_bound(&m_max);
-        let (pu, pv) = (poly.eval(&u), poly.eval(&v));
-        let best = pu.clone().min(pv.clone());
-        let slack = &lip * (&v - &u);
-        let tight = slack <= best.abs() * Q::new(1.into(), BigInt::one() << 80u32)
-            || slack.is_zero()
-            || (&v - &u) * Q::from_integer(BigInt::one() << 200u32) <= Q::one()
-            || steps > 5_000;
-        if n == 1 && tight {
-            let su = sign(&d.eval(&u)) * flip;
-            let sv = sign(&d.eval(&v)) * flip;
-            if su < 0 && sv > 0 {
-                out.push(Candidate {
-                    v_lo: &best - &slack,
-                    v_hi: best,
-                    b_lo: u,
-                    b_hi: v,
-                });
-            }
-            continue;
-        }
-        // Split at a point where d ≠ 0.
-        let mut m = (&u + &v) / &two;
+    // A split point of (u, v) where p′ ≠ 0.
+    let split = |u: &Q, v: &Q| -> Q {
+        let mut m = (u + v) / &two;
         let mut t = 3i64;
         while d.eval(&m).is_zero() {
-            m = &u + (&v - &u) / Q::from_integer(t.into());
+            m = u + (v - u) / Q::from_integer(t.into());
             t += 1;
         }
-        let left = sign_changes(&chain, &u) - sign_changes(&chain, &m);
-        stack.push((m.clone(), v, n - left));
-        stack.push((u, m, left));
+        m
+    };
+    let mut stack = vec![(lo.clone(), hi.clone(), 0u32)];
+    while let Some((u, v, depth)) = stack.pop() {
+        match descartes_bound(&d, &u, &v) {
+            0 => {}
+            1 => {
+                // One simple root in (u, v); p′ may vanish at u or v themselves.
+                let (mut a, mut b) = (u, v);
+                if d.eval(&a).is_zero() || d.eval(&b).is_zero() {
+                    let m = split(&a, &b);
+                    stack.push((a, m.clone(), depth + 1));
+                    stack.push((m, b, depth + 1));
+                    continue;
+                }
+                let (sa, sb) = (sign(&d.eval(&a)), sign(&d.eval(&b)));
+                if !(sa < 0 && sb > 0) {
+                    continue; // a local maximum of p
+                }
+                for _ in 0..400 {
+                    let lip = dp.abs_bound(&a.abs().max(b.abs()));
+                    let best = poly.eval(&a).min(poly.eval(&b));
+                    let slack = lip * (&b - &a);
+                    if slack <= best.abs() * Q::new(1.into(), BigInt::one() << 80u32) {
+                        break;
+                    }
+                    let m = split(&a, &b);
+                    if sign(&d.eval(&m)) < 0 {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                }
+                emit(a, b, out);
+            }
+            _ if depth >= 80 => emit(u, v, out),
+            _ => {
+                let m = split(&u, &v);
+                stack.push((u, m.clone(), depth + 1));
+                stack.push((m, v, depth + 1));
+            }
+        }
     }
 }
 
@@ -873,11 +886,8 @@ mod tests {
     fn poly_helpers() {
         let p = Poly::new(vec![r(1, 1), r(-3, 1), r(2, 1)]); // 2x² − 3x + 1 = (2x − 1)(x − 1)
         assert_eq!(p.eval(&r(1, 2)), r(0, 1));
-        assert_eq!(p.deflate(&r(1, 1)), Poly::new(vec![r(-1, 1), r(2, 1)]));
         assert_eq!(p.compose_affine(&r(1, 1), &r(1, 1)).eval(&r(0, 1)), r(0, 1));
         assert_eq!(p.derivative(), Poly::new(vec![r(-3, 1), r(4, 1)]));
-        let d = Poly::new(vec![r(-1, 1), r(1, 1)]);
-        assert_eq!(p.rem(&d), Poly::zero());
     }
 
     #[test]

@@ -198,7 +198,9 @@ impl Certified {
 /// when the value is in f64's normal range, else the four-digit lower end).
 pub fn short_sci(i: &Interval) -> String {
     let f = i.mid_approx();
-    if f.is_finite() && (f == 0.0 || f.abs() > 1e-300) && f.abs() < 1e300 {
+    // tight: an f64 underflow of a non-zero value is not shown as 0.
+    let zero = i.lo().is_zero() && i.hi().is_zero();
+    if f.is_finite() && ((f == 0.0 && zero) || f.abs() > 1e-300) && f.abs() < 1e300 {
         format!("{f:.3e}")
     } else {
         i.sci_lo(4)
