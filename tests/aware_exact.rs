@@ -345,3 +345,30 @@ fn cli_aware_exact() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// γ = 2 at full budget with s(κ) = Δ (κ ≥ (1−ρ)Δ), any K, by a closed form: slot 1 is blocked
+/// surely and L = T̄ (max of K uniforms, no atom since s = Δ); slot 2 is blocked surely iff
+/// L ≤ x₀ = κ + ρΔ − (1−ρ)Δ, else with probability (κ + ρΔ − L)/((1−ρ)Δ). So
+/// P[both blocked] = (x₀/Δ)^K + ∫_{x₀}^{Δ} (κ+ρΔ−x)/((1−ρ)Δ) · K x^{K−1}/Δ^K dx, integrated
+/// here by hand: ∫(A − x)K x^{K−1} dx = A x^K − K x^{K+1}/(K+1).
+#[test]
+fn gamma_two_full_budget_closed_form() {
+    let (p, w) = setup("1/5", "4/5", "3/5");
+    let one = BigRational::one();
+    let (kappa, rho, d) = (p.kappa().clone(), p.rho().clone(), w.delta().clone());
+    let rd = (&one - &rho) * &d;
+    assert!(kappa >= rd);
+    let a_const = &kappa + &rho * &d;
+    let x0 = &a_const - &rd;
+    for k in 1..=6u32 {
+        let kk = BigRational::from_integer(k.into());
+        let prim = |x: &BigRational| {
+            &a_const * num_traits::pow(x.clone(), k as usize)
+                - &kk * num_traits::pow(x.clone(), k as usize + 1) / (&kk + &one)
+        };
+        let blocked = num_traits::pow(&x0 / &d, k as usize)
+            + (prim(&d) - prim(&x0)) / (&rd * num_traits::pow(d.clone(), k as usize));
+        let a = aware_exact(p.bound(), &w, 6, k as u64).unwrap();
+        assert_eq!(a.at_full_budget.exact_value(), Some(&(&one - blocked)), "K = {k}");
+    }
+}
