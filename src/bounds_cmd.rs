@@ -105,7 +105,8 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         print!("{}", report.to_human());
         // tight: begin
         if let (Some(a), Some(first)) = (&aware, report.agents().first()) {
-            print!("{}", a.ladder(&first.lemma2, &first.lemma2_tight));
+            // worst_case: pass V_m here once `--worst-case-cells M` computes it.
+            print!("{}", a.ladder(&first.lemma2, &first.lemma2_tight, None));
         }
         // tight: end
     }

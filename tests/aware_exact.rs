@@ -369,6 +369,52 @@ fn gamma_two_full_budget_closed_form() {
         let blocked = num_traits::pow(&x0 / &d, k as usize)
             + (prim(&d) - prim(&x0)) / (&rd * num_traits::pow(d.clone(), k as usize));
         let a = aware_exact(p.bound(), &w, 6, k as u64).unwrap();
-        assert_eq!(a.at_full_budget.exact_value(), Some(&(&one - blocked)), "K = {k}");
+        assert_eq!(
+            a.at_full_budget.exact_value(),
+            Some(&(&one - blocked)),
+            "K = {k}"
+        );
+    }
+}
+
+mod property {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn params() -> impl Strategy<Value = (BigRational, BigRational, BigRational, u64)> {
+        (1i64..30, 1i64..20, 1i64..99, 1i64..40, 1u64..4).prop_filter_map(
+            "γ ≤ 3",
+            |(a, b, c, e, k)| {
+                let kappa = r(a, b * 10);
+                let rho = r(c, 100);
+                let delta = r(e, 40);
+                let low = &kappa / (BigRational::one() - &rho);
+                ((&low / &delta).to_integer() < 3.into()).then_some((kappa, rho, delta, k))
+            },
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// For random parameters with γ ≤ 3 and K ≤ 3: every value of b ↦ P[φ̂ = 1 | b] lies in
+        /// [min_b, 1], it is 1 at b = 0, and min_b ≥ c^γ/γ! (proofs/lemma2-tight.md).
+        #[test]
+        fn success_is_a_probability_above_the_universal_bound(
+            (kappa, rho, delta, k) in params(), j in 0i64..=16
+        ) {
+            let bound = jamcheck::params::DurationBound::new(kappa.clone(), rho).unwrap();
+            let w = Window::new(&bound, &delta);
+            let a = aware_exact(&bound, &w, 3, k).unwrap();
+            let b = &kappa * r(j, 16);
+            let v = a.success.eval(&b).unwrap();
+            prop_assert!(v <= BigRational::one());
+            prop_assert_eq!(a.success.eval(&BigRational::zero()).unwrap(), BigRational::one());
+            // min_b ≤ v: the certified lower end of the minimum is ≤ v
+            let m_lo = a.min_over_budget.enclosure().lo().to_rational().unwrap();
+            prop_assert!(m_lo <= v);
+            let tight = jamcheck::bounds::lemma2_tight_bound(&w);
+            prop_assert_eq!(a.min_over_budget.at_least(tight.exact_value().unwrap()), Some(true));
+        }
     }
 }

@@ -817,8 +817,15 @@ impl AwareSection {
         }
     }
 
-    /// The ladder of bounds on P[φ̂ₖⁱ = 1 | ℋ] for one agent, given 2q^γ and c^γ/γ!.
-    pub fn ladder(&self, lemma2: &Certified, tight: &Certified) -> String {
+    /// The ladder of bounds on P[φ̂ₖⁱ = 1 | ℋ] for one agent, given 2q^γ and c^γ/γ!, and, when
+    /// computed (`--worst-case-cells M`, the `worst_case` key), the worst case V_m found over
+    /// attackers, which sits between c^γ/γ! and the attacker-specific values.
+    pub fn ladder(
+        &self,
+        lemma2: &Certified,
+        tight: &Certified,
+        worst_case: Option<&Certified>,
+    ) -> String {
         let mut rows: Vec<(String, String)> = vec![
             (
                 "paper: 2q^γ (Lemma:Positive-prob, eq:wiser-h-tau-1)".into(),
@@ -828,8 +835,18 @@ impl AwareSection {
                 "≤ c^γ/γ! (every attacker not knowing attempt times)".into(),
                 format!("{}  [{}]", shown(tight), status(tight)),
             ),
-            // worst_case: the line `≤ V_m (worst case found, --worst-case-cells M)` goes here.
         ];
+        // worst_case: the line `≤ V_m (worst case found, --worst-case-cells M)`.
+        match worst_case {
+            Some(v) => rows.push((
+                "≤ V_m (worst case found, --worst-case-cells M)".into(),
+                format!("{}  [{}]", shown(v), status(v)),
+            )),
+            None => rows.push((
+                "[≤ V_m, worst case found]".into(),
+                "not computed (--worst-case-cells M)".into(),
+            )),
+        }
         match &self.result {
             Ok(a) => {
                 rows.push((
