@@ -25,10 +25,10 @@
 //! [`BigRational`]s, reports the value at full budget b = κ and the minimum over b ∈ [0, κ]
 //! (exact when attained at a breakpoint or endpoint, else a certified enclosure obtained by
 //! Descartes-rule isolation of the critical points), and refuses sizes beyond [`MAX_GAMMA`],
-//! [`MAX_DEGREE`] or [`MAX_PIECES`] with [`AwareExactError::OutOfReach`]. By
+//! [`MAX_DEGREE`], [`MAX_PIECES`] or [`MAX_BITS`] with [`AwareExactError::OutOfReach`]. By
 //! `proofs/lemma2-tight.md` the minimum is ≥ c^γ/γ! ([`super::lemma2_tight`]).
 
-use super::certified::{Certified, PREC};
+use super::certified::{rational_bits, Certified, PREC};
 use super::window::Window;
 use crate::exact::enclosure::{Dyadic, Interval, Round};
 use crate::exact::rational_string;
@@ -46,6 +46,9 @@ pub const MAX_GAMMA: u64 = 12;
 pub const MAX_DEGREE: usize = 160;
 /// Largest number of polynomial pieces of one fₘ.
 pub const MAX_PIECES: usize = 4096;
+/// Largest total size (numerator + denominator bits of all coefficients) of one fₘ: a
+/// deterministic work limit (a few seconds in release at the limit).
+pub const MAX_BITS: u64 = 1 << 17;
 
 /// Why the exact window probabilities are not available.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -347,6 +350,7 @@ impl Model {
         }
         let hi_aff = (Q::one(), self.rho_delta.clone());
         let mut pieces = Vec::new();
+        let mut bits = 0u64;
         for pair in bps.windows(2) {
             let (bl, br) = (&pair[0], &pair[1]);
             let mid = (bl + br) / Q::from_integer(2.into());
@@ -381,6 +385,13 @@ impl Model {
             if poly.degree().unwrap_or(0) > MAX_DEGREE {
                 return Err(AwareExactError::OutOfReach(format!(
                     "polynomial degree above {MAX_DEGREE}"
+                )));
+            }
+            bits += poly.0.iter().map(rational_bits).sum::<u64>();
+            if bits > MAX_BITS {
+                return Err(AwareExactError::OutOfReach(format!(
+                    "the exact piecewise polynomial exceeds {MAX_BITS} coefficient bits \
+                     (it grows with γ and the number K of targets)"
                 )));
             }
             pieces.push(Piece {
@@ -427,7 +438,8 @@ pub struct AwareExact {
 ///
 /// # Errors
 /// [`AwareExactError::NoAgents`], [`AwareExactError::Targets`] for K ∉ 1..=N, and
-/// [`AwareExactError::OutOfReach`] beyond [`MAX_GAMMA`], [`MAX_DEGREE`], [`MAX_PIECES`].
+/// [`AwareExactError::OutOfReach`] beyond [`MAX_GAMMA`], [`MAX_DEGREE`], [`MAX_PIECES`],
+/// [`MAX_BITS`].
 ///
 /// # Example
 /// ```
@@ -604,25 +616,78 @@ fn primitive(p: &Poly) -> Poly {
     Poly::new(ints.into_iter().map(|c| Q::from_integer(c / &g)).collect())
 }
 
-/// Descartes' bound on the number of roots of `p` in (lo, hi): the sign changes of the
-/// coefficients of (1+x)^n p((lo + hi·x)/(1+x)) (0 proves there is none).
-fn descartes_bound(p: &Poly, lo: &Q, hi: &Q) -> usize {
-    let r = primitive(&p.compose_affine(&(hi - lo), lo));
-    let mut rev = r.0.clone();
-    rev.reverse();
-    let u = Poly::new(rev).compose_affine(&Q::one(), &Q::one());
+/// The integer coefficients of a polynomial with integer coefficients (see [`primitive`]).
+fn int_coeffs(p: &Poly) -> Vec<BigInt> {
+    p.0.iter().map(|c| c.to_integer()).collect()
+}
+
+/// sign p(x) for integer coefficients `pi` and rational x = N/D (D > 0): the sign of
+/// Σ pₖ N^k D^{n−k}, by Horner in integers (no gcds).
+fn sign_at(pi: &[BigInt], x: &Q) -> i32 {
+    let Some((top, rest)) = pi.split_last() else {
+        return 0;
+    };
+    let (num, den) = (x.numer(), x.denom());
+    let mut acc = top.clone();
+    let mut dpow = BigInt::one();
+    for c in rest.iter().rev() {
+        dpow *= den;
+        acc = acc * num + c * &dpow;
+    }
+    sign(&Q::from_integer(acc))
+}
+
+/// Descartes' bound on the number of roots of `pi` (integer coefficients) in (lo, hi): the
+/// sign changes of the coefficients of (1+x)^n p((lo + hi·x)/(1+x)), computed in integers as
+/// the Taylor shift by 1 of the reversal of D^n p((A + Bt)/D), A/D = lo, (A+B)/D = hi.
+/// 0 proves there is no root; 1 proves there is exactly one.
+fn descartes_bound(pi: &[BigInt], lo: &Q, hi: &Q) -> usize {
+    use num_integer::Integer;
+    let Some(n) = pi.len().checked_sub(1) else {
+        return 0;
+    };
+    let dd = lo.denom().lcm(hi.denom());
+    let a = (lo * Q::from_integer(dd.clone())).to_integer();
+    let b = ((hi - lo) * Q::from_integer(dd.clone())).to_integer();
+    // Horner: H = p_n; H ← H·(A + Bt) + p_k D^{n−k}.
+    let mut h: Vec<BigInt> = vec![pi[n].clone()];
+    let mut dpow = BigInt::one();
+    for k in (0..n).rev() {
+        dpow *= &dd;
+        let mut next = vec![BigInt::zero(); h.len() + 1];
+        for (j, c) in h.iter().enumerate() {
+            next[j] += c * &a;
+            next[j + 1] += c * &b;
+        }
+        next[0] += &pi[k] * &dpow;
+        h = next;
+    }
+    h.reverse();
+    let m = h.len() - 1;
+    for i in 0..m {
+        for j in (i..m).rev() {
+            let add = h[j + 1].clone();
+            h[j] += add;
+        }
+    }
     let mut last = 0;
-    let mut n = 0;
-    for c in &u.0 {
-        let s = sign(c);
+    let mut changes = 0;
+    for c in &h {
+        let s = if c.is_positive() {
+            1
+        } else if c.is_negative() {
+            -1
+        } else {
+            0
+        };
         if s != 0 {
             if last != 0 && s != last {
-                n += 1;
+                changes += 1;
             }
             last = s;
         }
     }
-    n
+    changes
 }
 
 /// Push certified enclosures of the interior local minima of `poly` on (lo, hi).
@@ -638,7 +703,7 @@ fn local_minima(poly: &Poly, lo: &Q, hi: &Q, out: &mut Vec<Candidate>) {
     if dp.is_zero() {
         return;
     }
-    let d = primitive(&dp);
+    let d = int_coeffs(&primitive(&dp));
     let emit = |u: Q, v: Q, out: &mut Vec<Candidate>| {
         let lip = dp.abs_bound(&u.abs().max(v.abs()));
         let best = poly.eval(&u).min(poly.eval(&v));
@@ -654,7 +719,7 @@ fn local_minima(poly: &Poly, lo: &Q, hi: &Q, out: &mut Vec<Candidate>) {
     let split = |u: &Q, v: &Q| -> Q {
         let mut m = (u + v) / &two;
         let mut t = 3i64;
-        while d.eval(&m).is_zero() {
+        while sign_at(&d, &m) == 0 {
             m = u + (v - u) / Q::from_integer(t.into());
             t += 1;
         }
@@ -667,25 +732,28 @@ fn local_minima(poly: &Poly, lo: &Q, hi: &Q, out: &mut Vec<Candidate>) {
             1 => {
                 // One simple root in (u, v); p′ may vanish at u or v themselves.
                 let (mut a, mut b) = (u, v);
-                if d.eval(&a).is_zero() || d.eval(&b).is_zero() {
+                if sign_at(&d, &a) == 0 || sign_at(&d, &b) == 0 {
                     let m = split(&a, &b);
                     stack.push((a, m.clone(), depth + 1));
                     stack.push((m, b, depth + 1));
                     continue;
                 }
-                let (sa, sb) = (sign(&d.eval(&a)), sign(&d.eval(&b)));
+                let (sa, sb) = (sign_at(&d, &a), sign_at(&d, &b));
                 if !(sa < 0 && sb > 0) {
                     continue; // a local maximum of p
                 }
-                for _ in 0..400 {
-                    let lip = dp.abs_bound(&a.abs().max(b.abs()));
-                    let best = poly.eval(&a).min(poly.eval(&b));
-                    let slack = lip * (&b - &a);
-                    if slack <= best.abs() * Q::new(1.into(), BigInt::one() << 80u32) {
-                        break;
+                // Bisect until L·(b − a) ≤ 2^−80·|p| (L, |p| evaluated every 16 steps).
+                let lip = dp.abs_bound(&a.abs().max(b.abs()));
+                for step in 0..400 {
+                    if step % 16 == 0 {
+                        let best = poly.eval(&a).min(poly.eval(&b));
+                        let slack = &lip * (&b - &a);
+                        if slack <= best.abs() * Q::new(1.into(), BigInt::one() << 80u32) {
+                            break;
+                        }
                     }
                     let m = split(&a, &b);
-                    if sign(&d.eval(&m)) < 0 {
+                    if sign_at(&d, &m) < 0 {
                         a = m;
                     } else {
                         b = m;
