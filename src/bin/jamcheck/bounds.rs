@@ -1,5 +1,6 @@
 //! `jamcheck bounds`: the paper's analytic quantities, exactly or as certified enclosures.
 use anyhow::Result;
+use jamcheck::bounds::aware_exact::AwareSection;
 use jamcheck::bounds::report::{BoundsReport, Query};
 use jamcheck::exact::parse_natural;
 use jamcheck::params::{parse_param, ParamError, Params};
@@ -35,6 +36,16 @@ pub struct BoundsArgs {
     /// 1 − max P[φ̂ = 0] (JSON key `worst_case`), shown next to c^γ/γ!.
     #[arg(long, value_name = "M", allow_hyphen_values = true)]
     worst_case_cells: Option<String>,
+    /// `aware`: also compute the exact window probabilities under the communication-aware
+    /// attack eq:wiser-h-tau-1 (needs a common Δ and --agents).
+    #[arg(long, value_parser = ["aware"])]
+    attack: Option<String>,
+    /// Number N ≥ 1 of agents, for --attack aware.
+    #[arg(long)]
+    agents: Option<u64>,
+    /// Number K (1 ≤ K ≤ N) of targeted agents, for --attack aware (default N).
+    #[arg(long)]
+    targets: Option<u64>,
 }
 
 fn natural(name: &str, s: &str) -> Result<num_bigint::BigUint, ParamError> {
@@ -76,6 +87,14 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         )?),
         None => None,
     };
+    let aware = match (&args.attack, args.agents) {
+        (Some(_), Some(n)) => Some(AwareSection::compute(&params, n, args.targets)?),
+        (Some(_), None) => anyhow::bail!("--attack aware needs --agents N (N ≥ 1)"),
+        (None, _) if args.agents.is_some() || args.targets.is_some() => {
+            anyhow::bail!("--agents/--targets need --attack aware")
+        }
+        (None, _) => None,
+    };
     let report = BoundsReport::compute(
         params,
         Query {
@@ -88,11 +107,21 @@ pub fn run(args: BoundsArgs) -> Result<ExitCode> {
         if let Some(w) = &worst {
             crate::worst_case::add_json(&mut json, w);
         }
+        if let Some(a) = &aware {
+            json["aware_exact"] = a.to_json();
+        }
         println!("{}", serde_json::to_string_pretty(&json)?);
     } else {
         print!("{}", report.to_human());
         if let Some(w) = &worst {
             print!("{}", crate::worst_case::human(w));
+        }
+        if let (Some(a), Some(first)) = (&aware, report.agents().first()) {
+            let v_m = worst.as_ref().and_then(|w| w.first()).map(|w| w.success());
+            print!(
+                "{}",
+                a.ladder(&first.lemma2, &first.lemma2_tight, v_m.as_ref())
+            );
         }
     }
     Ok(ExitCode::SUCCESS)
