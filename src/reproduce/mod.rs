@@ -9,6 +9,7 @@
 //! | `fig7` | figure:rho-effect | [`fig7`] |
 //! | `hold` | the last Remark: Tⁱ = Δⁱ/2.1 against Δⁱ/1.01 | [`hold`] |
 //! | `baseline` | the Remarks on self-triggering (senejohnny_2015, de_persis_ternary_2013) | [`baseline`] |
+//! | `tightness` | Lemma:Positive-prob against c^γ/γ!, p_det⁺ and the worst case V_M | [`tightness`] |
 //!
 //! Every experiment returns an [`Output`]: a JSON summary, a text report, and named files (CSV
 //! data and SVG figures) that the caller writes with [`crate::output::write_atomic`]. Monte Carlo replicates
@@ -27,6 +28,7 @@ pub mod hold;
 pub mod paper;
 pub mod plot;
 pub mod table1;
+pub mod tightness;
 pub mod trace;
 
 use crate::scenario::{Scenario, ScenarioError};
@@ -49,17 +51,20 @@ pub enum Experiment {
     Hold,
     /// The self-triggered baseline and the pinpoint attacker.
     Baseline,
+    /// log10 of the window bounds against ρ, with the worst case and the optimal attacker.
+    Tightness,
 }
 
 impl Experiment {
     /// Every experiment, in the order `all` runs them.
-    pub const ALL: [Experiment; 6] = [
+    pub const ALL: [Experiment; 7] = [
         Experiment::Table1,
         Experiment::Fig5,
         Experiment::Fig6,
         Experiment::Fig7,
         Experiment::Hold,
         Experiment::Baseline,
+        Experiment::Tightness,
     ];
 
     /// The command-line name (also the file stem of its outputs).
@@ -71,6 +76,7 @@ impl Experiment {
             Self::Fig7 => "fig7",
             Self::Hold => "hold",
             Self::Baseline => "baseline",
+            Self::Tightness => "tightness",
         }
     }
 }
@@ -191,6 +197,7 @@ pub fn run(exp: Experiment, opts: &Options<'_>) -> Result<Output, ReproduceError
         Experiment::Fig7 => fig7::run(opts),
         Experiment::Hold => hold::run(opts),
         Experiment::Baseline => baseline::run(opts),
+        Experiment::Tightness => tightness::run(opts),
     }
 }
 
