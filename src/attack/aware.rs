@@ -5,6 +5,9 @@
 //! ```text
 //! t̄ₖ = maxᵢ tₖⁱ,   sₖ = min(Δ, b(kΔ)/(1 − ρ)),   s̲ₖ = min(t̄ₖ − kΔ, sₖ),   𝒜ₖ = [kΔ, kΔ + s̲ₖ]
 //! ```
+//! With a set of **targets** I (scenario key `targets`), t̄ₖ = max(kΔ, max_{i∈I} tₖⁱ): the same
+//! rule aimed at the last attempt of the targets only (the paper's attacker is I = all agents,
+//! the default, which keeps the original code path).
 //! sₖ is the paper's max{s ∈ [0, Δ] : |Ā(τ, kΔ)| + s ≤ κ + ρ(kΔ + s − τ), τ ≤ kΔ}: the bucket
 //! drains at rate 1 − ρ while jamming. All slot-k attempt times are known at kΔ (each agent
 //! draws tₖ₊₁ at tₖ), so the engine hands them over as the pending attempts.
@@ -23,6 +26,7 @@ pub struct Aware<S> {
     violations: Vec<BudgetViolation<S>>,
     recording: bool,
     recorded: Vec<(S, S)>,
+    targets: Option<Vec<usize>>,
 }
 
 impl<S: Scalar> Aware<S> {
@@ -38,7 +42,14 @@ impl<S: Scalar> Aware<S> {
             violations: Vec::new(),
             recording: false,
             recorded: Vec::new(),
+            targets: None,
         }
+    }
+
+    /// Aim at the last attempt of the agents `targets` (0-based) instead of all agents.
+    pub fn with_targets(mut self, targets: Vec<usize>) -> Self {
+        self.targets = Some(targets);
+        self
     }
 
     /// Finish the current interval if it ends before `t` (at `t` when `inclusive`).
@@ -91,12 +102,27 @@ impl<S: Scalar> Attack<S> for Aware<S> {
                 self.bucket.jam(&a, &e);
             }
             let next = start.clone() + self.delta.clone();
-            let mut t_bar = t.clone();
-            for p in ctx.pending.iter().flatten() {
-                if *p < next && *p > t_bar {
-                    t_bar = p.clone();
+            let t_bar = match &self.targets {
+                None => {
+                    let mut t_bar = t.clone();
+                    for p in ctx.pending.iter().flatten() {
+                        if *p < next && *p > t_bar {
+                            t_bar = p.clone();
+                        }
+                    }
+                    t_bar
                 }
-            }
+                Some(targets) => {
+                    // The targets' attempts of this slot (the attempting agent's entry is t).
+                    let mut t_bar = start.clone();
+                    for p in targets.iter().filter_map(|&j| ctx.pending.get(j)).flatten() {
+                        if *p < next && *p > t_bar {
+                            t_bar = p.clone();
+                        }
+                    }
+                    t_bar
+                }
+            };
             let (a, e) = self.slot_interval(ctx.slot, &t_bar);
             let b_a = self.bucket.at(&a);
             if self.recording {

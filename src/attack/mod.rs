@@ -136,6 +136,9 @@ pub enum AttackSpec {
     Aware {
         /// (κ, ρ).
         bound: DurationBound,
+        /// The agents (0-based, distinct) whose last attempt of each slot ends the jamming;
+        /// `None`: all agents (the paper's attacker).
+        targets: Option<Vec<usize>>,
     },
     /// Jams exactly each attempt instant with [t, t] (measure zero): every attempt fails.
     Clairvoyant {
@@ -150,6 +153,15 @@ pub enum AttackSpec {
         /// w ≥ 0.
         width: BigRational,
     },
+}
+
+/// Agent indices (0-based) as the 1-based list of a scenario, e.g. `1,3`.
+fn one_based(agents: &[usize]) -> String {
+    agents
+        .iter()
+        .map(|i| (i + 1).to_string())
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 impl AttackSpec {
@@ -197,7 +209,7 @@ impl AttackSpec {
             Self::Schedule { bound, .. }
             | Self::Periodic { bound, .. }
             | Self::Random { bound, .. }
-            | Self::Aware { bound }
+            | Self::Aware { bound, .. }
             | Self::Pinpoint { bound, .. } => Some(bound),
         }
     }
@@ -219,6 +231,9 @@ impl AttackSpec {
             }
             Self::Schedule { intervals, .. } => v.push(("intervals", intervals.len().to_string())),
             Self::Pinpoint { width, .. } => v.push(("width", rational_string(width))),
+            Self::Aware {
+                targets: Some(t), ..
+            } => v.push(("targets", one_based(t))),
             _ => {}
         }
         v
@@ -267,11 +282,17 @@ impl AttackSpec {
                 S::from_ratio(bound.rho()),
                 S::from_ratio(width),
             )),
-            Self::Aware { bound } => Box::new(Aware::new(
-                S::from_ratio(bound.kappa()),
-                S::from_ratio(bound.rho()),
-                S::from_ratio(delta.expect("aware attack needs a common delta")),
-            )),
+            Self::Aware { bound, targets } => {
+                let a = Aware::new(
+                    S::from_ratio(bound.kappa()),
+                    S::from_ratio(bound.rho()),
+                    S::from_ratio(delta.expect("aware attack needs a common delta")),
+                );
+                Box::new(match targets {
+                    Some(t) => a.with_targets(t.clone()),
+                    None => a,
+                })
+            }
         }
     }
 }

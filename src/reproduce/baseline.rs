@@ -205,6 +205,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     // the paper-aware preset) and periodic with the pinpoint's frequency.
     let aware = preset("paper-aware")?.with_attack(AttackSpec::Aware {
         bound: pinpoint_bound(),
+        targets: None,
     })?;
     let sigma_same = ratio(sigma_pin.round().max(1.0) as i64, 1);
     let periodic_same = with_attack(

@@ -39,6 +39,7 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
             let s = base
                 .with_attack(AttackSpec::Aware {
                     bound: DurationBound::new(ratio(k, 100), ratio(r, 10))?,
+                    targets: None,
                 })?
                 .with_horizon(ratio(HORIZON, 1))?;
             scenarios.push((k as f64 / 100.0, r as f64 / 10.0, s));

@@ -24,7 +24,10 @@ pub(super) fn check(
         check_bound_rho(b, c)?;
     }
     match spec {
-        AttackSpec::Aware { .. } => {
+        AttackSpec::Aware { targets, .. } => {
+            if let Some(t) = targets {
+                check_agents("attack.targets", t, deltas.len())?;
+            }
             if deltas.iter().any(|d| d != &deltas[0]) {
                 return Err(ScenarioError::Param {
                     path: "protocol.delta".into(),
@@ -86,7 +89,11 @@ impl Reader {
             },
             "aware" => {
                 let bound = self.bound(&mut sec, None, true)?.expect("bound");
-                AttackSpec::Aware { bound }
+                let targets = match sec.take("targets") {
+                    Some(v) => Some(agent_list("attack.targets", &v)?),
+                    None => None,
+                };
+                AttackSpec::Aware { bound, targets }
             }
             "periodic" => {
                 let rho_v = sec.map.get("rho").cloned();
@@ -252,6 +259,74 @@ fn check_schedule(
             ),
         });
         c.hypothesis(path, r)?;
+    }
+    Ok(())
+}
+
+/// A 1-based agent number of a scenario (an integer ≥ 1, or a string holding one), 0-based.
+pub(super) fn agent_index(path: &str, v: &Value) -> Result<usize, ScenarioError> {
+    let n = match v {
+        Value::Integer(i) => usize::try_from(*i).ok(),
+        Value::String(s) => s.trim().parse::<usize>().ok(),
+        other => {
+            return Err(key_err(
+                path,
+                format!(
+                    "expected an agent number (1-based), found {}",
+                    type_name(other)
+                ),
+            ))
+        }
+    };
+    match n {
+        Some(i) if i >= 1 => Ok(i - 1),
+        _ => Err(key_err(
+            path,
+            format!("{v} is not an agent number (agents are numbered 1, 2, …)"),
+        )),
+    }
+}
+
+/// A non-empty array of 1-based agent numbers, 0-based.
+fn agent_list(path: &str, v: &Value) -> Result<Vec<usize>, ScenarioError> {
+    let Value::Array(items) = v else {
+        return Err(key_err(
+            path,
+            format!(
+                "expected an array of agent numbers, e.g. [1, 3], found {}",
+                type_name(v)
+            ),
+        ));
+    };
+    items
+        .iter()
+        .enumerate()
+        .map(|(k, x)| agent_index(&format!("{path}[{}]", k + 1), x))
+        .collect()
+}
+
+/// Agents (0-based) are distinct, at least one, and each < n.
+fn check_agents(path: &str, agents: &[usize], n: usize) -> Result<(), ScenarioError> {
+    if agents.is_empty() {
+        return Err(key_err(
+            path,
+            "needs at least one agent (omit the key for all agents, the paper's attacker \
+             eq:wiser-h-tau-1)",
+        ));
+    }
+    for (k, &a) in agents.iter().enumerate() {
+        if a >= n {
+            return Err(key_err(
+                path,
+                format!(
+                    "agent {} does not exist: the graph has agents 1..{n}",
+                    a + 1
+                ),
+            ));
+        }
+        if agents[..k].contains(&a) {
+            return Err(key_err(path, format!("agent {} is listed twice", a + 1)));
+        }
     }
     Ok(())
 }
