@@ -15,7 +15,8 @@
 //! | `schedule` (explicit intervals) | Assumption:deterministic_sync | [`schedule`] |
 //! | `periodic` | eq:example_attacks | [`periodic`] |
 //! | `random` (budget-clipped on/off) | fig:agent-states-deterministic-attack | [`random`] |
-//! | `aware` | eq:wiser-h-tau-1 | [`aware`] |
+//! | `aware` (optionally aimed at `targets`) | eq:wiser-h-tau-1 | [`aware`] |
+//! | `optimal` (the solved worst case of one window, one target) | Lemma:Positive-prob, tight | [`optimal`] |
 //! | `clairvoyant` (negative control, outside the model) | — | [`clairvoyant`] |
 //! | `pinpoint` (against the self-triggered baseline) | Remark on senejohnny_2015 | [`pinpoint`] |
 //!
@@ -26,6 +27,7 @@ pub mod budget;
 pub mod clairvoyant;
 mod lazy;
 pub mod none;
+pub mod optimal;
 pub mod periodic;
 pub mod pinpoint;
 pub mod random;
@@ -35,6 +37,7 @@ pub use aware::Aware;
 pub use budget::{first_budget_violation, Bucket};
 pub use clairvoyant::Clairvoyant;
 pub use none::NoAttack;
+pub use optimal::{JamTable, JamTableError, Optimal, TableShape};
 pub use periodic::Periodic;
 pub use pinpoint::Pinpoint;
 pub use random::RandomOnOff;
@@ -44,6 +47,7 @@ use crate::exact::rational_string;
 use crate::exact::Scalar;
 use crate::params::DurationBound;
 use num_rational::BigRational;
+use std::sync::Arc;
 
 /// What the attacker may see when an attempt is made.
 #[derive(Debug)]
@@ -85,6 +89,11 @@ pub trait Attack<S: Scalar>: Send {
     fn record(&mut self);
     /// The intervals [a, a + τ] with a ≤ `until` known so far (at most `cap` of them).
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)>;
+    /// The target's windows (0-based indices w of [wΔ̂, (w+1)Δ̂)) on which a window-policy
+    /// attacker started its policy from a full bucket ([`optimal`]); empty for the others.
+    fn attacked_windows(&self) -> &[u64] {
+        &[]
+    }
 }
 
 /// What an attacker may know of the attempts, which decides the claims of the paper that apply
@@ -145,6 +154,15 @@ pub enum AttackSpec {
         /// (κ, ρ), for the windows only.
         bound: Option<DurationBound>,
     },
+    /// The window-optimal attacker of `bounds::worst_case` against one agent ([`optimal`]).
+    Optimal {
+        /// (κ, ρ).
+        bound: DurationBound,
+        /// The target agent (0-based).
+        target: usize,
+        /// The solved window policy (m = its cells), for the target's Δ.
+        table: Arc<JamTable>,
+    },
     /// Jams an interval of length ≤ `width` centred on every attempt, within the budget (the
     /// attacker of the self-triggering Remark, which knows the deterministic attempt times).
     Pinpoint {
@@ -173,6 +191,7 @@ impl AttackSpec {
             Self::Periodic { .. } => "periodic",
             Self::Random { .. } => "random",
             Self::Aware { .. } => "aware",
+            Self::Optimal { .. } => "optimal",
             Self::Clairvoyant { .. } => "clairvoyant",
             Self::Pinpoint { .. } => "pinpoint",
         }
@@ -185,7 +204,7 @@ impl AttackSpec {
             | Self::Schedule { .. }
             | Self::Periodic { .. }
             | Self::Random { .. } => AttackClass::AttemptIndependent,
-            Self::Aware { .. } => AttackClass::CommunicationAware,
+            Self::Aware { .. } | Self::Optimal { .. } => AttackClass::CommunicationAware,
             Self::Clairvoyant { .. } | Self::Pinpoint { .. } => AttackClass::KnowsAttemptTimes,
         }
     }
@@ -210,6 +229,7 @@ impl AttackSpec {
             | Self::Periodic { bound, .. }
             | Self::Random { bound, .. }
             | Self::Aware { bound, .. }
+            | Self::Optimal { bound, .. }
             | Self::Pinpoint { bound, .. } => Some(bound),
         }
     }
@@ -234,13 +254,18 @@ impl AttackSpec {
             Self::Aware {
                 targets: Some(t), ..
             } => v.push(("targets", one_based(t))),
+            Self::Optimal { target, table, .. } => {
+                v.push(("target", (target + 1).to_string()));
+                v.push(("cells", table.cells().to_string()));
+            }
             _ => {}
         }
         v
     }
 
     /// Make the attacker. `seed` is the run's seed (only `random` uses it, through its own
-    /// stream); `delta` is the common Δ (only `aware` uses it).
+    /// stream); `delta` is the common Δ (only `aware` uses it; `optimal` carries the target's Δ in
+    /// its table).
     ///
     /// # Panics
     /// For `aware` without a common Δ (the scenario refuses that before).
@@ -282,6 +307,9 @@ impl AttackSpec {
                 S::from_ratio(bound.rho()),
                 S::from_ratio(width),
             )),
+            Self::Optimal { target, table, .. } => {
+                Box::new(Optimal::<S>::new(Arc::clone(table), *target))
+            }
             Self::Aware { bound, targets } => {
                 let a = Aware::new(
                     S::from_ratio(bound.kappa()),

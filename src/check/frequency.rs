@@ -7,14 +7,25 @@
 //! prop1               P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂               proposition:persistency_async
 //! prop1_improved      P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ          proofs/prop1-improved.md
 //! prop3_*             P[Σ_{k<N} φ̂ₖ ≥ M] ≥ tail               PropositionLowerBound
+//! lemma2_tight        P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ c^γ/γ!, c = (γ+1)q (proofs/worst-case.md)
+//! worst_case_exact    P[φ̂ₖ = 1 | attacked] = V_m, two-sided    (the optimal attacker's target)
 //! ```
+//! `lemma2_tight` holds for every admissible attacker that does not know the attempt times; it
+//! is checked for the communication-aware class (aware and optimal) over all windows of every
+//! agent, and for the optimal attacker's target also over its attacked windows, where it should
+//! be tight (tightness ≈ log10(V_m/(c^γ/γ!)), 0.046 decades on the `worst-case` preset).
+//! `worst_case_exact` uses the first L attacked windows of each replicate (L fixed in advance,
+//! see `Attacked`), which are exactly i.i.d. Bernoulli(V_m), and the certified two-sided test of
+//! [`super::two_sided`] in Holm's procedure.
 //! Which apply is decided by the attack's [`AttackClass`]: Lemma 2's family for the
 //! communication-aware attack, Proposition 1's for attacks independent of the attempts, both for
 //! attackers that know the attempt times (negative controls outside the model).
+use super::two_sided::two_sided;
 use super::verdict::Check;
 use super::{stratum_label, AgentData, CheckConfig, Replicate, STRATA};
-use crate::attack::AttackClass;
+use crate::attack::{AttackClass, AttackSpec};
 use crate::bounds::prop3::{tail, TailKind};
+use crate::bounds::worst_case::{irwin_hall_local, WorstCase};
 use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
 use crate::protocol::ProtocolKind;
 use crate::scenario::Scenario;
@@ -40,6 +51,11 @@ pub enum FrequencyClaim {
     Prop1Improved,
     /// P[Bin(N, p_det⁺) ≥ M].
     Prop1ImprovedTail,
+    /// The tight bound c^γ/γ! of one window (proofs/worst-case.md), one-sided.
+    Lemma2Tight,
+    /// The optimal attacker's attacked windows succeed with probability exactly V_m
+    /// (`bounds::worst_case`), two-sided.
+    WorstCaseExact,
 }
 
 impl FrequencyClaim {
@@ -54,6 +70,8 @@ impl FrequencyClaim {
             Self::Prop1 => "prop1",
             Self::Prop1Improved => "prop1_improved",
             Self::Prop1ImprovedTail => "prop1_improved_tail",
+            Self::Lemma2Tight => "lemma2_tight",
+            Self::WorstCaseExact => "worst_case_exact",
         }
     }
 }
@@ -68,6 +86,8 @@ pub(super) fn checks(
     let name = scenario.name();
     let n = scenario.n();
     let mut checks: Vec<Check> = Vec::new();
+    // Rows tested two-sided: (index, certified upper end of the two-sided p-value).
+    let mut two_sided_rows: Vec<(usize, f64)> = Vec::new();
     // The frequency claims are about the randomized protocol (Def:Communication). Against the
     // communication-aware attack the Lemma 2 family applies; against deterministic attacks
     // (Assumption:deterministic_sync) Proposition 1's. Attackers that know the attempt times
@@ -167,6 +187,17 @@ pub(super) fn checks(
                         );
                     }
                 }
+                if class == AttackClass::CommunicationAware {
+                    if let Some(tight) = irwin_hall_local(bound, &w) {
+                        push(
+                            FrequencyClaim::Lemma2Tight,
+                            None,
+                            Certified::exact(tight),
+                            windows,
+                            "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ c^γ/γ!, c = (γ+1)q (proofs/worst-case.md), all windows".into(),
+                        );
+                    }
+                }
                 if deterministic_like {
                     let pp = prop1_improved(bound, &w);
                     push(
@@ -196,6 +227,84 @@ pub(super) fn checks(
             }
         }
     }
+    if let (
+        AttackSpec::Optimal {
+            bound,
+            target,
+            table,
+        },
+        true,
+    ) = (scenario.attack(), randomized)
+    {
+        let i = *target;
+        let w = Window::new(bound, &scenario.deltas()[i]);
+        let first = reps
+            .iter()
+            .map(|r| r.attacked.first)
+            .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let all = reps
+            .iter()
+            .map(|r| r.attacked.all)
+            .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let short: u64 = reps.iter().map(|r| r.attacked.short).sum();
+        let stratum = Some("attacked windows".to_string());
+        let shortfall = if short > 0 {
+            format!("; {short} replicates had fewer attacked windows than guaranteed")
+        } else {
+            String::new()
+        };
+        if let Some(tight) = irwin_hall_local(bound, &w) {
+            checks.push(Check::frequency(
+                name,
+                FrequencyClaim::Lemma2Tight.as_str(),
+                Some(i + 1),
+                stratum.clone(),
+                Certified::exact(tight),
+                first,
+                format!(
+                    "P[φ̂ₖ = 1 | ℋ_{{k−1}}] ≥ c^γ/γ! on the windows the optimal attacker played \
+                     (first {} per replicate){shortfall}",
+                    table.guaranteed_attacks(reps.first().map_or(0, |r| r.agents[i].windows))
+                ),
+            ));
+        }
+        match WorstCase::solve(bound, &w, table.cells()) {
+            Ok(wc) => {
+                let v = wc.success();
+                let test = two_sided(&v, first.0, first.1);
+                let mut c = Check::frequency(
+                    name,
+                    FrequencyClaim::WorstCaseExact.as_str(),
+                    Some(i + 1),
+                    stratum,
+                    wc.success_certified(),
+                    first,
+                    format!(
+                        "P[φ̂ₖ = 1 | attacked] = V_{} = {} exactly (two-sided: p = 2·min tail, \
+                         shown: the smaller tail); all attacked windows: {}/{}{shortfall}",
+                        table.cells(),
+                        crate::exact::rational_string(&v),
+                        all.0,
+                        all.1
+                    ),
+                );
+                if c.pvalue.is_some() {
+                    c.pvalue = Some(test.smaller().clone());
+                    two_sided_rows.push((checks.len(), test.hi_up()));
+                }
+                checks.push(c);
+            }
+            Err(e) => checks.push(Check::frequency(
+                name,
+                FrequencyClaim::WorstCaseExact.as_str(),
+                Some(i + 1),
+                stratum,
+                Certified::exact(num_rational::BigRational::from_integer(0.into())),
+                (0, 0),
+                format!("V_m not computable: {e}"),
+            )),
+        }
+    }
     // Family-wise error control over the frequency checks.
     let idx: Vec<usize> = (0..checks.len())
         .filter(|&j| checks[j].pvalue.is_some())
@@ -205,7 +314,10 @@ pub(super) fn checks(
     // and the step-down stops at the first hypothesis that is not certainly rejected.
     let pv: Vec<f64> = idx
         .iter()
-        .map(|&j| checks[j].pvalue.as_ref().map(|p| p.hi_up()).unwrap_or(1.0))
+        .map(|&j| match two_sided_rows.iter().find(|(r, _)| *r == j) {
+            Some((_, p)) => *p,
+            None => checks[j].pvalue.as_ref().map(|p| p.hi_up()).unwrap_or(1.0),
+        })
         .collect();
     let holm = holm_reject(&pv, cfg.alpha);
     for (pos, &j) in idx.iter().enumerate() {

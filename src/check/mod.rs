@@ -16,12 +16,14 @@
 mod frequency;
 mod pathwise;
 pub mod report;
+pub mod two_sided;
 pub mod verdict;
 
 pub use frequency::FrequencyClaim;
 
+use crate::attack::AttackSpec;
 use crate::protocol::ProtocolKind;
-use crate::scenario::run_f64;
+use crate::scenario::run_keeping_attack;
 use crate::scenario::Scenario;
 use crate::sim::{Claim, RunOptions};
 use crate::stats::Summary;
@@ -37,6 +39,7 @@ pub const DEFAULT_SUITE: &[&str] = &[
     "paper-aware",
     "nonvacuous",
     "nonvacuous-aware",
+    "worst-case",
 ];
 
 /// Number of budget strata (quarters of κ).
@@ -98,6 +101,26 @@ pub(crate) struct Replicate {
     pub(crate) t_consensus: Option<f64>,
     pub(crate) total_successes: u64,
     pub(crate) violations: [u64; 6],
+    /// The optimal attacker's target: its attacked windows.
+    pub(crate) attacked: Attacked,
+}
+
+/// The target's windows that the `optimal` attacker played its policy on, in one replicate.
+///
+/// `first` counts φ̂ = 1 over the first L attacked complete windows, where L =
+/// `JamTable::guaranteed_attacks(W)` is fixed in advance by the W complete windows of the
+/// horizon (attacked windows are at most `max_attack_spacing` apart, window 0 is attacked): the
+/// j-th attacked window succeeds with probability V_m given everything before its start, so
+/// these L outcomes are exactly i.i.d. Bernoulli(V_m) — unlike all attacked windows up to the
+/// horizon, whose number depends on the outcomes through the bucket.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Attacked {
+    /// (φ̂ = 1, windows) over the first L attacked windows.
+    pub(crate) first: (u64, u64),
+    /// (φ̂ = 1, windows) over every attacked complete window.
+    pub(crate) all: (u64, u64),
+    /// Replicates with fewer than L attacked windows (never, by the spacing argument).
+    pub(crate) short: u64,
 }
 
 fn stratum_of(budget: f64, kappa: f64) -> usize {
@@ -125,7 +148,7 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
         continue_after_settle: true,
         ..RunOptions::default()
     };
-    let out = run_f64(scenario, seed, &cfg);
+    let (out, attack) = run_keeping_attack::<f64>(scenario, seed, &cfg);
     let kappa = scenario
         .attack()
         .bound()
@@ -153,6 +176,24 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
             }
         }
     }
+    let mut attacked = Attacked::default();
+    if let (AttackSpec::Optimal { target, table, .. }, Some(w)) = (scenario.attack(), &out.windows)
+    {
+        let bits = &w.phi_hat[*target];
+        let complete = bits.len() as u64;
+        let l = table.guaranteed_attacks(complete);
+        let done: Vec<u64> = attack
+            .attacked_windows()
+            .iter()
+            .copied()
+            .filter(|&k| k < complete)
+            .collect();
+        let hits = |ks: &[u64]| ks.iter().filter(|&&k| bits.get(k as usize)).count() as u64;
+        let first = &done[..done.len().min(l as usize)];
+        attacked.first = (hits(first), first.len() as u64);
+        attacked.all = (hits(&done), done.len() as u64);
+        attacked.short = u64::from((first.len() as u64) < l);
+    }
     let mut violations = [0u64; 6];
     for (j, c) in Claim::ALL.iter().enumerate() {
         violations[j] = out.record.count(*c);
@@ -162,6 +203,7 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
         t_consensus: out.t_consensus,
         total_successes: out.successes.iter().sum(),
         violations,
+        attacked,
     }
 }
 

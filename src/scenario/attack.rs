@@ -1,16 +1,23 @@
 //! The `[attack]` table of a scenario, and the checks of an attack against the paper's
 //! hypotheses (ρ ∈ (0, 1); Assumption 1 for periodic and schedule attacks, decided exactly; a
 //! common Δ for eq:wiser-h-tau-1), which every scenario passes whether read or built.
+//!
+//! The `optimal` attack is solved here (this layer may use `bounds`, the attacker in `attack/`
+//! may not): [`optimal_attack`] solves the window MDP of `bounds::worst_case` for the target's
+//! Δ and hands its policy to the attacker as a plain [`JamTable`].
 use super::toml::{number, type_name, Reader, Section};
 use super::{key_err, Checker, ScenarioError};
 use crate::attack::periodic::Periodic;
 use crate::attack::schedule::{check_intervals, parse_csv};
-use crate::attack::{first_budget_violation, AttackSpec};
+use crate::attack::{first_budget_violation, AttackSpec, JamTable, TableShape};
+use crate::bounds::worst_case::WorstCase;
+use crate::bounds::Window;
 use crate::exact::rational_string;
 use crate::params::{check_rho, DurationBound, ParamError};
 use num_rational::BigRational;
 use num_traits::{One, Signed, Zero};
 use std::path::PathBuf;
+use std::sync::Arc;
 use toml::Value;
 
 /// Every check of `spec` (the reader's and the builders' one home for them).
@@ -65,7 +72,126 @@ pub(super) fn check(
         AttackSpec::Schedule { bound, intervals } => {
             check_schedule(bound, intervals, schedule_source, c)?;
         }
+        AttackSpec::Optimal {
+            bound,
+            target,
+            table,
+        } => check_optimal(bound, *target, table, deltas)?,
         AttackSpec::None { .. } | AttackSpec::Clairvoyant { .. } => {}
+    }
+    Ok(())
+}
+
+/// Default m, the cells per slot of the `optimal` attack.
+pub const DEFAULT_CELLS: u64 = 64;
+
+/// The `optimal` attack against agent `target` (0-based) with m = `cells` cells per slot: the
+/// worst case of one window at full budget (`bounds::worst_case::WorstCase::solve`, for γ and Δ
+/// of the target) as the attacker's [`JamTable`]. Only the target's Δ is used: the agents need
+/// not share Δ (the jammed cells block every agent's attempts in them, but the policy is
+/// optimal for the target's windows).
+///
+/// # Errors
+/// A key error naming `attack.target` (no such agent), `attack.rho` (ρ ∉ (0, 1): Assumption 1
+/// needs ρ < 1 and the MDP a refill R > 0), `protocol.delta` (Δ ≤ 0) or `attack.cells` (m = 0,
+/// or a state space beyond `bounds::worst_case::MAX_STATES`).
+pub fn optimal_attack(
+    bound: DurationBound,
+    target: usize,
+    cells: u64,
+    deltas: &[BigRational],
+) -> Result<AttackSpec, ScenarioError> {
+    let delta = deltas.get(target).ok_or_else(|| {
+        key_err(
+            "attack.target",
+            format!(
+                "agent {} does not exist: the graph has agents 1..{}",
+                target + 1,
+                deltas.len()
+            ),
+        )
+    })?;
+    if !bound.within_assumption1() {
+        return Err(ScenarioError::Param {
+            path: "attack.rho".into(),
+            source: ParamError::Hypothesis {
+                name: "rho".into(),
+                value: rational_string(bound.rho()),
+                requirement: "must be in (0, 1) for the optimal attack (Assumption 1 with a \
+                              refill ρ > 0: the window MDP of proofs/worst-case.md)"
+                    .into(),
+            },
+        });
+    }
+    if !delta.is_positive() {
+        return Err(ScenarioError::Param {
+            path: "protocol.delta".into(),
+            source: ParamError::Hypothesis {
+                name: format!("delta[{}]", target + 1),
+                value: rational_string(delta),
+                requirement: "must be > 0".into(),
+            },
+        });
+    }
+    let window = Window::new(&bound, delta);
+    let wc = WorstCase::solve(&bound, &window, cells)
+        .map_err(|e| key_err("attack.cells", e.to_string()))?;
+    let pol = wc.policy();
+    let shape = TableShape {
+        gamma: pol.gamma(),
+        cells: pol.cells(),
+        capacity: pol.capacity(),
+        refill: pol.refill(),
+        cost: pol.cost(),
+        unit: pol.scale().unit().clone(),
+    };
+    let table = JamTable::from_fn(
+        shape,
+        (wc.blocked_tuples(), wc.total_tuples()),
+        |s, c, b, seen| pol.jam(s, c, b, seen).unwrap_or(false),
+    )
+    .map_err(|e| key_err("attack.cells", e.to_string()))?;
+    Ok(AttackSpec::Optimal {
+        bound,
+        target,
+        table: Arc::new(table),
+    })
+}
+
+/// The optimal attack's table was solved for this scenario: the target exists and the table's
+/// κ = K·u, ρ = R/H, Δ = m·h and γ are the scenario's.
+fn check_optimal(
+    bound: &DurationBound,
+    target: usize,
+    table: &JamTable,
+    deltas: &[BigRational],
+) -> Result<(), ScenarioError> {
+    check_agents("attack.target", &[target], deltas.len())?;
+    let delta = &deltas[target];
+    let gamma_ok = bound.within_assumption1()
+        && delta.is_positive()
+        && Window::new(bound, delta).gamma_u64() == Some(table.gamma());
+    if table.kappa() != *bound.kappa()
+        || table.rho() != *bound.rho()
+        || table.delta() != *delta
+        || !gamma_ok
+    {
+        return Err(key_err(
+            "attack.cells",
+            format!(
+                "the optimal attack's policy was solved for κ = {}, ρ = {}, Δ = {}, γ = {}, but \
+                 the scenario has κ = {}, ρ = {}, Δ[{}] = {}: rebuild it with \
+                 scenario::optimal_attack",
+                rational_string(&table.kappa()),
+                rational_string(&table.rho()),
+                rational_string(&table.delta()),
+                table.gamma(),
+                rational_string(bound.kappa()),
+                rational_string(bound.rho()),
+                target + 1,
+                rational_string(delta)
+            ),
+        ));
     }
     Ok(())
 }
@@ -75,6 +201,7 @@ impl Reader {
     pub(super) fn attack(
         &mut self,
         mut sec: Section,
+        deltas: &[BigRational],
     ) -> Result<(AttackSpec, String), ScenarioError> {
         let mut source = "attack.intervals".to_string();
         let kind = sec
@@ -94,6 +221,21 @@ impl Reader {
                     None => None,
                 };
                 AttackSpec::Aware { bound, targets }
+            }
+            "optimal" => {
+                let bound = self.bound(&mut sec, None, true)?.expect("bound");
+                let target = agent_index("attack.target", &sec.require("target")?)?;
+                let cells = match sec.take("cells") {
+                    None => DEFAULT_CELLS,
+                    Some(Value::Integer(m)) if m >= 1 => m as u64,
+                    Some(other) => {
+                        return Err(key_err(
+                            "attack.cells",
+                            format!("expected the number m ≥ 1 of cells per slot, found {other}"),
+                        ))
+                    }
+                };
+                optimal_attack(bound, target, cells, deltas)?
             }
             "periodic" => {
                 let rho_v = sec.map.get("rho").cloned();
@@ -165,7 +307,7 @@ impl Reader {
                     "attack.kind",
                     format!(
                         "unknown attack {other:?} (known: none, schedule, periodic, random, \
-                         aware, clairvoyant, pinpoint)"
+                         aware, optimal, clairvoyant, pinpoint)"
                     ),
                 ))
             }

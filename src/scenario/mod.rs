@@ -37,7 +37,8 @@ mod report;
 mod run;
 mod toml;
 
-pub use run::{run, run_against, run_exact, run_f64};
+pub use attack::{optimal_attack, DEFAULT_CELLS};
+pub use run::{run, run_against, run_exact, run_f64, run_keeping_attack};
 
 use crate::attack::schedule::ScheduleError;
 use crate::attack::AttackSpec;
@@ -73,6 +74,7 @@ pub const PRESETS: &[(&str, &str)] = &[
         "aware-gamma2",
         include_str!("../../presets/aware-gamma2.toml"),
     ),
+    ("worst-case", include_str!("../../presets/worst-case.toml")),
 ];
 
 /// The names of the embedded presets, in table order (the CLI's `--preset` values).

@@ -63,6 +63,17 @@ pub fn run<S: Scalar>(scenario: &Scenario, seed: u64, opts: &RunOptions) -> Outc
     run_against(scenario, seed, attack.as_mut(), opts)
 }
 
+/// [`run`], handing back the attacker too (e.g. for [`Attack::attacked_windows`]).
+pub fn run_keeping_attack<S: Scalar>(
+    scenario: &Scenario,
+    seed: u64,
+    opts: &RunOptions,
+) -> (Outcome<S>, Box<dyn Attack<S>>) {
+    let mut attack = scenario.build_attack::<S>(seed);
+    let out = run_against(scenario, seed, attack.as_mut(), opts);
+    (out, attack)
+}
+
 /// [`run`] in `f64` (the fast path).
 pub fn run_f64(scenario: &Scenario, seed: u64, opts: &RunOptions) -> Outcome<f64> {
     run::<f64>(scenario, seed, opts)

@@ -228,7 +228,7 @@ impl Reader {
         };
         proto.finish()?;
         let attack_sec = top.table("attack")?;
-        let (attack, schedule_source) = self.attack(attack_sec)?;
+        let (attack, schedule_source) = self.attack(attack_sec, &deltas)?;
         let mut run = top.table("run")?;
         let horizon = number("run.horizon", "horizon", &run.require("horizon")?)?;
         let seed = match run.take("seed") {

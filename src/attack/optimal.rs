@@ -1,0 +1,496 @@
+//! The window-optimal attacker: the solved worst case of one Δ̂-window (`proofs/worst-case.md`)
+//! played in the simulator against one target agent.
+//!
+//! The target i has slots [kΔ, (k+1)Δ) (its own Δ = Δⁱ) and windows of γ slots starting at
+//! wΔ̂, Δ̂ = γΔ (eq:gamma-def, eq:Delta-hat-def, eq:phi_hat_def). Every slot is cut into m cells
+//! of width h = Δ/m; the bucket of Assumption 1 is kept as an integer in the units
+//! u = gcd(κ, ρh, h) of the table:
+//!
+//! ```text
+//! K = κ/u, R = ρh/u, H = h/u
+//! jam cell [c_start, c_end]:  b ↦ b + R − H      (only when ≥ 0: the table never jams otherwise)
+//! idle cell:                  b ↦ min(K, b + R)
+//! ```
+//!
+//! which is exactly the token bucket b(t) of Assumption 1 (eq:attack-duration-condition) at the
+//! cell boundaries: while jamming b′ = ρ − 1 < 0, idle b′ = ρ capped at κ, so after a whole cell
+//! the real-time bucket is (b + R − H)·u resp. min(K, b + R)·u. Consecutive jammed cells form one
+//! closed attack interval [start of the first, end of the last].
+//!
+//! **Rule.** At each window start wΔ̂ of the target: if b = K (full budget) the attacker plays
+//! the window policy [`JamTable::jam`] on the cells of that window — jam cell c of slot s iff
+//! the table says so for (s, c, b, the target's attempt of this slot is already made) — and
+//! records w in [`Attack::attacked_windows`]; otherwise it idles for the whole window. So every
+//! attacked window starts at full budget, the decision to attack it depends only on the past,
+//! and the target's attempts are uniform in their slots and independent of that past
+//! (Def:Communication): P[φ̂_w = 1 | attacked, past] = V_m, the value of the table.
+//!
+//! **Causality.** The attacker only uses whether the target's attempt of the current slot lies
+//! before the current cell's start — knowledge it has at that instant (it is
+//! communication-aware, AttackClass::CommunicationAware, and knows less than eq:wiser-h-tau-1,
+//! which sees the slot's attempt times at its start). Cells are decided lazily when the engine
+//! asks about a time at or after their start; all attempts before that time have been reported
+//! through [`Attack::jammed`] by then.
+//!
+//! **Exactness.** Decisions depend only on the integer bucket, the cell index and the comparison
+//! "attempt < cell start", so f64 and exact runs decide alike (up to an attempt within rounding
+//! of a cell boundary). In exact arithmetic the real-time bucket is compared with K·u… at every
+//! cell boundary ([`Optimal::level_mismatches`] counts disagreements: always 0).
+use super::{Attack, AttemptContext, Bucket, BudgetViolation};
+use crate::exact::{tolerance, Scalar};
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use std::fmt;
+use std::sync::Arc;
+
+/// Why a [`JamTable`] cannot be built.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum JamTableError {
+    /// γ = 0, m = 0, u ≤ 0, or R ≥ H (ρ ≥ 1).
+    #[error(
+        "the window policy needs γ ≥ 1 slots, m ≥ 1 cells, a unit u > 0 and refill R < drain H \
+         (ρ < 1, Assumption 1); got γ = {gamma}, m = {cells}, R = {refill}, H = {cost}"
+    )]
+    Shape {
+        /// γ.
+        gamma: u64,
+        /// m.
+        cells: u64,
+        /// R.
+        refill: u64,
+        /// H.
+        cost: u64,
+    },
+    /// γ·m·(K+1)·2 does not fit in memory.
+    #[error("the window policy has too many states (γ·m·(K+1)·2 overflows)")]
+    TooLarge,
+    /// The policy jams where the bucket cannot pay for the cell.
+    #[error(
+        "the policy jams cell {cell} of slot {slot} at bucket level {bucket} (seen = {seen}), \
+         but b + R − H < 0: that cell would break Assumption 1 (eq:attack-duration-condition)"
+    )]
+    Inadmissible {
+        /// Slot in the window.
+        slot: u64,
+        /// Cell in the slot.
+        cell: u64,
+        /// Bucket level (units).
+        bucket: u64,
+        /// Attempt already seen.
+        seen: bool,
+    },
+}
+
+/// The integer shape of a window policy: γ slots × m cells, bucket capacity K, refill R and
+/// drain H per cell in units u of time, for a slot length Δ = m·H·u.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TableShape {
+    /// γ, slots per window.
+    pub gamma: u64,
+    /// m, cells per slot.
+    pub cells: u64,
+    /// K = κ/u.
+    pub capacity: u64,
+    /// R = ρh/u.
+    pub refill: u64,
+    /// H = h/u.
+    pub cost: u64,
+    /// u > 0 (time).
+    pub unit: BigRational,
+}
+
+/// A window policy as plain data: one jam bit per (slot, cell, bucket, attempt seen), with its
+/// value (blocked attempt-cell tuples out of m^γ). Built by the scenario layer from the solved
+/// MDP (`bounds::worst_case`); the attacker only reads it.
+#[derive(Clone, PartialEq, Eq)]
+pub struct JamTable {
+    shape: TableShape,
+    bits: Vec<u64>,
+    blocked: u128,
+    total: u128,
+}
+
+impl fmt::Debug for JamTable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("JamTable")
+            .field("shape", &self.shape)
+            .field("blocked", &self.blocked)
+            .field("total", &self.total)
+            .finish_non_exhaustive()
+    }
+}
+
+impl JamTable {
+    /// Tabulate `jam(slot, cell, bucket, seen)` over all states; `(blocked, total)` is the
+    /// policy's value (tuples out of m^γ whose attempts are all blocked).
+    ///
+    /// # Errors
+    /// [`JamTableError`] for a degenerate shape, too many states, or a jam that the bucket
+    /// cannot pay for (b + R < H).
+    pub fn from_fn(
+        shape: TableShape,
+        (blocked, total): (u128, u128),
+        mut jam: impl FnMut(u64, u64, u64, bool) -> bool,
+    ) -> Result<Self, JamTableError> {
+        let TableShape {
+            gamma,
+            cells,
+            capacity,
+            refill,
+            cost,
+            ..
+        } = shape;
+        if gamma == 0
+            || cells == 0
+            || refill >= cost
+            || shape.unit <= BigRational::from_integer(BigInt::from(0))
+        {
+            return Err(JamTableError::Shape {
+                gamma,
+                cells,
+                refill,
+                cost,
+            });
+        }
+        let states = gamma
+            .checked_mul(cells)
+            .and_then(|x| x.checked_mul(capacity.checked_add(1)?))
+            .and_then(|x| x.checked_mul(2))
+            .filter(|&x| x < (1 << 40) && capacity.checked_add(refill).is_some())
+            .ok_or(JamTableError::TooLarge)?;
+        let mut t = Self {
+            bits: vec![0; states.div_ceil(64) as usize],
+            shape,
+            blocked,
+            total,
+        };
+        for s in 0..gamma {
+            for c in 0..cells {
+                for b in 0..=capacity {
+                    for seen in [false, true] {
+                        if jam(s, c, b, seen) {
+                            if b + refill < cost {
+                                return Err(JamTableError::Inadmissible {
+                                    slot: s,
+                                    cell: c,
+                                    bucket: b,
+                                    seen,
+                                });
+                            }
+                            let i = t.index(s, c, b, seen);
+                            t.bits[i / 64] |= 1 << (i % 64);
+                        }
+                    }
+                }
+            }
+        }
+        Ok(t)
+    }
+
+    fn index(&self, slot: u64, cell: u64, bucket: u64, seen: bool) -> usize {
+        let sh = &self.shape;
+        ((((slot * sh.cells + cell) * (sh.capacity + 1) + bucket) << 1) | u64::from(seen)) as usize
+    }
+
+    /// Jam cell `cell` of slot `slot` of the window at bucket level `bucket` (units), the slot's
+    /// attempt already made (`seen`) or not? `false` out of range.
+    pub fn jam(&self, slot: u64, cell: u64, bucket: u64, seen: bool) -> bool {
+        let sh = &self.shape;
+        if slot >= sh.gamma || cell >= sh.cells || bucket > sh.capacity {
+            return false;
+        }
+        let i = self.index(slot, cell, bucket, seen);
+        self.bits[i / 64] >> (i % 64) & 1 == 1
+    }
+
+    /// The level after one cell: b + R − H after a jam, min(K, b + R) after an idle cell.
+    pub fn next_bucket(&self, bucket: u64, jam: bool) -> u64 {
+        let sh = &self.shape;
+        if jam {
+            // from_fn refused every jam with b + R < H.
+            (bucket + sh.refill).saturating_sub(sh.cost)
+        } else {
+            (bucket + sh.refill).min(sh.capacity)
+        }
+    }
+
+    /// The integer shape.
+    pub fn shape(&self) -> &TableShape {
+        &self.shape
+    }
+    /// γ.
+    pub fn gamma(&self) -> u64 {
+        self.shape.gamma
+    }
+    /// m.
+    pub fn cells(&self) -> u64 {
+        self.shape.cells
+    }
+    /// K, the capacity in units.
+    pub fn capacity(&self) -> u64 {
+        self.shape.capacity
+    }
+    /// κ = K·u.
+    pub fn kappa(&self) -> BigRational {
+        self.to_time(self.shape.capacity)
+    }
+    /// ρ = R/H.
+    pub fn rho(&self) -> BigRational {
+        BigRational::new(self.shape.refill.into(), self.shape.cost.into())
+    }
+    /// h = H·u, the cell width.
+    pub fn cell_width(&self) -> BigRational {
+        self.to_time(self.shape.cost)
+    }
+    /// Δ = m·h, the target's slot length.
+    pub fn delta(&self) -> BigRational {
+        self.cell_width() * BigRational::from_integer(self.shape.cells.into())
+    }
+    /// A level in units as time (b·u).
+    pub fn to_time(&self, level: u64) -> BigRational {
+        &self.shape.unit * BigRational::from_integer(level.into())
+    }
+    /// (blocked tuples, m^γ): the policy's value from a full bucket.
+    pub fn value(&self) -> (u128, u128) {
+        (self.blocked, self.total)
+    }
+    /// V_m = 1 − blocked/m^γ, the success probability of an attacked window.
+    pub fn success(&self) -> BigRational {
+        BigRational::from_integer(1.into())
+            - BigRational::new(BigInt::from(self.blocked), BigInt::from(self.total.max(1)))
+    }
+
+    /// The largest distance between consecutive attacked windows: 1 + ⌈K/(γ·m·R)⌉. After an
+    /// attacked window the bucket is ≥ 0 and each idle window refills γ·m·R units (capped at
+    /// K), so a full bucket is back at the start of one of the next 1 + ⌈K/(γmR)⌉ windows.
+    /// Window 0 starts full (b(0) = κ), so among windows 0..W at least ⌊(W−1)/spacing⌋ + 1
+    /// are attacked: a count fixed in advance.
+    pub fn max_attack_spacing(&self) -> u64 {
+        let sh = &self.shape;
+        let per_window = (sh.gamma * sh.cells).saturating_mul(sh.refill).max(1);
+        1 + sh.capacity.div_ceil(per_window)
+    }
+
+    /// The attacked windows guaranteed among the first `windows` complete ones (see
+    /// [`JamTable::max_attack_spacing`]).
+    pub fn guaranteed_attacks(&self, windows: u64) -> u64 {
+        if windows == 0 {
+            0
+        } else {
+            (windows - 1) / self.max_attack_spacing() + 1
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+struct Cell<S> {
+    start: S,
+    jam: bool,
+}
+
+/// The window-optimal attacker against one target (module docs).
+pub struct Optimal<S> {
+    table: Arc<JamTable>,
+    target: usize,
+    delta: S,
+    h: S,
+    bucket: Bucket<S>,
+    unit: S,
+    // The next cell to decide: (slot k of the target, cell c), and the level at its start.
+    slot: u64,
+    cell: u64,
+    level: u64,
+    attacking: bool,
+    last: Option<Cell<S>>,
+    /// Open run of jammed cells: (start a, b(a)).
+    run: Option<(S, S)>,
+    last_run_end: Option<S>,
+    /// The target's most recent attempt (slot, time).
+    target_attempt: Option<(u64, S)>,
+    attacked: Vec<u64>,
+    tol: S,
+    violations: Vec<BudgetViolation<S>>,
+    intervals_done: u64,
+    recording: bool,
+    recorded: Vec<(S, S)>,
+    mismatches: u64,
+}
+
+impl<S> fmt::Debug for Optimal<S> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Optimal")
+            .field("table", &self.table)
+            .field("target", &self.target)
+            .field("slot", &self.slot)
+            .field("cell", &self.cell)
+            .field("level", &self.level)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<S: Scalar> Optimal<S> {
+    /// The attacker following `table` against agent `target` (0-based), whose slot length is
+    /// the table's Δ. The bucket starts full.
+    pub fn new(table: Arc<JamTable>, target: usize) -> Self {
+        let kappa = S::from_ratio(&table.kappa());
+        let rho = S::from_ratio(&table.rho());
+        Self {
+            delta: S::from_ratio(&table.delta()),
+            h: S::from_ratio(&table.cell_width()),
+            unit: S::from_ratio(&table.shape().unit),
+            bucket: Bucket::new(kappa, rho),
+            level: table.capacity(),
+            table,
+            target,
+            slot: 0,
+            cell: 0,
+            attacking: false,
+            last: None,
+            run: None,
+            last_run_end: None,
+            target_attempt: None,
+            attacked: Vec::new(),
+            tol: S::tolerance(tolerance::BUDGET_ABS),
+            violations: Vec::new(),
+            intervals_done: 0,
+            recording: false,
+            recorded: Vec::new(),
+            mismatches: 0,
+        }
+    }
+
+    /// Cells at whose boundary the real-time bucket differed from the integer level ·u (checked
+    /// in exact arithmetic only; always 0).
+    pub fn level_mismatches(&self) -> u64 {
+        self.mismatches
+    }
+
+    /// The start of cell c of slot k: kΔ + c·h (kΔ itself for c = 0, so that the grid meets the
+    /// engine's slot and window boundaries exactly).
+    fn cell_start(&self, k: u64, c: u64) -> S {
+        let slot_start = S::from_i64(k as i64) * self.delta.clone();
+        if c == 0 {
+            slot_start
+        } else {
+            slot_start + S::from_i64(c as i64) * self.h.clone()
+        }
+    }
+
+    /// The bucket at `t` from the closed intervals and the open run.
+    fn bucket_at(&self, t: &S) -> S {
+        match &self.run {
+            Some((a, b_a)) => self.bucket.during(b_a, a, t),
+            None => self.bucket.at(t),
+        }
+    }
+
+    fn close_run(&mut self, end: S) {
+        if let Some((a, _)) = self.run.take() {
+            let b = self.bucket.jam(&a, &end);
+            if b < -self.tol.clone() {
+                self.violations.push(BudgetViolation {
+                    time: end.clone(),
+                    budget: b,
+                    interval: self.intervals_done,
+                });
+            }
+            self.intervals_done += 1;
+            if self.recording {
+                self.recorded.push((a, end.clone()));
+            }
+            self.last_run_end = Some(end);
+        }
+    }
+
+    /// Decide every cell that starts at or before `t`.
+    fn decide_until(&mut self, t: &S) {
+        let gamma = self.table.gamma();
+        let cells = self.table.cells();
+        loop {
+            let (k, c) = (self.slot, self.cell);
+            let start = self.cell_start(k, c);
+            if start > *t {
+                return;
+            }
+            if S::EXACT
+                && self.bucket_at(&start) != self.unit.clone() * S::from_i64(self.level as i64)
+            {
+                self.mismatches += 1;
+            }
+            let s = k % gamma;
+            if c == 0 && s == 0 {
+                self.attacking = self.level == self.table.capacity();
+                if self.attacking {
+                    self.attacked.push(k / gamma);
+                }
+            }
+            let jam = self.attacking && {
+                let seen = matches!(&self.target_attempt, Some((ks, x)) if *ks == k && *x < start);
+                self.table.jam(s, c, self.level, seen)
+            };
+            if jam {
+                if self.run.is_none() {
+                    let b_a = self.bucket.at(&start);
+                    self.run = Some((start.clone(), b_a));
+                }
+            } else {
+                self.close_run(start.clone());
+            }
+            self.level = self.table.next_bucket(self.level, jam);
+            self.last = Some(Cell { start, jam });
+            if c + 1 == cells {
+                self.slot += 1;
+                self.cell = 0;
+            } else {
+                self.cell += 1;
+            }
+        }
+    }
+}
+
+impl<S: Scalar> Attack<S> for Optimal<S> {
+    fn kind(&self) -> &'static str {
+        "optimal"
+    }
+    fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
+        // Cells starting at or before t do not depend on this attempt (it is not before their
+        // start); decide them before it replaces the target's previous attempt.
+        self.decide_until(t);
+        if ctx.agent == self.target {
+            self.target_attempt = Some((ctx.slot, t.clone()));
+        }
+        // t lies in the last decided cell [start, next start]; the end of the previous jammed
+        // run is also in the closed interval.
+        matches!(&self.last, Some(cell) if cell.jam && cell.start <= *t)
+            || matches!(&self.last_run_end, Some(e) if e == t)
+    }
+    fn budget(&mut self, t: &S) -> S {
+        self.decide_until(t);
+        self.bucket_at(t)
+    }
+    fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+        std::mem::take(&mut self.violations)
+    }
+    fn finish(&mut self, until: &S) {
+        self.decide_until(until);
+        if self.run.is_some() {
+            // The open run ends with the last decided cell.
+            let end = self.cell_start(self.slot, self.cell);
+            self.close_run(end);
+        }
+    }
+    fn record(&mut self) {
+        self.recording = true;
+    }
+    fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.recorded
+            .iter()
+            .filter(|(a, _)| a <= until)
+            .take(cap)
+            .cloned()
+            .collect()
+    }
+    fn attacked_windows(&self) -> &[u64] {
+        &self.attacked
+    }
+}
