@@ -231,7 +231,7 @@ fn run_batch(
 pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
     let base = cfg.seed.unwrap_or(scenario.seed());
     // Windows per replicate that every run completes (the horizon fixes them).
-    let horizon = crate::scenario::approx(&scenario.horizon());
+    let horizon = crate::scenario::approx(scenario.horizon());
     let gammas = scenario.gammas();
     let min_windows = scenario
         .deltas()

@@ -68,7 +68,7 @@ pub(super) fn pathwise(
         )
     };
     Check::pathwise(
-        &scenario.name(),
+        scenario.name(),
         claim.as_str(),
         Kind::Pathwise {
             float_violations,
@@ -106,7 +106,7 @@ pub(super) fn consensus_check(
             Some(Counterexample {
                 replicate: r as u64,
                 seed: base.wrapping_add(r as u64),
-                time: crate::scenario::approx(&scenario.horizon()),
+                time: crate::scenario::approx(scenario.horizon()),
                 agent: None,
                 detail: "no successful attempt by any agent; x(t) = x(0) ∉ D_ε for all t".into(),
             }),
@@ -128,7 +128,7 @@ pub(super) fn consensus_check(
         )
     };
     Check::pathwise(
-        &scenario.name(),
+        scenario.name(),
         "consensus_reached",
         Kind::Pathwise {
             float_violations: runs - reached,
