@@ -272,7 +272,7 @@ fn a_table_for_another_scenario_is_refused() {
     );
     // No such agent, zero cells.
     let b = s.attack().bound().unwrap().clone();
-    let e = optimal_attack(b.clone(), 5, 64, s.deltas())
+    let e = optimal_attack(b.clone(), 6, 64, s.deltas())
         .unwrap_err()
         .to_string();
     assert!(e.contains("attack.target"), "{e}");
@@ -293,8 +293,8 @@ fn scenario_keys_are_checked() {
             .unwrap_err()
             .to_string()
     };
-    let e = bad("target = 1", "target = 4");
-    assert!(e.contains("attack.target") && e.contains("agent 4"), "{e}");
+    let e = bad("target = 1", "target = 7");
+    assert!(e.contains("attack.target") && e.contains("agent 7"), "{e}");
     let e = bad("target = 1", "target = 0");
     assert!(e.contains("attack.target"), "{e}");
     let e = bad("cells = 64", "cells = 0");

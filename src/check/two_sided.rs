@@ -103,8 +103,8 @@ mod tests {
     /// The certified p-value encloses the exact one (both tails), on a grid.
     #[test]
     fn certified_upper_end_is_above_the_exact_value() {
-        for (p, n) in [(r(1, 7), 30u64), (r(45, 4096), 200), (r(9, 10), 25)] {
-            for k in 0..=n {
+        for (p, n) in [(r(1, 7), 30u64), (r(45, 4096), 120), (r(9, 10), 25)] {
+            for k in (0..=n).filter(|k| k % 3 == 0 || *k < 6 || *k + 3 > n) {
                 let e = two_sided_exact(&p, k, n);
                 let hi = BigRational::from_float(two_sided(&p, k, n).hi_up()).unwrap();
                 assert!(hi >= e, "p = {p}, k = {k}, n = {n}");

@@ -14,10 +14,14 @@
 //! hold_divisor = "1.01"        # Tⁱ = Δⁱ/1.01; or hold = one value / one per agent
 //! epsilon = "0.02"
 //! [attack]
-//! kind = "periodic"            # none | schedule | periodic | random | aware | clairvoyant | pinpoint
+//! kind = "periodic"            # none | schedule | periodic | random | aware | optimal
+//!                              # | clairvoyant | pinpoint
 //! rho = "0.8"
 //! sigma = "100000"
 //! kappa = "0.2"
+//! # aware:   targets = [1, 3]   (optional, 1-based; default all agents = eq:wiser-h-tau-1)
+//! # optimal: target = 1, cells = 64   (the solved window worst case against agent 1,
+//! #          bounds::worst_case; only the target's Δ is used)
 //! [run]
 //! horizon = "30"
 //! seed = 1
