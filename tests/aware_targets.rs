@@ -112,6 +112,8 @@ fn one_target_is_blocked_far_more_than_under_the_papers_attack() {
         all_ok += a.successes[0];
         one_ok += b.successes[0];
         n += b.attempts[0];
+        // Assumption 1 holds (same budget rule as the paper's attacker).
+        assert_eq!(b.record.count(jamcheck::sim::Claim::Assumption1), 0);
         // The others are no longer the attacker's concern: they get through more often.
         assert!(b.successes[1] > a.successes[1]);
     }

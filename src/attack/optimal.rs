@@ -43,6 +43,9 @@ use num_rational::BigRational;
 use std::fmt;
 use std::sync::Arc;
 
+/// Largest number of states γ·m·(K+1)·2 of a [`JamTable`] (one bit each: 32 MiB).
+pub const MAX_TABLE_STATES: u64 = 1 << 28;
+
 /// Why a [`JamTable`] cannot be built.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum JamTableError {
@@ -61,8 +64,11 @@ pub enum JamTableError {
         /// H.
         cost: u64,
     },
-    /// γ·m·(K+1)·2 does not fit in memory.
-    #[error("the window policy has too many states (γ·m·(K+1)·2 overflows)")]
+    /// γ·m·(K+1)·2 > [`MAX_TABLE_STATES`].
+    #[error(
+        "the window policy has too many states: γ·m·(K+1)·2 > {MAX_TABLE_STATES} (use fewer \
+         cells; bounds::worst_case::MAX_STATES is the solver's own, smaller limit)"
+    )]
     TooLarge,
     /// The policy jams where the bucket cannot pay for the cell.
     #[error(
@@ -125,8 +131,9 @@ impl JamTable {
     /// policy's value (tuples out of m^γ whose attempts are all blocked).
     ///
     /// # Errors
-    /// [`JamTableError`] for a degenerate shape, too many states, or a jam that the bucket
-    /// cannot pay for (b + R < H).
+    /// [`JamTableError`] for a degenerate shape, more than [`MAX_TABLE_STATES`] states, or a
+    /// jam that the bucket cannot pay for (b + R < H). Nothing large is allocated before the
+    /// size check.
     pub fn from_fn(
         shape: TableShape,
         (blocked, total): (u128, u128),
@@ -156,7 +163,7 @@ impl JamTable {
             .checked_mul(cells)
             .and_then(|x| x.checked_mul(capacity.checked_add(1)?))
             .and_then(|x| x.checked_mul(2))
-            .filter(|&x| x < (1 << 40) && capacity.checked_add(refill).is_some())
+            .filter(|&x| x <= MAX_TABLE_STATES && capacity.checked_add(refill).is_some())
             .ok_or(JamTableError::TooLarge)?;
         let mut t = Self {
             bits: vec![0; states.div_ceil(64) as usize],
@@ -402,14 +409,14 @@ impl<S: Scalar> Optimal<S> {
         }
     }
 
-    /// Decide every cell that starts at or before `t`.
-    fn decide_until(&mut self, t: &S) {
+    /// Decide every cell that starts at or before `t` (strictly before when `strict`).
+    fn decide_until(&mut self, t: &S, strict: bool) {
         let gamma = self.table.gamma();
         let cells = self.table.cells();
         loop {
             let (k, c) = (self.slot, self.cell);
             let start = self.cell_start(k, c);
-            if start > *t {
+            if start > *t || (strict && start == *t) {
                 return;
             }
             if S::EXACT
@@ -455,7 +462,7 @@ impl<S: Scalar> Attack<S> for Optimal<S> {
     fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
         // Cells starting at or before t do not depend on this attempt (it is not before their
         // start); decide them before it replaces the target's previous attempt.
-        self.decide_until(t);
+        self.decide_until(t, false);
         if ctx.agent == self.target {
             self.target_attempt = Some((ctx.slot, t.clone()));
         }
@@ -465,14 +472,15 @@ impl<S: Scalar> Attack<S> for Optimal<S> {
             || matches!(&self.last_run_end, Some(e) if e == t)
     }
     fn budget(&mut self, t: &S) -> S {
-        self.decide_until(t);
+        self.decide_until(t, false);
         self.bucket_at(t)
     }
     fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
         std::mem::take(&mut self.violations)
     }
     fn finish(&mut self, until: &S) {
-        self.decide_until(until);
+        // No new interval starts at the end of the run.
+        self.decide_until(until, true);
         if self.run.is_some() {
             // The open run ends with the last decided cell.
             let end = self.cell_start(self.slot, self.cell);
@@ -492,5 +500,98 @@ impl<S: Scalar> Attack<S> for Optimal<S> {
     }
     fn attacked_windows(&self) -> &[u64] {
         &self.attacked
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn r(p: i64, q: i64) -> BigRational {
+        BigRational::new(p.into(), q.into())
+    }
+
+    /// γ = 1, m = 2, K = 2, R = 1, H = 2, u = 1/4: κ = 1/2, ρ = 1/2, h = 1/2, Δ = 1.
+    fn shape() -> TableShape {
+        TableShape {
+            gamma: 1,
+            cells: 2,
+            capacity: 2,
+            refill: 1,
+            cost: 2,
+            unit: r(1, 4),
+        }
+    }
+
+    #[test]
+    fn inadmissible_jams_are_refused() {
+        // Jamming at b = 0 would need b + R − H = −1 ≥ 0.
+        let e = JamTable::from_fn(shape(), (0, 2), |_, _, _, _| true).unwrap_err();
+        assert!(
+            matches!(e, JamTableError::Inadmissible { bucket: 0, .. }),
+            "{e}"
+        );
+        let t = JamTable::from_fn(shape(), (0, 2), |_, _, b, seen| !seen && b >= 1).unwrap();
+        assert_eq!(
+            (t.kappa(), t.rho(), t.cell_width(), t.delta()),
+            (r(1, 2), r(1, 2), r(1, 2), r(1, 1))
+        );
+        assert_eq!(
+            (
+                t.next_bucket(2, true),
+                t.next_bucket(1, false),
+                t.next_bucket(2, false)
+            ),
+            (1, 2, 2)
+        );
+        // ⌈K/(γmR)⌉ = ⌈2/2⌉ = 1: attacked windows at most 2 apart; 5 windows hold ≥ 3.
+        assert_eq!((t.max_attack_spacing(), t.guaranteed_attacks(5)), (2, 3));
+        let e = JamTable::from_fn(
+            TableShape {
+                refill: 2,
+                ..shape()
+            },
+            (0, 2),
+            |_, _, _, _| false,
+        );
+        assert!(matches!(e, Err(JamTableError::Shape { .. })));
+    }
+
+    /// By hand: jam while the target's attempt is unseen and the bucket pays.
+    /// Slot 0 (full, attacked): cells [0, 1/2] and [1/2, 1] jammed (b: 2 → 1 → 0), the attempt at
+    /// 3/4 is blocked. Slot 1 (b = 0 ≠ K): idle (b → 1 → 2), the attempt at 5/4 gets through.
+    /// Slot 2 (full, attacked): the attempt at 21/10 lies in the jammed cell [2, 5/2]; after it
+    /// the cell [5/2, 3] is idle.
+    #[test]
+    fn follows_the_table_by_hand() {
+        let t = JamTable::from_fn(shape(), (0, 2), |_, _, b, seen| !seen && b >= 1).unwrap();
+        let mut a = Optimal::<BigRational>::new(Arc::new(t), 0);
+        a.record();
+        let mut ask = |slot: u64, t: BigRational| {
+            let pending = [Some(t.clone())];
+            a.jammed(
+                &t,
+                &AttemptContext {
+                    agent: 0,
+                    slot,
+                    pending: &pending,
+                },
+            )
+        };
+        assert!(ask(0, r(3, 4)));
+        assert!(!ask(1, r(5, 4)));
+        assert!(ask(2, r(21, 10)));
+        // b(2) = min(κ, 0 + ρ·1) = 1/2; jamming drains at 1 − ρ = 1/2: b(21/10) = 1/2 − 1/20,
+        // b(5/2) = 1/4 = level 1 · u.
+        assert_eq!(a.budget(&r(21, 10)), r(9, 20));
+        assert_eq!(a.budget(&r(5, 2)), r(1, 4));
+        a.finish(&r(3, 1));
+        assert_eq!(
+            a.intervals(&r(3, 1), 10),
+            vec![(r(0, 1), r(1, 1)), (r(2, 1), r(5, 2))]
+        );
+        assert_eq!(a.attacked_windows(), &[0, 2]);
+        assert_eq!(a.level_mismatches(), 0);
+        assert!(a.take_violations().is_empty());
     }
 }

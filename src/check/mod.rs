@@ -8,7 +8,10 @@
 //!   attacker's budget at the window start (Lemma 2 is conditional on ℋ_{k−1});
 //! - the frequency of Σ_{k<N} φ̂ₖ ≥ M (Proposition 3 and the binomial tail);
 //! - consensus times and the fraction of runs reaching D_ε by the horizon;
-//! - every monitor violation, replayed in exact arithmetic before it is believed.
+//! - every monitor violation, replayed in exact arithmetic before it is believed;
+//! - for the `optimal` attacker, the target's windows it attacked (reported by the attacker,
+//!   [`crate::attack::Attack::attacked_windows`]), of which the first L per replicate — L fixed
+//!   in advance — are exactly i.i.d. Bernoulli(V_m) (`worst_case_exact`, `lemma2_tight`).
 //!
 //! [`verdict`] decides each check; the family-wise error over all frequency checks of a report
 //! is controlled with Holm's procedure at α.
