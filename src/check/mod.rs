@@ -8,7 +8,10 @@
 //!   attacker's budget at the window start (Lemma 2 is conditional on ℋ_{k−1});
 //! - the frequency of Σ_{k<N} φ̂ₖ ≥ M (Proposition 3 and the binomial tail);
 //! - consensus times and the fraction of runs reaching D_ε by the horizon;
-//! - every monitor violation, replayed in exact arithmetic before it is believed.
+//! - every monitor violation, replayed in exact arithmetic before it is believed;
+//! - for the `optimal` attacker, the target's windows it attacked (reported by the attacker,
+//!   [`crate::attack::Attack::attacked_windows`]), of which the first L per replicate — L fixed
+//!   in advance — are exactly i.i.d. Bernoulli(V_m) (`worst_case_exact`, `lemma2_tight`).
 //!
 //! [`verdict`] decides each check; the family-wise error over all frequency checks of a report
 //! is controlled with Holm's procedure at α.
@@ -16,13 +19,15 @@
 mod frequency;
 mod pathwise;
 pub mod report;
+pub mod two_sided;
 pub mod verdict;
 
 pub use frequency::FrequencyClaim;
 
+use crate::attack::AttackSpec;
 use crate::output::{NoProgress, Progress};
 use crate::protocol::ProtocolKind;
-use crate::scenario::run_f64;
+use crate::scenario::run_keeping_attack;
 use crate::scenario::Scenario;
 use crate::sim::{Claim, RunOptions};
 use crate::stats::Summary;
@@ -38,6 +43,7 @@ pub const DEFAULT_SUITE: &[&str] = &[
     "paper-aware",
     "nonvacuous",
     "nonvacuous-aware",
+    "worst-case",
 ];
 
 /// Number of budget strata (quarters of κ).
@@ -96,6 +102,26 @@ pub(crate) struct Replicate {
     pub(crate) t_consensus: Option<f64>,
     pub(crate) total_successes: u64,
     pub(crate) violations: [u64; 6],
+    /// The optimal attacker's target: its attacked windows.
+    pub(crate) attacked: Attacked,
+}
+
+/// The target's windows that the `optimal` attacker played its policy on, in one replicate.
+///
+/// `first` counts φ̂ = 1 over the first L attacked complete windows, where L =
+/// `JamTable::guaranteed_attacks(W)` is fixed in advance by the W complete windows of the
+/// horizon (attacked windows are at most `max_attack_spacing` apart, window 0 is attacked): the
+/// j-th attacked window succeeds with probability V_m given everything before its start, so
+/// these L outcomes are exactly i.i.d. Bernoulli(V_m) — unlike all attacked windows up to the
+/// horizon, whose number depends on the outcomes through the bucket.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Attacked {
+    /// (φ̂ = 1, windows) over the first L attacked windows.
+    pub(crate) first: (u64, u64),
+    /// (φ̂ = 1, windows) over every attacked complete window.
+    pub(crate) all: (u64, u64),
+    /// Replicates with fewer than L attacked windows (never, by the spacing argument).
+    pub(crate) short: u64,
 }
 
 fn stratum_of(budget: f64, kappa: f64) -> usize {
@@ -123,7 +149,7 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
         continue_after_settle: true,
         ..RunOptions::default()
     };
-    let out = run_f64(scenario, seed, &cfg);
+    let (out, attack) = run_keeping_attack::<f64>(scenario, seed, &cfg);
     let kappa = scenario
         .attack()
         .bound()
@@ -151,6 +177,24 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
             }
         }
     }
+    let mut attacked = Attacked::default();
+    if let (AttackSpec::Optimal { target, table, .. }, Some(w)) = (scenario.attack(), &out.windows)
+    {
+        let bits = &w.phi_hat[*target];
+        let complete = bits.len() as u64;
+        let l = table.guaranteed_attacks(complete);
+        let done: Vec<u64> = attack
+            .attacked_windows()
+            .iter()
+            .copied()
+            .filter(|&k| k < complete)
+            .collect();
+        let hits = |ks: &[u64]| ks.iter().filter(|&&k| bits.get(k as usize)).count() as u64;
+        let first = &done[..done.len().min(l as usize)];
+        attacked.first = (hits(first), first.len() as u64);
+        attacked.all = (hits(&done), done.len() as u64);
+        attacked.short = u64::from((first.len() as u64) < l);
+    }
     let mut violations = [0u64; 6];
     for (j, c) in Claim::ALL.iter().enumerate() {
         violations[j] = out.record.count(*c);
@@ -160,6 +204,7 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
         t_consensus: out.t_consensus,
         total_successes: out.successes.iter().sum(),
         violations,
+        attacked,
     }
 }
 

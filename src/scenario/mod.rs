@@ -14,10 +14,14 @@
 //! hold_divisor = "1.01"        # Tⁱ = Δⁱ/1.01; or hold = one value / one per agent
 //! epsilon = "0.02"
 //! [attack]
-//! kind = "periodic"            # none | schedule | periodic | random | aware | clairvoyant | pinpoint
+//! kind = "periodic"            # none | schedule | periodic | random | aware | optimal
+//!                              # | clairvoyant | pinpoint
 //! rho = "0.8"
 //! sigma = "100000"
 //! kappa = "0.2"
+//! # aware:   targets = [1, 3]   (optional, 1-based; default all agents = eq:wiser-h-tau-1)
+//! # optimal: target = 1, cells = 64   (the solved window worst case against agent 1,
+//! #          bounds::worst_case; only the target's Δ is used)
 //! [run]
 //! horizon = "30"
 //! seed = 1
@@ -38,7 +42,8 @@ mod report;
 mod run;
 mod toml;
 
-pub use run::{run, run_against, run_exact, run_f64};
+pub use attack::{optimal_attack, DEFAULT_CELLS};
+pub use run::{run, run_against, run_exact, run_f64, run_keeping_attack};
 
 use crate::attack::schedule::ScheduleError;
 use crate::attack::AttackSpec;
@@ -74,6 +79,7 @@ pub const PRESETS: &[(&str, &str)] = &[
         "aware-gamma2",
         include_str!("../../presets/aware-gamma2.toml"),
     ),
+    ("worst-case", include_str!("../../presets/worst-case.toml")),
 ];
 
 /// The names of the embedded presets, in table order (the CLI's `--preset` values).

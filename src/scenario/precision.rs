@@ -7,7 +7,8 @@
 //! periodic (eq:example_attacks): the phase tσ mod 1 must be resolved against ρ and 1 − ρ:
 //!     H·σ·2⁻⁴⁰ ≤ min(ρ, 1 − ρ)
 //! random: interval ends are dyadics on the grid 2⁻⁴⁰, exact in f64 for t < 2¹², so H < 2¹²
-//! pinpoint: width w = 0 or w ≥ H·2⁻⁴⁰;  schedule: every length and gap ≥ H·2⁻⁴⁰
+//! pinpoint: width w = 0 or w ≥ H·2⁻⁴⁰;  schedule: every length and gap ≥ H·2⁻⁴⁰;
+//! optimal: its cell width Δ/m ≥ H·2⁻⁴⁰
 //! ```
 //! (Found by σ = 10¹⁴ and 10¹⁵ periodic attacks on `nonvacuous`, where f64 never reaches
 //! consensus while the exact run does.)
@@ -92,6 +93,12 @@ impl Scenario {
                         }
                     }
                     last_end = Some(a + tau);
+                }
+            }
+            AttackSpec::Optimal { table, .. } => {
+                if let Some(r) = small("the optimal attacker's cell width Δ/m", &table.cell_width())
+                {
+                    return Some(r);
                 }
             }
             AttackSpec::Aware { .. } | AttackSpec::None { .. } | AttackSpec::Clairvoyant { .. } => {
