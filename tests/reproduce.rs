@@ -405,3 +405,61 @@ fn baseline_randomized_reaches_consensus_where_self_triggered_cannot() {
         );
     }
 }
+
+#[test]
+fn tightness_ladder_holds_at_every_rho_and_the_optimal_attacker_meets_v_m() {
+    use jamcheck::reproduce::tightness;
+    // The ladder, from the proofs (not from our output): 2q^γ ≤ c^γ/γ! ((γ+1)^γ/γ! ≥ 2,
+    // proofs/lemma2-tight.md) ≤ V_M (a realizable attacker cannot beat the tight bound,
+    // proofs/worst-case.md), all in (0, 1].
+    let pts = tightness::points().unwrap();
+    assert_eq!(pts.len(), tightness::RHO_HUNDREDTHS.len());
+    for p in &pts {
+        let (a, b, c) = (
+            p.paper.enclosure().hi().clone(),
+            p.tight.enclosure().lo().clone(),
+            p.worst_case.enclosure().lo().clone(),
+        );
+        assert!(a <= b, "ρ = {}: 2q^γ > c^γ/γ!", p.rho);
+        assert!(
+            p.tight.enclosure().hi() <= &c,
+            "ρ = {}: c^γ/γ! > V_M",
+            p.rho
+        );
+        assert!(p.worst_case.exact_value().is_some(), "V_M is exact");
+    }
+    let out = reproduce::run(
+        Experiment::Tightness,
+        &Options {
+            runs: 4,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let doc = roxmltree::Document::parse(svg_of(&out, "tightness.svg")).unwrap();
+    assert!(polylines(&doc) >= 4, "four curves");
+    // The simulated frequency where it is measurable (≥ 50 successes) is within 5 binomial
+    // standard errors of V_M (false-alarm rate < 10⁻⁵ per point, 17 points).
+    let mut compared = 0;
+    for (p, j) in pts.iter().zip(out.summary["points"].as_array().unwrap()) {
+        let Some(sim) = j["simulated"].as_object() else {
+            continue;
+        };
+        let (h, n) = (
+            sim["successes"].as_u64().unwrap(),
+            sim["windows"].as_u64().unwrap(),
+        );
+        if h < 50 {
+            continue;
+        }
+        let v = p.worst_case.approx();
+        let se = (v * (1.0 - v) / n as f64).sqrt();
+        assert!(
+            (h as f64 / n as f64 - v).abs() < 5.0 * se,
+            "ρ = {}: {h}/{n} vs V_M = {v}",
+            p.rho
+        );
+        compared += 1;
+    }
+    assert!(compared >= 5, "only {compared} points were measurable");
+}

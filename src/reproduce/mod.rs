@@ -113,8 +113,9 @@ impl fmt::Display for ReproduceError {
                 "unknown experiment {s:?}; the experiments are {} and all",
                 Experiment::ALL.map(Experiment::name).join(", ")
             ),
-            Self::Scenario(e) => write!(f, "scenario: {e}"),
-            Self::Param(e) => write!(f, "parameter: {e}"),
+            // The cause is the error's source(): `{:#}` (anyhow) prints it after the colon.
+            Self::Scenario(_) => write!(f, "scenario"),
+            Self::Param(_) => write!(f, "parameter"),
             Self::Plot(e) => write!(f, "plot: {e}"),
         }
     }

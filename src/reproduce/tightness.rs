@@ -12,11 +12,16 @@
 //! The bounds are exact or certified (their log10 is shown to four digits); V_M is exact.
 use super::plot::{color, panels, Line, Markers, Panel};
 use super::{csv, Options, Output, ReproduceError};
+use crate::attack::AttackSpec;
 use crate::bounds::worst_case::WorstCase;
 use crate::bounds::{lemma2_bound, lemma2_tight_bound, prop1_improved, Window};
 use crate::exact::certified::Certified;
 use crate::params::DurationBound;
+use crate::protocol::ProtocolKind;
+use crate::scenario::{optimal_attack, run_keeping_attack};
+use crate::sim::RunOptions;
 use num_rational::BigRational;
+use rayon::prelude::*;
 use serde_json::json;
 
 /// κ of the sweep.
@@ -214,11 +219,67 @@ pub fn run(opts: &Options<'_>) -> Result<Output, ReproduceError> {
     })
 }
 
-/// The simulated (successes, windows) of the target's attacked windows per ρ (None where not
-/// simulated).
-fn simulated(
-    _opts: &Options<'_>,
-    pts: &[Point],
-) -> Result<Vec<Option<(u64, u64)>>, ReproduceError> {
-    Ok(vec![None; pts.len()])
+/// Horizon of each simulated run.
+pub const SIM_HORIZON: i64 = 400;
+
+/// The simulated (successes, windows) of the target's attacked windows per ρ: the `worst-case`
+/// preset's graph with Δ = 1/5 for every agent and the optimal attacker for (κ, ρ) on agent 1,
+/// min(runs, 20) replicates of horizon [`SIM_HORIZON`]. Every attacked window starts at full
+/// budget, so its success probability is exactly V_M; the first L per replicate (L fixed in
+/// advance) are i.i.d. (`crate::check`), all of them are counted here.
+fn simulated(opts: &Options<'_>, pts: &[Point]) -> Result<Vec<Option<(u64, u64)>>, ReproduceError> {
+    let base = super::preset("worst-case")?;
+    let delta = ratio(DELTA.0, DELTA.1);
+    // The preset's policy was solved for its own Δ: drop it before changing Δ.
+    let base = base
+        .with_attack(AttackSpec::None { bound: None })?
+        .with_protocol(ProtocolKind::Randomized, vec![delta; base.n()])?
+        .with_horizon(ratio(SIM_HORIZON, 1))?;
+    let runs = opts.runs.clamp(1, 20);
+    let scenarios = pts
+        .iter()
+        .map(|p| {
+            let r = (p.rho * 100.0).round() as i64;
+            let bound = DurationBound::new(ratio(KAPPA.0, KAPPA.1), ratio(r, 100))?;
+            let attack = optimal_attack(bound, 0, CELLS, base.deltas())?;
+            Ok(base.with_attack(attack)?)
+        })
+        .collect::<Result<Vec<_>, ReproduceError>>()?;
+    let tasks: Vec<(usize, u64)> = (0..scenarios.len())
+        .flat_map(|c| (0..runs).map(move |r| (c, r)))
+        .collect();
+    opts.progress.begin("tightness", tasks.len() as u64);
+    let cfg = RunOptions {
+        record_windows: true,
+        continue_after_settle: true,
+        ..RunOptions::default()
+    };
+    let counts: Vec<(u64, u64)> = tasks
+        .par_iter()
+        .map(|&(c, r)| {
+            let (out, attack) = run_keeping_attack::<f64>(&scenarios[c], opts.seed + r, &cfg);
+            opts.progress.tick();
+            let Some(w) = &out.windows else {
+                return (0, 0);
+            };
+            let bits = &w.phi_hat[0];
+            let attacked: Vec<u64> = attack
+                .attacked_windows()
+                .iter()
+                .copied()
+                .filter(|&k| (k as usize) < bits.len())
+                .collect();
+            let hits = attacked.iter().filter(|&&k| bits.get(k as usize)).count() as u64;
+            (hits, attacked.len() as u64)
+        })
+        .collect();
+    opts.progress.end();
+    Ok((0..scenarios.len())
+        .map(|c| {
+            let (h, n) = counts[c * runs as usize..(c + 1) * runs as usize]
+                .iter()
+                .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+            (n > 0).then_some((h, n))
+        })
+        .collect())
 }
