@@ -494,7 +494,13 @@ fn labels_stay_short_for_huge_arguments() {
     ] {
         let o = jamcheck(args);
         assert_eq!(code(&o), Some(0), "{}", stderr(&o));
-        let widest = stdout(&o).lines().map(|l| l.chars().count()).max().unwrap();
+        // The table rows (the notes are prose).
+        let widest = stdout(&o)
+            .lines()
+            .filter(|l| !l.starts_with("note:"))
+            .map(|l| l.chars().count())
+            .max()
+            .unwrap();
         assert!(widest < 200, "{args:?}: a line of {widest} characters");
     }
 }

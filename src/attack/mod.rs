@@ -15,7 +15,8 @@
 //! | `schedule` (explicit intervals) | Assumption:deterministic_sync | [`schedule`] |
 //! | `periodic` | eq:example_attacks | [`periodic`] |
 //! | `random` (budget-clipped on/off) | fig:agent-states-deterministic-attack | [`random`] |
-//! | `aware` | eq:wiser-h-tau-1 | [`aware`] |
+//! | `aware` (optionally aimed at `targets`) | eq:wiser-h-tau-1 | [`aware`] |
+//! | `optimal` (the solved worst case of one window, one target) | Lemma:Positive-prob, tight | [`optimal`] |
 //! | `clairvoyant` (negative control, outside the model) | — | [`clairvoyant`] |
 //! | `pinpoint` (against the self-triggered baseline) | Remark on senejohnny_2015 | [`pinpoint`] |
 //!
@@ -26,6 +27,7 @@ pub mod budget;
 pub mod clairvoyant;
 mod lazy;
 pub mod none;
+pub mod optimal;
 pub mod periodic;
 pub mod pinpoint;
 pub mod random;
@@ -35,6 +37,7 @@ pub use aware::Aware;
 pub use budget::{first_budget_violation, Bucket};
 pub use clairvoyant::Clairvoyant;
 pub use none::NoAttack;
+pub use optimal::{JamTable, JamTableError, Optimal, TableShape};
 pub use periodic::Periodic;
 pub use pinpoint::Pinpoint;
 pub use random::RandomOnOff;
@@ -44,6 +47,7 @@ use crate::exact::rational_string;
 use crate::exact::Scalar;
 use crate::params::DurationBound;
 use num_rational::BigRational;
+use std::sync::Arc;
 
 /// What the attacker may see when an attempt is made.
 #[derive(Debug)]
@@ -89,6 +93,11 @@ pub trait Attack<S: Scalar>: Send {
     /// against Assumption 1 up to the horizon, not only as far as the run went.
     fn given_in_advance(&self) -> bool {
         false
+    }
+    /// The target's windows (0-based indices w of [wΔ̂, (w+1)Δ̂)) on which a window-policy
+    /// attacker started its policy from a full bucket ([`optimal`]); empty for the others.
+    fn attacked_windows(&self) -> &[u64] {
+        &[]
     }
 }
 
@@ -141,11 +150,23 @@ pub enum AttackSpec {
     Aware {
         /// (κ, ρ).
         bound: DurationBound,
+        /// The agents (0-based, distinct) whose last attempt of each slot ends the jamming;
+        /// `None`: all agents (the paper's attacker).
+        targets: Option<Vec<usize>>,
     },
     /// Jams exactly each attempt instant with [t, t] (measure zero): every attempt fails.
     Clairvoyant {
         /// (κ, ρ), for the windows only.
         bound: Option<DurationBound>,
+    },
+    /// The window-optimal attacker of `bounds::worst_case` against one agent ([`optimal`]).
+    Optimal {
+        /// (κ, ρ).
+        bound: DurationBound,
+        /// The target agent (0-based).
+        target: usize,
+        /// The solved window policy (m = its cells), for the target's Δ.
+        table: Arc<JamTable>,
     },
     /// Jams an interval of length ≤ `width` centred on every attempt, within the budget (the
     /// attacker of the self-triggering Remark, which knows the deterministic attempt times).
@@ -157,6 +178,15 @@ pub enum AttackSpec {
     },
 }
 
+/// Agent indices (0-based) as the 1-based list of a scenario, e.g. `1,3`.
+fn one_based(agents: &[usize]) -> String {
+    agents
+        .iter()
+        .map(|i| (i + 1).to_string())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 impl AttackSpec {
     /// The scenario name of the kind.
     pub fn kind(&self) -> &'static str {
@@ -166,6 +196,7 @@ impl AttackSpec {
             Self::Periodic { .. } => "periodic",
             Self::Random { .. } => "random",
             Self::Aware { .. } => "aware",
+            Self::Optimal { .. } => "optimal",
             Self::Clairvoyant { .. } => "clairvoyant",
             Self::Pinpoint { .. } => "pinpoint",
         }
@@ -178,7 +209,7 @@ impl AttackSpec {
             | Self::Schedule { .. }
             | Self::Periodic { .. }
             | Self::Random { .. } => AttackClass::AttemptIndependent,
-            Self::Aware { .. } => AttackClass::CommunicationAware,
+            Self::Aware { .. } | Self::Optimal { .. } => AttackClass::CommunicationAware,
             Self::Clairvoyant { .. } | Self::Pinpoint { .. } => AttackClass::KnowsAttemptTimes,
         }
     }
@@ -202,7 +233,8 @@ impl AttackSpec {
             Self::Schedule { bound, .. }
             | Self::Periodic { bound, .. }
             | Self::Random { bound, .. }
-            | Self::Aware { bound }
+            | Self::Aware { bound, .. }
+            | Self::Optimal { bound, .. }
             | Self::Pinpoint { bound, .. } => Some(bound),
         }
     }
@@ -224,13 +256,21 @@ impl AttackSpec {
             }
             Self::Schedule { intervals, .. } => v.push(("intervals", intervals.len().to_string())),
             Self::Pinpoint { width, .. } => v.push(("width", rational_string(width))),
+            Self::Aware {
+                targets: Some(t), ..
+            } => v.push(("targets", one_based(t))),
+            Self::Optimal { target, table, .. } => {
+                v.push(("target", (target + 1).to_string()));
+                v.push(("cells", table.cells().to_string()));
+            }
             _ => {}
         }
         v
     }
 
     /// Make the attacker. `seed` is the run's seed (only `random` uses it, through its own
-    /// stream); `delta` is the common Δ (only `aware` uses it).
+    /// stream); `delta` is the common Δ (only `aware` uses it; `optimal` carries the target's Δ in
+    /// its table).
     ///
     /// # Panics
     /// For `aware` without a common Δ (the scenario refuses that before).
@@ -272,11 +312,20 @@ impl AttackSpec {
                 S::from_ratio(bound.rho()),
                 S::from_ratio(width),
             )),
-            Self::Aware { bound } => Box::new(Aware::new(
-                S::from_ratio(bound.kappa()),
-                S::from_ratio(bound.rho()),
-                S::from_ratio(delta.expect("aware attack needs a common delta")),
-            )),
+            Self::Optimal { target, table, .. } => {
+                Box::new(Optimal::<S>::new(Arc::clone(table), *target))
+            }
+            Self::Aware { bound, targets } => {
+                let a = Aware::new(
+                    S::from_ratio(bound.kappa()),
+                    S::from_ratio(bound.rho()),
+                    S::from_ratio(delta.expect("aware attack needs a common delta")),
+                );
+                Box::new(match targets {
+                    Some(t) => a.with_targets(t.clone()),
+                    None => a,
+                })
+            }
         }
     }
 }

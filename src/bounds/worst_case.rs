@@ -528,24 +528,18 @@ impl WorstCase {
     }
 }
 
-/// c = γ(1−ρ) − κ/Δ = (γ+1)q (eq:qdef), the Irwin–Hall argument of the tight bound.
-pub fn tight_c(bound: &DurationBound, window: &Window) -> BigRational {
-    window.gamma_rational() * (BigRational::one() - bound.rho()) - bound.kappa() / window.delta()
+/// c = γ(1−ρ) − κ/Δ = (γ+1)q (eq:qdef), the Irwin–Hall argument of the tight bound (from
+/// [`super::lemma2_tight::tight_constant`], its one home).
+pub fn tight_c(_bound: &DurationBound, window: &Window) -> BigRational {
+    super::lemma2_tight::tight_constant(window)
 }
 
-/// c^γ/γ! (Irwin–Hall CDF at c ≤ 1), computed locally for comparison with V_m. It is the tight
-/// lower bound of the parallel branch; swap for its function on merge. `None` when γ > 4096 (the
-/// exact value would be too large to be useful here).
-pub fn irwin_hall_local(bound: &DurationBound, window: &Window) -> Option<BigRational> {
-    let g = window.gamma().to_u32().filter(|&g| g <= 4096)?;
-    let c = tight_c(bound, window);
-    let mut fact = BigInt::one();
-    for i in 2..=g {
-        fact *= BigInt::from(i);
-    }
-    let num = c.numer().pow(g);
-    let den = c.denom().pow(g) * fact;
-    Some(BigRational::new(num, den))
+/// c^γ/γ! exactly (the bound of [`super::lemma2_tight`]), for comparison with V_m; `None` when
+/// it is known only as a certified enclosure (large γ).
+pub fn irwin_hall_local(_bound: &DurationBound, window: &Window) -> Option<BigRational> {
+    super::lemma2_tight::lemma2_tight_bound(window)
+        .exact_value()
+        .cloned()
 }
 
 #[cfg(test)]

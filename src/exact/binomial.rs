@@ -9,8 +9,8 @@
 //! Terms are summed from the small side of the distribution (so 1 − sum never cancels
 //! catastrophically) with a rigorous geometric bound on the neglected rest.
 
-use super::certified::Certified;
 use super::{Dyadic, Interval};
+use crate::exact::certified::Certified;
 use num_bigint::{BigInt, BigUint};
 use num_rational::BigRational;
 use num_traits::{One, Zero};

@@ -14,10 +14,14 @@
 //! hold_divisor = "1.01"        # Tⁱ = Δⁱ/1.01; or hold = one value / one per agent
 //! epsilon = "0.02"
 //! [attack]
-//! kind = "periodic"            # none | schedule | periodic | random | aware | clairvoyant | pinpoint
+//! kind = "periodic"            # none | schedule | periodic | random | aware | optimal
+//!                              # | clairvoyant | pinpoint
 //! rho = "0.8"
 //! sigma = "100000"
 //! kappa = "0.2"
+//! # aware:   targets = [1, 3]   (optional, 1-based; default all agents = eq:wiser-h-tau-1)
+//! # optimal: target = 1, cells = 64   (the solved window worst case against agent 1,
+//! #          bounds::worst_case; only the target's Δ is used)
 //! [run]
 //! horizon = "30"
 //! seed = 1
@@ -33,12 +37,13 @@
 //! the reader runs), the reader of the TOML form (`toml`, `attack`), and the entry points that
 //! run one replicate of a scenario ([`run`], [`run_f64`], [`run_exact`]).
 mod attack;
+pub mod precision;
 mod report;
 mod run;
 mod toml;
 
-pub use attack::MAX_RANDOM_INTERVALS;
-pub use run::{run, run_against, run_exact, run_f64};
+pub use attack::{optimal_attack, DEFAULT_CELLS, MAX_RANDOM_INTERVALS};
+pub use run::{run, run_against, run_exact, run_f64, run_keeping_attack};
 
 use crate::attack::schedule::ScheduleError;
 use crate::attack::AttackSpec;
@@ -74,6 +79,7 @@ pub const PRESETS: &[(&str, &str)] = &[
         "aware-gamma2",
         include_str!("../../presets/aware-gamma2.toml"),
     ),
+    ("worst-case", include_str!("../../presets/worst-case.toml")),
 ];
 
 /// The names of the embedded presets, in table order (the CLI's `--preset` values).
@@ -612,6 +618,30 @@ seed = 3
             param.source().is_some(),
             "the number's parse error: {param}"
         );
+    }
+
+    #[test]
+    fn float_resolution_guard_fires_on_extreme_periodic_attacks() {
+        use crate::attack::AttackSpec;
+        use crate::params::DurationBound;
+        let r = |p: i64, q: i64| BigRational::new(p.into(), q.into());
+        let s = Scenario::preset("nonvacuous", false).unwrap();
+        assert_eq!(s.float_unresolved(), None);
+        for p in PRESETS {
+            let s = Scenario::preset(p.0, false).unwrap();
+            assert_eq!(s.float_unresolved(), None, "{}", p.0);
+        }
+        // σ = 10^15 with H = 30: H·σ·2^-40 ≈ 2.7·10^4 ≫ min(ρ, 1 − ρ); σ = 10^5 is fine.
+        let bound = DurationBound::new(r(1, 1), r(1, 2)).unwrap();
+        for (sigma, resolved) in [(1_000_000_000_000_000i64, false), (100_000, true)] {
+            let s = s
+                .with_attack(AttackSpec::Periodic {
+                    bound: bound.clone(),
+                    sigma: r(sigma, 1),
+                })
+                .unwrap();
+            assert_eq!(s.float_unresolved().is_none(), resolved, "σ = {sigma}");
+        }
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //! ([`jamcheck::bounds::worst_case`]), V_M = 1 − max P[φ̂ = 0] (eq:phi_hat_def) next to the tight
 //! bound c^γ/γ!, c = (γ+1)q (eq:qdef), for each slot length Δ.
 use anyhow::{Context, Result};
-use jamcheck::bounds::worst_case::{irwin_hall_local, WorstCase};
-use jamcheck::bounds::Window;
+use jamcheck::bounds::worst_case::WorstCase;
+use jamcheck::bounds::{lemma2_tight_bound, Window};
 use jamcheck::exact::certified::Certified;
 use jamcheck::params::{ParamError, Params};
 use num_bigint::BigUint;
@@ -46,7 +46,7 @@ pub fn compute(params: &Params, cells: &BigUint) -> Result<Vec<AgentWorstCase>> 
                     format!("--worst-case-cells (agent {})", i + 1)
                 }
             })?;
-            let tight = irwin_hall_local(params.bound(), &window).map(Certified::exact);
+            let tight = Some(lemma2_tight_bound(&window));
             Ok(AgentWorstCase {
                 window,
                 worst,
@@ -54,6 +54,13 @@ pub fn compute(params: &Params, cells: &BigUint) -> Result<Vec<AgentWorstCase>> 
             })
         })
         .collect()
+}
+
+impl AgentWorstCase {
+    /// V_M, the worst-case success probability.
+    pub fn success(&self) -> Certified {
+        self.worst.success_certified()
+    }
 }
 
 fn entry(a: &AgentWorstCase) -> Value {
