@@ -50,6 +50,12 @@ fn hostile_number() -> impl Strategy<Value = String> {
         Just("0.999999999999999999999999".to_string()),
         Just("1-1e-9".to_string()),
         Just("½".to_string()),
+        Just("2".to_string()),
+        Just("6".to_string()),
+        Just("64".to_string()),
+        Just("3/5".to_string()),
+        Just("1/5".to_string()),
+        Just("0.3".to_string()),
         Just("".to_string()),
         Just(" ".to_string()),
         (-1e6f64..1e6).prop_map(|f| f.to_string()),
@@ -160,6 +166,9 @@ const BOUNDS_FLAGS: &[&str] = &[
     "--windows",
     "--successes",
     "--confidence",
+    "--worst-case-cells",
+    "--agents",
+    "--targets",
 ];
 
 proptest! {
@@ -171,8 +180,12 @@ proptest! {
     fn bounds_cli_never_crashes_or_hangs(
         picks in prop::collection::vec((0..BOUNDS_FLAGS.len(), hostile_number()), 0..4),
         json in any::<bool>(),
+        aware in any::<bool>(),
     ) {
         let mut args: Vec<String> = vec!["bounds".into()];
+        if aware {
+            args.extend(["--attack".into(), "aware".into()]);
+        }
         for (f, v) in &picks {
             args.push(BOUNDS_FLAGS[*f].to_string());
             args.push(v.clone());
