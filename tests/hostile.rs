@@ -248,6 +248,17 @@ mod regressions {
     }
 
     #[test]
+    fn the_optimal_attackers_size_limit_quotes_short_numbers() {
+        // Found by scenario_parse_never_panics: with a tiny Δ the worst-case MDP's refusal
+        // printed γ (and the state count) with hundreds of digits.
+        let (_, text) = PRESETS.iter().find(|(n, _)| *n == "worst-case").unwrap();
+        let text = text.replace("delta = \"1\"", "delta = \"1e-200\"");
+        let e = Scenario::parse(&text, None, true).unwrap_err().to_string();
+        assert!(e.len() < 1000, "{} bytes: {}", e.len(), &e[..200]);
+        assert!(e.contains("cells"), "{e}");
+    }
+
+    #[test]
     fn a_long_toml_line_is_quoted_short() {
         // Found by scenario_parse_never_panics: the TOML parser quotes the offending line
         // whole (a 5000-digit bare key value gave a 5 kB message).

@@ -54,7 +54,6 @@
 
 use super::window::Window;
 use crate::exact::certified::Certified;
-use crate::exact::rational_string;
 use crate::params::DurationBound;
 use num_bigint::{BigInt, BigUint};
 use num_integer::Integer;
@@ -212,12 +211,16 @@ impl StateSpace {
             Some(g) if g <= 4096 => BigUint::from(cells).pow(g).bits() - 1,
             _ => gamma_big.to_u64().unwrap_or(u64::MAX),
         };
+        // Numbers in the message are shortened (γ may have hundreds of digits).
+        let int = |n: &BigUint| {
+            crate::params::short_rational(&BigRational::from_integer(n.clone().into()))
+        };
         let too_large = || WorstCaseError::TooLarge {
-            gamma: gamma_big.to_string(),
+            gamma: int(&gamma_big),
             cells,
-            levels: levels_big.to_string(),
-            unit: rational_string(scale.unit()),
-            states: states_big.to_string(),
+            levels: int(&levels_big),
+            unit: crate::params::short_rational(scale.unit()),
+            states: int(&states_big),
             count_bits,
         };
         if states_big > BigUint::from(MAX_STATES)
