@@ -256,6 +256,15 @@ mod regressions {
         let e = Scenario::parse(&text, None, true).unwrap_err().to_string();
         assert!(e.len() < 1000, "{} bytes: {}", e.len(), &e[..200]);
         assert!(e.contains("cells"), "{e}");
+        // The same target: an agent number of 5000 digits was echoed whole.
+        let text = PRESETS
+            .iter()
+            .find(|(n, _)| *n == "worst-case")
+            .unwrap()
+            .1
+            .replace("target = 1", &format!("target = \"{}\"", "9".repeat(5000)));
+        let e = Scenario::parse(&text, None, true).unwrap_err().to_string();
+        assert!(e.len() < 400, "{} bytes: {}", e.len(), &e[..200]);
     }
 
     #[test]

@@ -447,7 +447,10 @@ pub(super) fn agent_index(path: &str, v: &Value) -> Result<usize, ScenarioError>
         Some(i) if i >= 1 => Ok(i - 1),
         _ => Err(key_err(
             path,
-            format!("{v} is not an agent number (agents are numbered 1, 2, …)"),
+            format!(
+                "{} is not an agent number (agents are numbered 1, 2, …)",
+                crate::exact::quote_input(&v.to_string())
+            ),
         )),
     }
 }
