@@ -253,7 +253,10 @@ impl Reader {
                     Some(other) => {
                         return Err(key_err(
                             "attack.cells",
-                            format!("expected the number m ≥ 1 of cells per slot, found {other}"),
+                            format!(
+                                "expected the number m ≥ 1 of cells per slot, found {}",
+                                crate::exact::quote_input(&other.to_string())
+                            ),
                         ))
                     }
                 };
