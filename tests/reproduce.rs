@@ -463,3 +463,40 @@ fn tightness_ladder_holds_at_every_rho_and_the_optimal_attacker_meets_v_m() {
     }
     assert!(compared >= 5, "only {compared} points were measurable");
 }
+
+#[test]
+fn targeted_attack_blocks_k_targets_exactly_when_rho_exceeds_k_over_k_plus_one() {
+    // The drift argument (src/reproduce/targeted.rs): the k targets cost k/(k+1)·Δ per slot on
+    // average, the budget refills ρΔ, so for ρ > k/(k+1) (with margin) the targets never get
+    // through by the horizon, and for ρ < k/(k+1) (with margin) they do.
+    let out = reproduce::run(
+        Experiment::Targeted,
+        &Options {
+            runs: 1,
+            ..Options::default()
+        },
+    )
+    .unwrap();
+    let pts = out.summary["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 4 * (6 + 10));
+    let mut decided = 0;
+    for p in pts {
+        let (rho, k) = (
+            p["rho"].as_f64().unwrap(),
+            p["targets"].as_u64().unwrap() as f64,
+        );
+        let edge = k / (k + 1.0);
+        let succ = p["target_successes"].as_u64().unwrap();
+        if rho > edge + 0.05 {
+            assert_eq!(succ, 0, "{p}");
+            assert_eq!(p["reached"], 0, "{p}");
+            decided += 1;
+        } else if rho < edge - 0.05 {
+            assert!(succ > 0, "{p}");
+            decided += 1;
+        }
+    }
+    assert!(decided >= 40, "{decided}");
+    let doc = roxmltree::Document::parse(svg_of(&out, "targeted.svg")).unwrap();
+    assert!(polylines(&doc) >= 8);
+}

@@ -10,6 +10,7 @@
 //! | `hold` | the last Remark: Tⁱ = Δⁱ/2.1 against Δⁱ/1.01 | [`hold`] |
 //! | `baseline` | the Remarks on self-triggering (senejohnny_2015, de_persis_ternary_2013) | [`baseline`] |
 //! | `tightness` | Lemma:Positive-prob against c^γ/γ!, p_det⁺ and the worst case V_M | [`tightness`] |
+//! | `targeted` | eq:wiser-h-tau-1 aimed at k of n agents, Theorem:consensus-wiser in practice | [`targeted`] |
 //!
 //! Every experiment returns an [`Output`]: a JSON summary, a text report, and named files (CSV
 //! data and SVG figures) that the caller writes with [`crate::output::write_atomic`]. Monte Carlo replicates
@@ -28,6 +29,7 @@ pub mod hold;
 pub mod paper;
 pub mod plot;
 pub mod table1;
+pub mod targeted;
 pub mod tightness;
 pub mod trace;
 
@@ -53,11 +55,13 @@ pub enum Experiment {
     Baseline,
     /// log10 of the window bounds against ρ, with the worst case and the optimal attacker.
     Tightness,
+    /// The communication-aware attack aimed at k of the n agents.
+    Targeted,
 }
 
 impl Experiment {
     /// Every experiment, in the order `all` runs them.
-    pub const ALL: [Experiment; 7] = [
+    pub const ALL: [Experiment; 8] = [
         Experiment::Table1,
         Experiment::Fig5,
         Experiment::Fig6,
@@ -65,6 +69,7 @@ impl Experiment {
         Experiment::Hold,
         Experiment::Baseline,
         Experiment::Tightness,
+        Experiment::Targeted,
     ];
 
     /// The command-line name (also the file stem of its outputs).
@@ -77,6 +82,7 @@ impl Experiment {
             Self::Hold => "hold",
             Self::Baseline => "baseline",
             Self::Tightness => "tightness",
+            Self::Targeted => "targeted",
         }
     }
 }
@@ -199,6 +205,7 @@ pub fn run(exp: Experiment, opts: &Options<'_>) -> Result<Output, ReproduceError
         Experiment::Hold => hold::run(opts),
         Experiment::Baseline => baseline::run(opts),
         Experiment::Tightness => tightness::run(opts),
+        Experiment::Targeted => targeted::run(opts),
     }
 }
 
