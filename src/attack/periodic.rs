@@ -3,8 +3,11 @@
 //!
 //! ```text
 //! aₖ = k/σ + (1 − ρ)/σ,  τₖ = ρ/σ        t jammed ⇔ frac(σt) ≥ 1 − ρ, or σt ∈ ℕ, σt ≥ 1
-//! b(t) = κ in the off phase, κ − (1 − ρ)(σt − k − (1 − ρ))/σ in the on phase of period k
+//! on phase of period k (frac(σt) ≥ 1 − ρ):   b(t) = κ − (1 − ρ)(σt − k − (1 − ρ))/σ
+//! off phase of period k ≥ 1 (frac(σt) < 1 − ρ): b(t) = min(κ, κ − ρ(1 − ρ)/σ + ρ(t − k/σ))
+//! off phase of period 0 (no jam yet):          b(t) = κ
 //! ```
+//! (the jam of period k − 1 ends at k/σ with b = κ − ρ(1 − ρ)/σ, and the bucket refills at ρ).
 //! Each on-phase drains ρ(1 − ρ)/σ and the following off-phase (length (1 − ρ)/σ, refill rate ρ)
 //! restores exactly that, so the budget is periodic and Assumption 1 holds iff
 //! κ ≥ ρ(1 − ρ)/σ ([`Periodic::minimal_kappa`]). With ρ ≥ 1 the attack jams all the time and
@@ -79,8 +82,13 @@ impl<S: Scalar> Attack<S> for Periodic<S> {
         let (k, f) = self.phase(t);
         if f >= self.off {
             self.kappa.clone() - self.off.clone() * (f - self.off.clone()) / self.sigma.clone()
-        } else if f.is_zero_value() && k >= 1 {
-            self.kappa.clone() - self.off.clone() * self.rho.clone() / self.sigma.clone()
+        } else if k >= 1 {
+            // Off phase after the jam of period k − 1, which ended at k/σ (f = 0 included: the
+            // closed interval's end) with b = κ − ρ(1 − ρ)/σ; refill at rate ρ since then.
+            let since = f / self.sigma.clone();
+            (self.kappa.clone() - self.rho.clone() * self.off.clone() / self.sigma.clone()
+                + self.rho.clone() * since)
+                .min_of(self.kappa.clone())
         } else {
             self.kappa.clone()
         }
@@ -135,7 +143,14 @@ mod tests {
         assert!(!p.jammed(&r(11, 100), &ctx));
         assert!(p.jammed(&r(12, 100), &ctx));
         assert_eq!(p.budget(&r(1, 10)), r(2, 1) - r(4, 5) * r(1, 5) / r(10, 1));
-        assert_eq!(p.budget(&r(11, 100)), r(2, 1));
+        // Off phase of period 1, by hand: the jam [1/50, 1/10] drains (1 − ρ)·ρ/σ = 2/125 from
+        // κ = 2, leaving 248/125 at t = 1/10; then 1/100 of refill at ρ = 4/5 adds 1/125:
+        // b(11/100) = 249/125 = 1.992 (not κ).
+        assert_eq!(p.budget(&r(11, 100)), r(249, 125));
+        // The refill reaches κ exactly when the next jam starts, t = 1/10 + 1/50 = 3/25.
+        assert_eq!(p.budget(&r(119, 1000)), r(2, 1) - r(2, 125) + r(4, 5) * r(19, 1000));
+        assert_eq!(p.budget(&r(0, 1)), r(2, 1));
+        assert_eq!(p.budget(&r(1, 100)), r(2, 1));
         assert_eq!(
             Periodic::<f64>::minimal_kappa(&r(4, 5), &r(10, 1)),
             r(2, 125)

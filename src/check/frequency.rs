@@ -1,5 +1,6 @@
-//! The frequency claims of the paper, per agent (and per attacker-budget stratum), as exact
-//! binomial tests of their lower bounds under Holm's procedure.
+//! The frequency claims of the paper, per agent (and per attacker-budget stratum), as tests of
+//! their lower bounds: betting e-processes over the ordered windows, or exact binomial tests
+//! where the trials are independent (one per run; attack-independent windows).
 //!
 //! ```text
 //! lemma2              P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ 2q^γ            Lemma:Positive-prob (aware attack)
@@ -13,12 +14,13 @@
 //! attackers that know the attempt times (negative controls outside the model).
 use super::verdict::Check;
 use super::{stratum_label, AgentData, CheckConfig, Replicate, STRATA};
+use crate::sim::Bits;
+use crate::stats::EProcess;
 use crate::attack::AttackClass;
 use crate::bounds::prop3::{tail, TailKind};
 use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
 use crate::protocol::ProtocolKind;
 use crate::scenario::Scenario;
-use crate::stats::holm_reject;
 use num_bigint::BigUint;
 
 /// A frequency claim checked against simulated windows.
@@ -58,7 +60,20 @@ impl FrequencyClaim {
     }
 }
 
-/// Every frequency check of `scenario` on the replicates, decided under Holm at `cfg.alpha`.
+/// The hook for exact probabilities of a row's event under the scenario's attacker (the
+/// `certified` verdict): `None` until an exact computation for that attacker exists (the
+/// worst-case MDP of `bounds::worst_case` gives one for the optimal attacker, not for these).
+fn exact_probability(
+    _scenario: &Scenario,
+    _claim: FrequencyClaim,
+    _agent: usize,
+    _stratum: Option<usize>,
+) -> Option<Certified> {
+    None
+}
+
+/// Every frequency row of `scenario` on the replicates, undecided (the family is decided by
+/// the report).
 pub(super) fn checks(
     scenario: &Scenario,
     cfg: &CheckConfig,
@@ -78,143 +93,148 @@ pub(super) fn checks(
     let aware_like = (class == AttackClass::CommunicationAware || knows_times)
         && scenario.common_delta().is_some();
     let deterministic_like = class == AttackClass::AttemptIndependent || knows_times;
-    if let Some(bound) = scenario.attack().bound().filter(|_| randomized) {
-        if bound.within_assumption1() {
-            for i in 0..n {
-                let w = Window::new(bound, &scenario.deltas()[i]);
-                // Σ over replicates of a per-agent (successes, trials) pair.
-                let total = |f: &dyn Fn(&AgentData) -> (u64, u64)| -> (u64, u64) {
-                    reps.iter()
-                        .map(|r| f(&r.agents[i]))
-                        .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
-                };
-                let windows = total(&|a| (a.hits, a.windows));
-                // Per replicate: did the first N windows hold at least M successes?
-                let prefix = total(&|a| {
-                    if a.prefix.len() as u64 >= n_windows {
-                        let h = a.prefix.iter().filter(|b| **b).count() as u64;
-                        ((h >= m_successes) as u64, 1)
-                    } else {
-                        (0, 0)
-                    }
-                });
-                let nm = (BigUint::from(n_windows), m_successes);
-                let event = format!("P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}]");
-                let mut push = |claim: FrequencyClaim,
-                                stratum: Option<String>,
-                                bound: Certified,
-                                data: (u64, u64),
-                                note: String| {
-                    checks.push(Check::frequency(
-                        name,
-                        claim.as_str(),
-                        Some(i + 1),
-                        stratum,
-                        bound,
-                        data,
-                        note,
-                    ));
-                };
-                if aware_like {
-                    let l2 = lemma2_bound(&w);
-                    push(
-                        FrequencyClaim::Lemma2,
-                        None,
-                        l2.clone(),
-                        windows,
-                        "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ 2q^γ (Lemma:Positive-prob)".into(),
-                    );
-                    for s in 0..STRATA {
-                        push(
-                            FrequencyClaim::Lemma2Stratified,
-                            Some(stratum_label(s)),
-                            l2.clone(),
-                            total(&|a| a.strata[s]),
-                            "windows starting with this attacker budget".into(),
-                        );
-                    }
-                    if w.gamma_u64().is_some_and(|g| g >= 2) {
-                        // The appendix reduces Lemma 2 to eq:last-prob: the *last* attempt of
-                        // each window succeeds with conditional probability ≥ 2q^γ. That step
-                        // is false for γ ≥ 2 (proofs/lemma2.md, E2): a low budget at the window
-                        // start refills by the last slot, which is then jammed to the end.
-                        for s in 0..STRATA {
-                            push(
-                                FrequencyClaim::Lemma2LastAttempt,
-                                Some(stratum_label(s)),
-                                l2.clone(),
-                                total(&|a| a.last_strata[s]),
-                                "eq:last-prob, an intermediate step of the appendix proof (false for γ ≥ 2: proofs/lemma2.md E2)".into(),
-                            );
-                        }
-                    }
-                    if let Ok(paper) = tail(TailKind::Paper, &l2, &nm.0, nm.1) {
-                        push(
-                            FrequencyClaim::Prop3Paper,
-                            None,
-                            paper,
-                            prefix,
-                            format!("{event} (eq:LowerBoundResult)"),
-                        );
-                    }
-                    if let Ok(bin) = tail(TailKind::Binomial, &l2, &nm.0, nm.1) {
-                        push(
-                            FrequencyClaim::Prop3Binomial,
-                            None,
-                            bin,
-                            prefix,
-                            format!("{event} ≥ P[Bin(N, 2q^γ) ≥ M]"),
-                        );
-                    }
-                }
-                if deterministic_like {
-                    let pp = prop1_improved(bound, &w);
-                    push(
-                        FrequencyClaim::Prop1,
-                        None,
-                        Certified::exact(prop1_bound(bound, &w)),
-                        windows,
-                        "P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂ (proposition:persistency_async)".into(),
-                    );
-                    push(
-                        FrequencyClaim::Prop1Improved,
-                        None,
-                        pp.clone(),
-                        windows,
-                        "P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ (proofs/prop1-improved.md)".into(),
-                    );
-                    if let Ok(t) = tail(TailKind::Binomial, &pp, &nm.0, nm.1) {
-                        push(
-                            FrequencyClaim::Prop1ImprovedTail,
-                            None,
-                            t,
-                            prefix,
-                            format!("{event} ≥ P[Bin(N, p_det⁺) ≥ M]"),
-                        );
-                    }
+    // Windows are independent (given the attack) only against attacks that ignore the
+    // attempts (proofs/prop1-improved.md); then the exact binomial test is valid, except in
+    // sequential mode, where only the e-processes are valid at every look.
+    let windows_independent = class == AttackClass::AttemptIndependent && !cfg.until_decided;
+    let Some(bound) = scenario.attack().bound().filter(|_| randomized) else {
+        return checks;
+    };
+    if !bound.within_assumption1() {
+        return checks;
+    }
+    for i in 0..n {
+        let w = Window::new(bound, &scenario.deltas()[i]);
+        let ordered = |pick: &dyn Fn(&AgentData) -> &Bits| -> EProcess {
+            let mut e = EProcess::new();
+            for r in reps {
+                for b in pick(&r.agents[i]).iter() {
+                    e.push(b);
                 }
             }
+            e
+        };
+        let all = ordered(&|a| &a.phi);
+        // One trial per replicate: did the first N windows hold at least M successes?
+        let mut prefix_path = EProcess::new();
+        for r in reps {
+            if let Some(h) = r.agents[i].prefix_hits {
+                prefix_path.push(h >= m_successes);
+            }
         }
-    }
-    // Family-wise error control over the frequency checks.
-    let idx: Vec<usize> = (0..checks.len())
-        .filter(|&j| checks[j].pvalue.is_some())
-        .collect();
-    let family = checks.len();
-    // Holm on f64 values that are certainly ≥ the p-values, so every rejection is certain
-    // and the step-down stops at the first hypothesis that is not certainly rejected.
-    let pv: Vec<f64> = idx
-        .iter()
-        .map(|&j| checks[j].pvalue.as_ref().map(|p| p.hi_up()).unwrap_or(1.0))
-        .collect();
-    let holm = holm_reject(&pv, cfg.alpha);
-    for (pos, &j) in idx.iter().enumerate() {
-        let (rejected, level) = holm[pos];
-        checks[j].decide(rejected, level, cfg.alpha, family);
-    }
-    for c in checks.iter_mut().filter(|c| c.pvalue.is_none()) {
-        let level = cfg.alpha / family.max(1) as f64;
-        c.decide(false, level, cfg.alpha, family);
+        let nm = (BigUint::from(n_windows), m_successes);
+        let event = format!("P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}]");
+        let mut push = |claim: FrequencyClaim,
+                        stratum: Option<usize>,
+                        bound: Certified,
+                        e: &EProcess,
+                        independent: bool,
+                        note: String| {
+            let mut c = Check::frequency(
+                name,
+                claim.as_str(),
+                Some(i + 1),
+                stratum.map(stratum_label),
+                bound,
+                (0, 0),
+                note,
+            )
+            .with_path(e.clone());
+            if independent {
+                c = c.exact_binomial();
+            }
+            if let Some(p) = exact_probability(scenario, claim, i, stratum) {
+                c = c.certify(p);
+            }
+            checks.push(c);
+        };
+        let per_run = !cfg.until_decided;
+        if aware_like {
+            let l2 = lemma2_bound(&w);
+            push(
+                FrequencyClaim::Lemma2,
+                None,
+                l2.clone(),
+                &all,
+                false,
+                "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ 2q^γ (Lemma:Positive-prob)".into(),
+            );
+            for s in 0..STRATA {
+                push(
+                    FrequencyClaim::Lemma2Stratified,
+                    Some(s),
+                    l2.clone(),
+                    &ordered(&|a| &a.strata[s]),
+                    false,
+                    "windows starting with this attacker budget".into(),
+                );
+            }
+            if w.gamma_u64().is_some_and(|g| g >= 2) {
+                // The appendix reduces Lemma 2 to eq:last-prob: the *last* attempt of each
+                // window succeeds with conditional probability ≥ 2q^γ. That step is false
+                // for γ ≥ 2 (proofs/lemma2.md, E2): a low budget at the window start refills by
+                // the last slot, which is then jammed to the end.
+                for s in 0..STRATA {
+                    push(
+                        FrequencyClaim::Lemma2LastAttempt,
+                        Some(s),
+                        l2.clone(),
+                        &ordered(&|a| &a.last_strata[s]),
+                        false,
+                        "eq:last-prob, an intermediate step of the appendix proof (false for γ ≥ 2: proofs/lemma2.md E2)".into(),
+                    );
+                }
+            }
+            if let Ok(paper) = tail(TailKind::Paper, &l2, &nm.0, nm.1) {
+                push(
+                    FrequencyClaim::Prop3Paper,
+                    None,
+                    paper,
+                    &prefix_path,
+                    per_run,
+                    format!("{event} (eq:LowerBoundResult)"),
+                );
+            }
+            if let Ok(bin) = tail(TailKind::Binomial, &l2, &nm.0, nm.1) {
+                push(
+                    FrequencyClaim::Prop3Binomial,
+                    None,
+                    bin,
+                    &prefix_path,
+                    per_run,
+                    format!("{event} ≥ P[Bin(N, 2q^γ) ≥ M]"),
+                );
+            }
+        }
+        if deterministic_like {
+            let pp = prop1_improved(bound, &w);
+            push(
+                FrequencyClaim::Prop1,
+                None,
+                Certified::exact(prop1_bound(bound, &w)),
+                &all,
+                windows_independent,
+                "P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂ (proposition:persistency_async)".into(),
+            );
+            push(
+                FrequencyClaim::Prop1Improved,
+                None,
+                pp.clone(),
+                &all,
+                windows_independent,
+                "P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ (proofs/prop1-improved.md)".into(),
+            );
+            if let Ok(t) = tail(TailKind::Binomial, &pp, &nm.0, nm.1) {
+                push(
+                    FrequencyClaim::Prop1ImprovedTail,
+                    None,
+                    t,
+                    &prefix_path,
+                    per_run,
+                    format!("{event} ≥ P[Bin(N, p_det⁺) ≥ M]"),
+                );
+            }
+        }
     }
     checks
 }

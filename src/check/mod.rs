@@ -3,16 +3,26 @@
 //! A Monte Carlo run of R replicates (replicate r uses seed S + r, in parallel with rayon; the
 //! result does not depend on the number of threads) collects, per agent,
 //!
-//! - the frequency of φ̂ₖ = 1 over Δ̂ⁱ-windows (Lemma 2 for the communication-aware attack,
-//!   Proposition 1 and our p_det⁺ for deterministic attacks), also stratified by the
-//!   attacker's budget at the window start (Lemma 2 is conditional on ℋ_{k−1});
-//! - the frequency of Σ_{k<N} φ̂ₖ ≥ M (Proposition 3 and the binomial tail);
+//! - the φ̂ₖ bits of the Δ̂ⁱ-windows *in time order* (Lemma 2 for the communication-aware
+//!   attack, Proposition 1 and our p_det⁺ for deterministic attacks), also split by the
+//!   attacker's budget at the window start (a predictable selection: Lemma 2 is conditional on
+//!   ℋ_{k−1});
+//! - per run, whether Σ_{k<N} φ̂ₖ ≥ M (Proposition 3 and the binomial tail): one trial per run;
 //! - consensus times and the fraction of runs reaching D_ε by the horizon;
-//! - every monitor violation, replayed in exact arithmetic before it is believed.
+//! - every monitor violation, replayed in exact arithmetic before it is believed, and the
+//!   independent Assumption 1 sweep of [`assumption1`] over the recorded attack intervals.
 //!
-//! [`verdict`] decides each check; the family-wise error over all frequency checks of a report
-//! is controlled with Holm's procedure at α.
+//! Which test decides a row ([`TestKind`]): the exact binomial test only where the trials are
+//! independent — one trial per run (Proposition 3's prefix events), and windows against an
+//! attack independent of the attempts (proofs/prop1-improved.md) — and otherwise the betting
+//! e-process of [`crate::stats::betting`] over the ordered windows (runs concatenated in seed
+//! order), valid under dependence, history-selected strata and optional stopping. With
+//! `--until-decided` every row uses its e-process.
+//!
+//! [`verdict`] decides each row; every statistical row of every scenario of a report is one
+//! family, whose family-wise error rate Holm's procedure controls at α.
 
+pub mod assumption1;
 mod frequency;
 mod pathwise;
 pub mod report;
@@ -21,14 +31,15 @@ pub mod verdict;
 pub use frequency::FrequencyClaim;
 
 use crate::protocol::ProtocolKind;
-use crate::scenario::run_f64;
+use crate::scenario::run_against;
 use crate::scenario::Scenario;
-use crate::sim::{Claim, RunOptions};
+use crate::sim::{Bits, Claim, RunOptions};
+use assumption1::Recording;
 use crate::stats::Summary;
 use num_rational::BigRational;
 use rayon::prelude::*;
 pub use report::{CheckReport, ScenarioReport};
-pub use verdict::{Check, Counterexample, Kind, Verdict};
+pub use verdict::{decide_family, Check, Counterexample, Kind, ShownInterval, TestKind, Verdict};
 
 /// The embedded default suite: the paper's two examples and a scenario where the bounds are
 /// far from vacuous.
@@ -39,8 +50,10 @@ pub const DEFAULT_SUITE: &[&str] = &[
     "nonvacuous-aware",
 ];
 
-/// Number of budget strata (quarters of κ).
-pub const STRATA: usize = 4;
+/// Number of budget strata (eighths of κ). Eighths rather than quarters so that the region where
+/// eq:last-prob's conditional probability is exactly 0 on `aware-gamma2` (b ≤ 0.45κ,
+/// proofs/lemma2.md E2) is covered by whole strata: [0, 1/8), [1/8, 1/4), [1/4, 3/8).
+pub const STRATA: usize = 8;
 /// At most this many runs with float monitor violations are replayed exactly per claim.
 pub const MAX_REPLAYS: usize = 3;
 /// Replicates per batch in sequential mode.
@@ -79,16 +92,28 @@ impl Default for CheckConfig {
     }
 }
 
-/// Per-agent window statistics of one replicate.
+/// Per-agent window outcomes of one replicate, in time order (bits, not bools).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct AgentData {
-    pub(crate) windows: u64,
-    pub(crate) hits: u64,
-    pub(crate) strata: [(u64, u64); STRATA],
-    /// (successes of the window's last attempt, windows) per budget stratum (eq:last-prob).
-    pub(crate) last_strata: [(u64, u64); STRATA],
-    /// The φ̂ bits (needed for the prefix sums of Proposition 3).
-    pub(crate) prefix: Vec<bool>,
+    /// φ̂ₖ for every completed window.
+    pub(crate) phi: Bits,
+    /// φ̂ₖ of the windows whose budget at the start lies in stratum s.
+    pub(crate) strata: Vec<Bits>,
+    /// φ of the window's last attempt (eq:last-prob), per budget stratum.
+    pub(crate) last_strata: Vec<Bits>,
+    /// Successes among the first N windows, when the run completed N windows.
+    pub(crate) prefix_hits: Option<u64>,
+}
+
+/// The independent Assumption 1 monitor on one replicate (f64).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct A1Run {
+    /// sup |Ā(τ, t)| − κ − ρ(t − τ) over the recorded intervals.
+    pub(crate) excess: f64,
+    /// Blocked attempts outside every recorded interval.
+    pub(crate) uncovered: u64,
+    /// Intervals swept.
+    pub(crate) intervals: u64,
 }
 
 /// What one replicate contributes.
@@ -98,6 +123,7 @@ pub(crate) struct Replicate {
     pub(crate) t_consensus: Option<f64>,
     pub(crate) total_successes: u64,
     pub(crate) violations: [u64; 6],
+    pub(crate) a1: A1Run,
 }
 
 fn stratum_of(budget: f64, kappa: f64) -> usize {
@@ -108,7 +134,7 @@ fn stratum_of(budget: f64, kappa: f64) -> usize {
     ((f * STRATA as f64) as usize).min(STRATA - 1)
 }
 
-/// The label of stratum s: "b/κ ∈ [0, 1/4)" etc.
+/// The label of stratum s: "b/κ ∈ [0, 1/8)" etc.
 pub fn stratum_label(s: usize) -> String {
     let lo = s as f64 / STRATA as f64;
     let hi = (s + 1) as f64 / STRATA as f64;
@@ -119,38 +145,61 @@ pub fn stratum_label(s: usize) -> String {
     }
 }
 
+/// The attack intervals are materialised up to this many per run.
+pub const MAX_INTERVALS: usize = 2_000_000;
+
 fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate {
     let cfg = RunOptions {
         record_windows: true,
         continue_after_settle: true,
         ..RunOptions::default()
     };
-    let out = run_f64(scenario, seed, &cfg);
+    let mut attack = Recording::new(scenario.build_attack::<f64>(seed));
+    let out = run_against(scenario, seed, &mut attack, &cfg);
+    let a1 = match scenario.attack().bound() {
+        Some(b) => {
+            let horizon = crate::scenario::approx(scenario.horizon());
+            let iv = attack.intervals_until(&horizon, MAX_INTERVALS);
+            let (kappa, rho) = (
+                crate::scenario::approx(b.kappa()),
+                crate::scenario::approx(b.rho()),
+            );
+            let tol = crate::exact::tolerance::BUDGET_ABS * (1.0 + horizon);
+            A1Run {
+                excess: assumption1::sup_excess(&iv, &kappa, &rho).value,
+                uncovered: assumption1::uncovered_blocked(&attack.blocked, &iv, &tol).len() as u64,
+                intervals: iv.len() as u64,
+            }
+        }
+        None => A1Run::default(),
+    };
     let kappa = scenario
         .attack()
         .bound()
         .map(|b| crate::scenario::approx(b.kappa()))
         .unwrap_or(0.0);
-    let mut agents = vec![AgentData::default(); scenario.n()];
+    let mut agents = vec![
+        AgentData {
+            strata: vec![Bits::default(); STRATA],
+            last_strata: vec![Bits::default(); STRATA],
+            ..AgentData::default()
+        };
+        scenario.n()
+    ];
     if let Some(w) = &out.windows {
         for (i, a) in agents.iter_mut().enumerate() {
             let bits = &w.phi_hat[i];
-            a.windows = bits.len() as u64;
-            a.hits = bits.count_ones() as u64;
+            let mut hits = 0u64;
             for (k, b) in bits.iter().enumerate() {
                 let s = stratum_of(w.budgets[i][k], kappa);
-                a.strata[s].1 += 1;
-                if b {
-                    a.strata[s].0 += 1;
-                }
-                a.last_strata[s].1 += 1;
-                if w.last_phi[i].get(k) {
-                    a.last_strata[s].0 += 1;
-                }
+                a.phi.push(b);
+                a.strata[s].push(b);
+                a.last_strata[s].push(w.last_phi[i].get(k));
                 if k < prefix_len {
-                    a.prefix.push(b);
+                    hits += u64::from(b);
                 }
             }
+            a.prefix_hits = (bits.len() >= prefix_len).then_some(hits);
         }
     }
     let mut violations = [0u64; 6];
@@ -162,6 +211,7 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
         t_consensus: out.t_consensus,
         total_successes: out.successes.iter().sum(),
         violations,
+        a1,
     }
 }
 
@@ -185,11 +235,12 @@ fn run_batch(
         .collect()
 }
 
-/// Check one scenario.
-pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
+/// Simulate `scenario` and build its rows, undecided: the statistical verdicts are decided
+/// once for the whole family of a report ([`verdict::decide_family`]).
+fn collect_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
     let base = cfg.seed.unwrap_or(scenario.seed());
     // Windows per replicate that every run completes (the horizon fixes them).
-    let horizon = crate::scenario::approx(&scenario.horizon());
+    let horizon = crate::scenario::approx(scenario.horizon());
     let gammas = scenario.gammas();
     let min_windows = scenario
         .deltas()
@@ -221,25 +272,9 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
         b.set_message(scenario.name().to_string());
         b
     });
-    // Sequential mode looks at the data after R = 50, 100, 200, … replicates; the family-wise
-    // α is split over the K planned looks (Bonferroni over looks), so stopping at the first
-    // look that decides everything keeps the error rate ≤ α.
-    let looks = if cfg.until_decided {
-        let mut k = 1u32;
-        let mut size = BATCH;
-        while size < cfg.replicates {
-            size = size.saturating_mul(2);
-            k += 1;
-        }
-        k
-    } else {
-        1
-    };
-    let look_cfg = CheckConfig {
-        alpha: cfg.alpha / f64::from(looks),
-        ..cfg.clone()
-    };
-    let cfg = &look_cfg;
+    // Sequential mode looks at the data after R = 50, 100, 200, … replicates. Every row is then
+    // tested by its betting e-process (anytime-valid by Ville's inequality), so stopping at
+    // the first look that decides everything needs no split of α.
     let mut reps: Vec<Replicate> = Vec::new();
     let mut report;
     loop {
@@ -257,23 +292,35 @@ pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport 
             bar.as_ref(),
         ));
         report = evaluate(scenario, cfg, base, &reps, (n_windows, m_successes));
-        // Decided: every frequency check that has trials is violated, vacuous, or holds with
-        // its lower confidence limit above the bound. Checks without trials (an empty budget
-        // stratum may stay empty) and pathwise claims never block the stop.
-        let decided = report.checks.iter().all(|c| match (c.bound(), c.verdict) {
+        if !cfg.until_decided || reps.len() as u64 >= cfg.replicates {
+            break;
+        }
+        // Decided (a stopping rule only; any rule keeps the e-processes valid): every frequency
+        // row with trials is refuted, vacuous or certified, or consistent with its confidence
+        // sequence above the bound. Rows without trials and pathwise rows never block.
+        let mut look = report.clone();
+        decide_family(look.checks.iter_mut(), cfg.alpha);
+        let decided = look.checks.iter().all(|c| match (c.bound(), c.verdict) {
             (None, _) => true,
             (Some(_), _) if c.trials == 0 => true,
-            (Some(_), Verdict::Violated | Verdict::Vacuous) => true,
-            (Some(b), Verdict::Holds) => c.ci.is_some_and(|ci| ci.0 > b.approx()),
+            (Some(_), Verdict::Refuted | Verdict::Vacuous | Verdict::Certified) => true,
+            (Some(b), Verdict::Consistent) => c.interval.is_some_and(|i| i.lo > b.approx()),
             (Some(_), Verdict::Inconclusive) => false,
         });
-        if !cfg.until_decided || decided || reps.len() as u64 >= cfg.replicates {
+        if decided {
             break;
         }
     }
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    report
+}
+
+/// Check one scenario: its rows are one family at `cfg.alpha`.
+pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
+    let mut report = collect_scenario(scenario, cfg);
+    report.family_size = decide_family(report.checks.iter_mut(), cfg.alpha);
     report
 }
 
@@ -284,9 +331,6 @@ fn evaluate(
     reps: &[Replicate],
     (n_windows, m_successes): (u64, u64),
 ) -> ScenarioReport {
-    let _name = scenario.name();
-    let _n = scenario.n();
-    let _checks: Vec<Check> = Vec::new();
     let randomized = scenario.protocol() == ProtocolKind::Randomized;
     let mut checks = frequency::checks(scenario, cfg, reps, (n_windows, m_successes));
     // Pathwise claims, with exact replays of runs whose float monitors fired.
@@ -296,6 +340,9 @@ fn evaluate(
         if randomized || matches!(claim, Claim::Assumption1 | Claim::Consensus) {
             checks.push(pathwise::pathwise(scenario, base, reps, j, *claim));
         }
+    }
+    if scenario.attack().bound().is_some() {
+        checks.push(pathwise::assumption1_independent(scenario, base, reps));
     }
     // Consensus within the horizon (Theorems 2 and 4 say: almost surely, eventually).
     let reached = reps.iter().filter(|r| r.t_consensus.is_some()).count() as u64;
@@ -312,7 +359,10 @@ fn evaluate(
     )
 }
 
-/// Check every scenario of a suite with a dedicated thread pool.
+/// Check every scenario of a suite with a dedicated thread pool. The scenarios run in
+/// parallel (the report does not depend on the number of threads), and every statistical row
+/// of every scenario is one family at `cfg.alpha`: the exit status and the "nothing refuted"
+/// line cover all of them.
 ///
 /// # Errors
 /// When the thread pool cannot be built.
@@ -325,6 +375,22 @@ pub fn check_suite(
         builder = builder.num_threads(t);
     }
     let pool = builder.build()?;
-    let reports = pool.install(|| scenarios.iter().map(|s| check_scenario(s, cfg)).collect());
-    Ok(CheckReport::new(cfg.alpha, reports))
+    let one_bar = CheckConfig {
+        progress: cfg.progress && scenarios.len() == 1,
+        ..cfg.clone()
+    };
+    let mut reports: Vec<ScenarioReport> = pool.install(|| {
+        scenarios
+            .par_iter()
+            .map(|s| collect_scenario(s, &one_bar))
+            .collect()
+    });
+    let m = decide_family(
+        reports.iter_mut().flat_map(|r| r.checks.iter_mut()),
+        cfg.alpha,
+    );
+    for r in &mut reports {
+        r.family_size = m;
+    }
+    Ok(CheckReport::new(cfg.alpha, m, reports))
 }

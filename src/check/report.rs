@@ -1,7 +1,14 @@
-//! The report of `jamcheck check`: a table `claim | agent | bound | empirical | verdict |
-//! tightness` per scenario, the seed line, and the JSON object scripts rely on.
+//! The report of `jamcheck check`: a table `claim | agent | stratum | bound | empirical |
+//! test | verdict | power / tightness` per scenario, the seed line, and the JSON object
+//! scripts rely on.
+//!
+//! JSON row fields: `scenario claim agent stratum bound successes trials test verdict
+//! verdict_alias interval{lo,hi,level,kind} power{shortfall,relative,probability,level}
+//! level pvalue_hi log_e tightness_log10 trials_needed note [counterexample]`.
+//! Report fields: `seed family_alpha family_size refuted violated (alias) scenarios checks`.
 
 use super::verdict::{Check, Kind, Verdict};
+use crate::stats::betting::POWER_PROBABILITY;
 use crate::exact::rational_string;
 use crate::scenario::Scenario;
 use crate::stats::Summary;
@@ -26,6 +33,8 @@ pub struct ScenarioReport {
     pub consensus: Option<Summary>,
     /// Whether the scenario breaks a hypothesis of the paper (accepted on request).
     pub outside: Vec<String>,
+    /// The number of hypotheses of the family its statistical rows were decided in.
+    pub family_size: usize,
 }
 
 impl ScenarioReport {
@@ -47,20 +56,28 @@ impl ScenarioReport {
             checks,
             consensus,
             outside: scenario.outside().to_vec(),
+            family_size: 0,
         }
     }
 
-    /// Whether some check is violated.
+    /// Whether some check is refuted.
+    pub fn any_refuted(&self) -> bool {
+        self.checks.iter().any(|c| c.verdict == Verdict::Refuted)
+    }
+
+    /// Alias of [`ScenarioReport::any_refuted`] (one release).
     pub fn any_violated(&self) -> bool {
-        self.checks.iter().any(|c| c.verdict == Verdict::Violated)
+        self.any_refuted()
     }
 }
 
 /// The whole report (one or several scenarios).
 #[derive(Debug, Clone)]
 pub struct CheckReport {
-    /// Family-wise level α (per scenario).
+    /// Family-wise level α over every statistical row of every scenario.
     pub alpha: f64,
+    /// m, the number of hypotheses of the family.
+    pub family_size: usize,
     /// Per scenario.
     pub scenarios: Vec<ScenarioReport>,
 }
@@ -80,6 +97,23 @@ fn bound_json(c: &Check) -> Value {
     }
 }
 
+fn power_json(c: &Check) -> Value {
+    let what = match c.kind {
+        Kind::Frequency { .. } => "i.i.d. windows with success probability bound − shortfall",
+        Kind::Pathwise { .. } => "a per-run violation probability ≥ shortfall",
+    };
+    match &c.power {
+        Some(p) => json!({
+            "shortfall": p.shortfall,
+            "relative": c.bound().map(|b| p.shortfall / b.approx()),
+            "probability": POWER_PROBABILITY,
+            "level": p.level,
+            "against": what,
+        }),
+        None => json!({"shortfall": null, "probability": POWER_PROBABILITY, "against": what}),
+    }
+}
+
 fn check_json(c: &Check) -> Value {
     let mut v = json!({
         "scenario": c.scenario,
@@ -89,10 +123,14 @@ fn check_json(c: &Check) -> Value {
         "bound": bound_json(c),
         "successes": c.successes,
         "trials": c.trials,
-        "ci": c.ci.map(|(a, b)| vec![a, b]),
+        "test": c.test.as_str(),
+        "interval": c.interval.map(|i| json!({"lo": i.lo, "hi": i.hi, "level": i.level, "kind": i.kind})),
+        "power": power_json(c),
         "level": if c.level.is_nan() { Value::Null } else { json!(c.level) },
-        "pvalue_hi": c.pvalue.as_ref().map(|p| p.hi_approx()),
+        "pvalue_hi": c.p_upper,
+        "log_e": c.log_e,
         "verdict": c.verdict,
+        "verdict_alias": c.verdict.alias(),
         "tightness_log10": c.tightness_log10,
         "trials_needed": c.trials_needed.as_ref().map(|n| vec![n.sci_lo(6), n.sci_hi(6)]),
         "note": c.note,
@@ -133,13 +171,22 @@ fn short(c: &Check) -> String {
 
 impl CheckReport {
     /// Assemble.
-    pub fn new(alpha: f64, scenarios: Vec<ScenarioReport>) -> Self {
-        Self { alpha, scenarios }
+    pub fn new(alpha: f64, family_size: usize, scenarios: Vec<ScenarioReport>) -> Self {
+        Self {
+            alpha,
+            family_size,
+            scenarios,
+        }
     }
 
-    /// Whether some check is violated (exit status 1).
+    /// Whether some check is refuted (exit status 1).
+    pub fn any_refuted(&self) -> bool {
+        self.scenarios.iter().any(ScenarioReport::any_refuted)
+    }
+
+    /// Alias of [`CheckReport::any_refuted`] (one release).
     pub fn any_violated(&self) -> bool {
-        self.scenarios.iter().any(ScenarioReport::any_violated)
+        self.any_refuted()
     }
 
     /// The JSON object of `jamcheck check --json`.
@@ -148,7 +195,10 @@ impl CheckReport {
         json!({
             "seed": seed,
             "alpha": self.alpha,
-            "violated": self.any_violated(),
+            "family_alpha": self.alpha,
+            "family_size": self.family_size,
+            "refuted": self.any_refuted(),
+            "violated": self.any_refuted(),
             "scenarios": self.scenarios.iter().map(|s| json!({
                 "name": s.name,
                 "attack": s.attack,
@@ -191,14 +241,15 @@ impl CheckReport {
                 "agent",
                 "stratum",
                 "bound",
-                "empirical (k/n, CI)",
+                "empirical (k/n, interval)",
+                "test",
                 "verdict",
-                "tightness",
+                "power / tightness",
             ];
-            let mut rows: Vec<[String; 7]> = Vec::new();
+            let mut rows: Vec<[String; 8]> = Vec::new();
             for c in &s.checks {
-                let emp = match c.ci {
-                    Some((lo, hi)) => format!("{}/{} [{lo:.3e}, {hi:.3e}]", c.successes, c.trials),
+                let emp = match c.interval {
+                    Some(i) => format!("{}/{} [{:.3e}, {:.3e}]", c.successes, c.trials, i.lo, i.hi),
                     None => format!("{}/{}", c.successes, c.trials),
                 };
                 rows.push([
@@ -207,10 +258,13 @@ impl CheckReport {
                     c.stratum.clone().unwrap_or_else(|| "-".into()),
                     short(c),
                     emp,
+                    c.test.as_str().to_string(),
                     c.verdict.to_string().to_uppercase(),
-                    match (&c.tightness_log10, &c.trials_needed) {
-                        (Some(t), _) => format!("{t:.1} dec"),
-                        (None, Some(n)) => format!("needs ≈ {} trials", n.sci_hi(2)),
+                    match (&c.power, &c.tightness_log10, &c.trials_needed) {
+                        (_, _, Some(n)) => format!("needs ≈ {} trials", n.sci_hi(2)),
+                        (Some(p), Some(t), _) => format!("δ ≥ {:.2e}; {t:.1} dec", p.shortfall),
+                        (Some(p), None, _) => format!("δ ≥ {:.2e}", p.shortfall),
+                        (None, Some(t), _) => format!("{t:.1} dec"),
                         _ => "-".into(),
                     },
                 ]);
@@ -236,7 +290,12 @@ impl CheckReport {
             for c in s
                 .checks
                 .iter()
-                .filter(|c| !matches!(c.verdict, Verdict::Holds | Verdict::Vacuous))
+                .filter(|c| {
+                    !matches!(
+                        c.verdict,
+                        Verdict::Consistent | Verdict::Vacuous | Verdict::Certified
+                    )
+                })
             {
                 out.push_str(&format!(
                     "  {} {}{}: {}\n",
@@ -267,19 +326,25 @@ impl CheckReport {
                 ));
             }
         }
-        let violated = self.any_violated();
+        let refuted = self.any_refuted();
+        out.push_str(
+            "verdicts: certified (exact computation) | refuted (evidence passes α, or an exact \
+             counterexample) | consistent (not refuted; δ = the shortfall detected w.p. ≥ 0.9) | \
+             vacuous (no outcome could refute it) | inconclusive\n",
+        );
         out.push_str(&format!(
-            "\nseed: {} | α = {} (Holm, per scenario) | {}\n",
+            "\nseed: {} | family α = {} over m = {} hypotheses (Holm, every scenario of this run) | {}\n",
             self.scenarios
                 .iter()
                 .map(|s| format!("{}={}", s.name, s.seed))
                 .collect::<Vec<_>>()
                 .join(", "),
             self.alpha,
-            if violated {
-                "SOME CLAIM IS VIOLATED"
+            self.family_size,
+            if refuted {
+                "SOME CLAIM IS REFUTED"
             } else {
-                "no claim violated"
+                "no claim refuted"
             }
         ));
         out

@@ -1,20 +1,50 @@
-//! One check: a claim of the paper (or ours) next to what the simulator measured, and its
-//! verdict.
+//! One check: a claim of the paper (or ours) next to what the simulator measured, the test
+//! that produced its verdict, and the verdict.
 //!
+//! # Verdicts
 //! ```text
-//! vacuous       bound ≤ 0, or (1 − b)^n > α: not even 0 hits in n trials could contradict it
-//! violated      the certified p-value P[Bin(n, b) ≤ k] is below its Holm level
-//!               (equivalently the exact upper confidence limit at that level is below b)
-//! holds         otherwise; tightness = log10(p̂ / b)
-//! inconclusive  no trials (e.g. an empty budget stratum), or a pathwise claim whose float
-//!               violations could not be replayed exactly
+//! certified     settled by exact computation: an exact (certified) probability of the event for
+//!               the scenario's attacker is ≥ the bound ([`Check::certify`]). A proof, not a test.
+//! refuted       the evidence against the claim passes the family-wise level α (frequency rows),
+//!               or an exact replay / certificate exhibits a violating path (pathwise rows).
+//!               JSON alias for one release: "violated".
+//! consistent    not refuted, and refutable: some outcome of this many trials would have refuted
+//!               it. `power` gives the smallest shortfall δ below the bound that this run detects
+//!               with probability ≥ 0.9. JSON alias for one release: "holds".
+//! vacuous       no outcome of this many trials could refute it at α (or the bound is ≤ 0);
+//!               `trials_needed` gives the trials that would be needed, at the same level α.
+//! inconclusive  no trials (an empty budget stratum), or float monitor violations that could not
+//!               be replayed exactly.
 //! ```
-//! Pathwise claims (Lemma 1, sign consistency, Lyapunov, Assumption 1, …) have bound 1 and are
-//! `violated` as soon as one violation survives the exact replay.
+//!
+//! # Tests (the `test` field)
+//! ```text
+//! exact_binomial        independent trials: p = P[Bin(n, b) ≤ k] (certified), Clopper–Pearson
+//! betting               ordered windows: p = 1/sup Wₜ of the test supermartingale of
+//!                       stats::betting (valid under dependence, optional stopping, selection)
+//! betting_final         the same supermartingale stopped at the end (only totals known)
+//! exact_probability     an exact probability was compared with the bound
+//! exact_replay          pathwise: flagged float runs replayed in exact rationals
+//! certificate           consensus: an attacker that provably blocks every attempt
+//! ```
+//!
+//! # One family per report
+//! Every frequency row with a positive bound that is not settled exactly is one hypothesis of
+//! the family, whatever its data (vacuous and empty rows included, so the family does not depend
+//! on the data). Holm's procedure at `family_alpha` over all of them (every scenario of the run)
+//! controls the family-wise error rate: each p-value is valid (exact binomial, or Ville's
+//! inequality), and Holm needs no independence between them. A vacuous verdict is judged at α,
+//! the most lenient level Holm can ever use, and `trials_needed` is computed at that same α.
+//! Power is computed at α/m (the strictest Holm level), so the shortfall it quotes is detected
+//! whatever the other rows do.
 
-use crate::bounds::Certified;
+use crate::exact::certified::Certified;
 use crate::exact::Interval;
-use crate::stats::{clopper_pearson, lower_tail_pvalue, trials_to_refute, PValue};
+use crate::stats::betting::{betting_windows_needed, POWER_PROBABILITY};
+use crate::stats::{
+    betting_power, binomial_power, clopper_pearson, lower_tail_pvalue, trials_to_refute,
+    EProcess, PValue, Power,
+};
 use serde::Serialize;
 use std::fmt;
 
@@ -22,24 +52,72 @@ use std::fmt;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
-    /// The data are consistent with the claim (and the claim was testable).
-    Holds,
-    /// The data contradict the claim at the family-wise level α.
-    Violated,
-    /// The bound is ≤ 0 or too small to be contradicted by this many trials.
+    /// Settled by exact computation.
+    Certified,
+    /// The evidence contradicts the claim at the family-wise level α (or a path violates it).
+    Refuted,
+    /// Not refuted, and refutable by some outcome of this many trials.
+    Consistent,
+    /// No outcome of this many trials could refute it.
     Vacuous,
     /// No test was possible.
     Inconclusive,
 }
 
+impl Verdict {
+    /// The name of the verdict before the `certified`/`refuted`/`consistent` vocabulary (kept in
+    /// JSON as `verdict_alias` for one release).
+    pub fn alias(self) -> Option<&'static str> {
+        match self {
+            Self::Refuted => Some("violated"),
+            Self::Consistent => Some("holds"),
+            _ => None,
+        }
+    }
+}
+
 impl fmt::Display for Verdict {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            Self::Holds => "holds",
-            Self::Violated => "violated",
+            Self::Certified => "certified",
+            Self::Refuted => "refuted",
+            Self::Consistent => "consistent",
             Self::Vacuous => "vacuous",
             Self::Inconclusive => "inconclusive",
         })
+    }
+}
+
+/// The procedure that produced a row's verdict.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TestKind {
+    /// Certified exact binomial test: independent trials (one per run, or attack-independent
+    /// windows: proofs/prop1-improved.md).
+    ExactBinomial,
+    /// Betting test supermartingale over the ordered windows (stats::betting).
+    Betting,
+    /// The same, stopped at the end: only the totals were available.
+    BettingFinal,
+    /// An exact probability compared with the bound.
+    ExactProbability,
+    /// Pathwise: exact replays of the runs whose float monitors fired.
+    ExactReplay,
+    /// Pathwise: a structural certificate (an attacker that blocks every attempt).
+    Certificate,
+}
+
+impl TestKind {
+    /// The name in reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::ExactBinomial => "exact_binomial",
+            Self::Betting => "betting",
+            Self::BettingFinal => "betting_final",
+            Self::ExactProbability => "exact_probability",
+            Self::ExactReplay => "exact_replay",
+            Self::Certificate => "certificate",
+        }
     }
 }
 
@@ -79,6 +157,20 @@ pub struct Counterexample {
     pub detail: String,
 }
 
+/// The interval shown next to a row, matching its test.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ShownInterval {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+    /// The one-sided level of each end.
+    pub level: f64,
+    /// `clopper_pearson` (i.i.d. trials) or `confidence_sequence` (betting, anytime-valid, for
+    /// the average conditional probability).
+    pub kind: &'static str,
+}
+
 /// One row of a report.
 #[derive(Debug, Clone)]
 pub struct Check {
@@ -96,17 +188,30 @@ pub struct Check {
     pub successes: u64,
     /// Trials n.
     pub trials: u64,
-    /// The p-value (frequency claims with trials).
+    /// The test that decides the row.
+    pub test: TestKind,
+    /// The e-process of betting rows.
+    pub eprocess: Option<EProcess>,
+    /// The certified binomial p-value (exact_binomial rows with trials).
     pub pvalue: Option<PValue>,
+    /// An f64 upper bound of the p-value handed to Holm (family members only).
+    pub p_upper: Option<f64>,
+    /// A certified lower bound of ln sup e (betting rows).
+    pub log_e: Option<f64>,
+    /// An exact probability of the event, when one is known (the `certified` hook).
+    pub exact: Option<Certified>,
     /// The level the p-value was compared with (set by Holm).
     pub level: f64,
-    /// Exact Clopper–Pearson interval at `level` (two-sided 2·level).
-    pub ci: Option<(f64, f64)>,
+    /// The interval matching the test, at `level`.
+    pub interval: Option<ShownInterval>,
     /// The verdict.
     pub verdict: Verdict,
-    /// log10(p̂/bound) for frequency claims that hold.
+    /// The power of the test at α/m (frequency rows), or against a per-run violation
+    /// probability (pathwise rows).
+    pub power: Option<Power>,
+    /// log10(p̂/bound) for frequency claims that are consistent.
     pub tightness_log10: Option<f64>,
-    /// Trials that would be needed for the bound to be testable (vacuous ones).
+    /// Trials that would be needed for the bound to be refutable at α (vacuous rows).
     pub trials_needed: Option<Interval>,
     /// A sentence for the reader.
     pub note: String,
@@ -114,6 +219,9 @@ pub struct Check {
 
 impl Check {
     /// A frequency check before the multiple-testing step: `(successes, trials)` observed.
+    /// Without the order of the trials the row is tested by the betting supermartingale stopped
+    /// at the end ([`TestKind::BettingFinal`]), which is valid for dependent windows and
+    /// conditional claims; [`Check::with_path`] and [`Check::exact_binomial`] refine it.
     pub fn frequency(
         scenario: &str,
         claim: &str,
@@ -123,8 +231,6 @@ impl Check {
         (successes, trials): (u64, u64),
         note: impl Into<String>,
     ) -> Self {
-        let pvalue = (trials > 0 && bound.is_positive())
-            .then(|| lower_tail_pvalue(&bound, successes, trials));
         Self {
             scenario: scenario.into(),
             claim: claim.into(),
@@ -133,14 +239,50 @@ impl Check {
             kind: Kind::Frequency { bound },
             successes,
             trials,
-            pvalue,
+            test: TestKind::BettingFinal,
+            eprocess: Some(EProcess::from_counts(successes, trials)),
+            pvalue: None,
+            p_upper: None,
+            log_e: None,
+            exact: None,
             level: f64::NAN,
-            ci: None,
+            interval: None,
             verdict: Verdict::Inconclusive,
+            power: None,
             tightness_log10: None,
             trials_needed: None,
             note: note.into(),
         }
+    }
+
+    /// Test with the ordered outcomes (windows in time order, runs in seed order).
+    pub fn with_path(mut self, e: EProcess) -> Self {
+        self.successes = e.successes();
+        self.trials = e.trials();
+        self.test = TestKind::Betting;
+        self.eprocess = Some(e);
+        self
+    }
+
+    /// Test with the exact binomial test: only where the trials are independent with success
+    /// probability ≥ the bound each (one trial per run; attack-independent windows).
+    pub fn exact_binomial(mut self) -> Self {
+        self.test = TestKind::ExactBinomial;
+        self.eprocess = None;
+        if let Kind::Frequency { bound } = &self.kind {
+            self.pvalue = (self.trials > 0 && bound.is_positive())
+                .then(|| lower_tail_pvalue(bound, self.successes, self.trials));
+        }
+        self
+    }
+
+    /// The `certified` hook: an exact (certified) probability of the row's event for the
+    /// scenario's attacker. The verdict then compares it with the bound directly: `certified`
+    /// when it is certainly ≥ the bound, `refuted` when certainly below, and the statistical
+    /// test otherwise. Such rows leave the statistical family.
+    pub fn certify(mut self, exact: Certified) -> Self {
+        self.exact = Some(exact);
+        self
     }
 
     /// A pathwise claim (bound 1) with its verdict already decided.
@@ -152,6 +294,16 @@ impl Check {
         verdict: Verdict,
         note: String,
     ) -> Self {
+        let level = crate::stats::DEFAULT_ALPHA;
+        let interval = (trials > 0).then(|| {
+            let ci = clopper_pearson(successes, trials, 2.0 * level);
+            ShownInterval {
+                lo: ci.lo,
+                hi: ci.hi,
+                level,
+                kind: "clopper_pearson",
+            }
+        });
         Self {
             scenario: scenario.into(),
             claim: claim.into(),
@@ -160,10 +312,16 @@ impl Check {
             kind,
             successes,
             trials,
+            test: TestKind::ExactReplay,
+            eprocess: None,
             pvalue: None,
+            p_upper: None,
+            log_e: None,
+            exact: None,
             level: f64::NAN,
-            ci: None,
+            interval,
             verdict,
+            power: path_power(trials),
             tightness_log10: None,
             trials_needed: None,
             note,
@@ -178,54 +336,106 @@ impl Check {
         }
     }
 
-    /// Decide a frequency check at its Holm level, with `alpha` the family-wise level.
+    /// Settle the row without a test when possible (exact probability, bound ≤ 0); else
+    /// compute its p-value upper bound. Returns whether the row is a member of the statistical
+    /// family.
+    pub fn prepare(&mut self) -> bool {
+        let Kind::Frequency { bound } = &self.kind else {
+            return false;
+        };
+        if let Some(p) = &self.exact {
+            let (lo_p, hi_b) = (p.enclosure().lo(), bound.enclosure().hi());
+            let (hi_p, lo_b) = (p.enclosure().hi(), bound.enclosure().lo());
+            if lo_p >= hi_b {
+                self.test = TestKind::ExactProbability;
+                self.verdict = Verdict::Certified;
+                self.note = format!("exact probability ≈ {:.6e} ≥ the bound; {}", p.approx(), self.note);
+                return false;
+            }
+            if hi_p < lo_b {
+                self.test = TestKind::ExactProbability;
+                self.verdict = Verdict::Refuted;
+                self.note = format!("exact probability ≈ {:.6e} < the bound; {}", p.approx(), self.note);
+                return false;
+            }
+        }
+        if bound.is_nonpositive() {
+            self.verdict = Verdict::Vacuous;
+            self.note = format!("bound ≤ 0; {}", self.note);
+            return false;
+        }
+        self.p_upper = Some(match self.test {
+            TestKind::ExactBinomial => self.pvalue.as_ref().map(PValue::hi_up).unwrap_or(1.0),
+            _ => match &self.eprocess {
+                Some(e) if self.trials > 0 => {
+                    let ev = e.evidence(bound);
+                    self.log_e = Some(ev.log_e_lo);
+                    ev.pvalue_up
+                }
+                _ => 1.0,
+            },
+        });
+        true
+    }
+
+    /// Decide a family member: Holm `rejected` it at `level`; `alpha` is the family-wise level
+    /// and `family` the number of members.
     pub fn decide(&mut self, rejected: bool, level: f64, alpha: f64, family: usize) {
         self.level = level;
         let Kind::Frequency { bound } = &self.kind else {
             return;
         };
+        let bound = bound.clone();
+        let b = bound.approx();
+        let strict = alpha / family.max(1) as f64;
         if self.trials > 0 {
-            let ci = clopper_pearson(self.successes, self.trials, (2.0 * level).min(0.999));
-            self.ci = Some((ci.lo, ci.hi));
-        }
-        if bound.is_nonpositive() {
-            self.verdict = Verdict::Vacuous;
-            self.note = format!("bound ≤ 0; {}", self.note);
-            return;
+            self.interval = Some(self.shown_interval(level));
         }
         if self.trials == 0 {
             self.verdict = Verdict::Inconclusive;
             self.note = format!("no trials observed; {}", self.note);
             return;
         }
-        // Could any outcome of n trials contradict the bound at the most lenient level α?
-        let zero_hits = lower_tail_pvalue(bound, 0, self.trials);
-        if !zero_hits.certainly_at_most(alpha) {
+        // Could any outcome of n trials refute the bound at the most lenient level, α?
+        let refutable = match self.test {
+            TestKind::ExactBinomial => {
+                lower_tail_pvalue(&bound, 0, self.trials).certainly_at_most(alpha)
+            }
+            _ => EProcess::refutable(&bound, self.trials, alpha),
+        };
+        if !refutable {
             self.verdict = Verdict::Vacuous;
-            self.trials_needed = trials_to_refute(bound, alpha / family.max(1) as f64);
+            self.trials_needed = match self.test {
+                TestKind::ExactBinomial => trials_to_refute(&bound, alpha),
+                _ => betting_windows_needed(&bound, alpha),
+            };
             self.note = format!(
-                "no outcome of {} trials could contradict it{}; {}",
+                "no outcome of {} trials could refute it at α = {alpha}{}; {}",
                 self.trials,
                 self.trials_needed
                     .as_ref()
-                    .map(|n| format!(" (needs ≈ {} trials)", n.sci_hi(4)))
+                    .map(|n| format!(" (needs ≈ {} trials at α)", n.sci_hi(4)))
                     .unwrap_or_default(),
                 self.note
             );
             return;
         }
+        self.power = match self.test {
+            TestKind::ExactBinomial => binomial_power(b, self.trials, strict),
+            _ => betting_power(b, self.trials, strict),
+        };
         if rejected {
-            self.verdict = Verdict::Violated;
+            self.verdict = Verdict::Refuted;
             return;
         }
-        self.verdict = Verdict::Holds;
+        self.verdict = Verdict::Consistent;
         if let Some(lb) = bound.log10_approx() {
             let phat = self.successes as f64 / self.trials as f64;
             let (est, what) = if self.successes > 0 {
                 (phat, "")
             } else {
                 (
-                    self.ci.map(|c| c.1).unwrap_or(1.0),
+                    self.interval.map(|c| c.hi).unwrap_or(1.0),
                     " (upper confidence limit: 0 hits)",
                 )
             };
@@ -234,5 +444,108 @@ impl Check {
                 self.note = format!("tightness uses the{what}; {}", self.note);
             }
         }
+    }
+
+    fn shown_interval(&self, level: f64) -> ShownInterval {
+        match (&self.test, &self.eprocess) {
+            (TestKind::ExactBinomial, _) | (_, None) => {
+                let ci = clopper_pearson(self.successes, self.trials, (2.0 * level).min(0.999));
+                ShownInterval {
+                    lo: ci.lo,
+                    hi: ci.hi,
+                    level,
+                    kind: "clopper_pearson",
+                }
+            }
+            (_, Some(e)) => ShownInterval {
+                lo: e.lower_confidence(level),
+                hi: e.upper_confidence(level),
+                level,
+                kind: "confidence_sequence",
+            },
+        }
+    }
+}
+
+/// Pathwise power: with R independent runs, a claim violated on a run with probability p is
+/// caught with probability 1 − (1 − p)^R ≥ 0.9 iff p ≥ 1 − 0.1^{1/R}.
+fn path_power(runs: u64) -> Option<Power> {
+    (runs > 0).then(|| Power {
+        shortfall: -((1.0 - POWER_PROBABILITY).ln() / runs as f64).exp_m1(),
+        level: 0.0,
+    })
+}
+
+/// Decide every frequency row of `checks` as one family at level `alpha` (Holm over the
+/// p-values of every member); returns the family size m.
+pub fn decide_family<'a>(checks: impl IntoIterator<Item = &'a mut Check>, alpha: f64) -> usize {
+    let mut members: Vec<&mut Check> = Vec::new();
+    for c in checks {
+        if c.prepare() {
+            members.push(c);
+        }
+    }
+    let pv: Vec<f64> = members.iter().map(|c| c.p_upper.unwrap_or(1.0)).collect();
+    let holm = crate::stats::holm_reject(&pv, alpha);
+    let m = members.len();
+    for (c, (rejected, level)) in members.into_iter().zip(holm) {
+        c.decide(rejected, level, alpha, m);
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_rational::BigRational;
+
+    fn c(p: i64, q: i64) -> Certified {
+        Certified::exact(BigRational::new(p.into(), q.into()))
+    }
+
+    /// The `certified` hook: an exact probability above the bound settles the row without a
+    /// test, below it refutes it; neither joins the family.
+    #[test]
+    fn exact_probabilities_settle_rows() {
+        let mut rows = vec![
+            Check::frequency("s", "x", None, None, c(1, 5), (0, 0), "").certify(c(1, 4)),
+            Check::frequency("s", "y", None, None, c(1, 5), (100, 100), "").certify(c(1, 6)),
+            Check::frequency("s", "z", None, None, c(1, 5), (30, 100), ""),
+        ];
+        let m = decide_family(rows.iter_mut(), 1e-3);
+        assert_eq!(m, 1);
+        assert_eq!(rows[0].verdict, Verdict::Certified);
+        assert_eq!(rows[1].verdict, Verdict::Refuted);
+        assert_eq!(rows[1].test, TestKind::ExactProbability);
+        assert_eq!(rows[2].verdict, Verdict::Consistent);
+    }
+
+    /// Vacuity and trials_needed at the same level α: 0 hits in n trials against b = 1/10
+    /// refutes at α = 10⁻³ iff 0.9ⁿ ≤ 10⁻³ iff n ≥ 65.56…, i.e. n ≥ 66 (binomial).
+    #[test]
+    fn vacuity_and_trials_needed_agree() {
+        for (n, vacuous) in [(65u64, true), (66, false)] {
+            let mut rows =
+                vec![Check::frequency("s", "x", None, None, c(1, 10), (0, n), "").exact_binomial()];
+            decide_family(rows.iter_mut(), 1e-3);
+            assert_eq!(rows[0].verdict == Verdict::Vacuous, vacuous, "{n}");
+            if vacuous {
+                let need = rows[0].trials_needed.as_ref().unwrap();
+                let expect = 1e-3f64.ln() / 0.9f64.ln();
+                assert!((need.mid_approx() - expect).abs() < 1e-9, "{}", need.mid_approx());
+            } else {
+                assert_eq!(rows[0].verdict, Verdict::Refuted);
+            }
+        }
+    }
+
+    /// Empty strata are inconclusive, and pathwise rows quote their power 1 − 0.1^{1/R}.
+    #[test]
+    fn empty_rows_and_pathwise_power() {
+        let mut rows = vec![Check::frequency("s", "x", None, None, c(1, 10), (0, 0), "")];
+        decide_family(rows.iter_mut(), 1e-3);
+        assert_eq!(rows[0].verdict, Verdict::Inconclusive);
+        let p = path_power(10).unwrap().shortfall;
+        assert!((1.0 - (1.0 - p).powi(10) - 0.9).abs() < 1e-12);
     }
 }

@@ -21,7 +21,9 @@ pub fn holm_reject(pvalues: &[f64], alpha: f64) -> Vec<(bool, f64)> {
     for (rank, &i) in order.iter().enumerate() {
         let level = alpha / (m - rank) as f64;
         out[i].1 = level;
-        if still && pvalues[i] <= level {
+        // The f64 quotient may round up by half an ulp: compare with a value rounded down, so
+        // a p-value that is an upper bound is rejected only when it certainly is ≤ α/(m − i + 1).
+        if still && pvalues[i] <= level * (1.0 - 2.0 * f64::EPSILON) {
             out[i].0 = true;
         } else {
             still = false;

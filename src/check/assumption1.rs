@@ -1,0 +1,223 @@
+//! An independent monitor of Assumption 1 (eq:attack-duration-condition), from the attack
+//! intervals alone. It shares no code with `attack::budget` (the attackers' own token bucket):
+//!
+//! ```text
+//! E = sup_{τ ≤ t} |Ā(τ, t)| − κ − ρ(t − τ)          Assumption 1 ⇔ E ≤ 0
+//! ```
+//! With the intervals merged into disjoint [aₗ, eₗ] (lengths Lₗ, prefix sums Sⱼ = Σ_{l≤j} Lₗ):
+//! for fixed t, τ ↦ |Ā(τ, t)| + ρτ has slope ρ − 1 ≤ 0 inside a jam and ρ > 0 in a gap, so the
+//! supremum over τ is at an interval start or at τ = t; symmetrically t ↦ |Ā(τ, t)| − ρt has
+//! slope 1 − ρ ≥ 0 inside a jam and −ρ in a gap, so it is at an interval end or t = τ (for
+//! ρ ≥ 1 every candidate is ≤ −κ, the value at τ = t). Hence, in one sweep,
+//!
+//! ```text
+//! E = max(−κ, max_{i ≤ j} (Sⱼ − ρeⱼ) + (ρaᵢ − S_{i−1}) − κ)
+//! ```
+//! in the scenario's number type: `f64` on every run (flagging above a tolerance), exact
+//! rationals on the replay of a flagged run (only those violations count).
+//!
+//! The intervals themselves are the attacker's record, so the monitor also checks that every
+//! blocked attempt lies in a recorded interval ([`uncovered_blocked`]): a recorded schedule
+//! that understates the attack cannot make the sweep pass.
+use crate::attack::{Attack, AttemptContext, BudgetViolation};
+use crate::exact::Scalar;
+
+/// The maximiser of the sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excess<S> {
+    /// E = sup |Ā(τ, t)| − κ − ρ(t − τ).
+    pub value: S,
+    /// (τ, t) attaining it (τ = t = 0 when no interval beats −κ).
+    pub window: (S, S),
+}
+
+fn merged<S: Scalar>(intervals: &[(S, S)]) -> Vec<(S, S)> {
+    let mut v: Vec<(S, S)> = intervals
+        .iter()
+        .filter(|(a, e)| a <= e)
+        .cloned()
+        .collect();
+    v.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap_or(std::cmp::Ordering::Equal));
+    let mut out: Vec<(S, S)> = Vec::with_capacity(v.len());
+    for (a, e) in v {
+        match out.last_mut() {
+            Some(last) if a <= last.1 => {
+                if e > last.1 {
+                    last.1 = e;
+                }
+            }
+            _ => out.push((a, e)),
+        }
+    }
+    out
+}
+
+/// E for the closed intervals `intervals` (any order, overlaps allowed).
+pub fn sup_excess<S: Scalar>(intervals: &[(S, S)], kappa: &S, rho: &S) -> Excess<S> {
+    let m = merged(intervals);
+    let mut best = Excess {
+        value: -kappa.clone(),
+        window: (S::zero(), S::zero()),
+    };
+    let mut s_prev = S::zero();
+    // max over i ≤ j of ρaᵢ − S_{i−1}, and its τ = aᵢ.
+    let mut left: Option<(S, S)> = None;
+    for (a, e) in &m {
+        let cand = rho.clone() * a.clone() - s_prev.clone();
+        if left.as_ref().is_none_or(|(v, _)| cand > *v) {
+            left = Some((cand, a.clone()));
+        }
+        let s_j = s_prev.clone() + (e.clone() - a.clone());
+        if let Some((lv, tau)) = &left {
+            let value = s_j.clone() - rho.clone() * e.clone() + lv.clone() - kappa.clone();
+            if value > best.value {
+                best = Excess {
+                    value,
+                    window: (tau.clone(), e.clone()),
+                };
+            }
+        }
+        s_prev = s_j;
+    }
+    best
+}
+
+/// Blocked attempt times (nondecreasing) that lie in no recorded interval.
+pub fn uncovered_blocked<S: Scalar>(blocked: &[S], intervals: &[(S, S)], tol: &S) -> Vec<S> {
+    let m = merged(intervals);
+    let mut out = Vec::new();
+    let mut j = 0;
+    for t in blocked {
+        while j < m.len() && m[j].1.clone() + tol.clone() < *t {
+            j += 1;
+        }
+        let inside = j < m.len() && m[j].0.clone() - tol.clone() <= *t;
+        if !inside {
+            out.push(t.clone());
+        }
+    }
+    out
+}
+
+/// An attacker wrapper that records the times of blocked attempts and keeps the inner
+/// attacker's intervals (it asks for them from the start).
+pub struct Recording<S: Scalar> {
+    inner: Box<dyn Attack<S>>,
+    /// Times at which an attempt was blocked.
+    pub blocked: Vec<S>,
+}
+
+impl<S: Scalar> Recording<S> {
+    /// Wrap `inner` and ask it to keep its intervals.
+    pub fn new(mut inner: Box<dyn Attack<S>>) -> Self {
+        inner.record();
+        Self {
+            inner,
+            blocked: Vec::new(),
+        }
+    }
+
+    /// The intervals with start ≤ `until` (at most `cap`).
+    pub fn intervals_until(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.inner.intervals(until, cap)
+    }
+}
+
+impl<S: Scalar> Attack<S> for Recording<S> {
+    fn kind(&self) -> &'static str {
+        self.inner.kind()
+    }
+    fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
+        let j = self.inner.jammed(t, ctx);
+        if j {
+            self.blocked.push(t.clone());
+        }
+        j
+    }
+    fn budget(&mut self, t: &S) -> S {
+        self.inner.budget(t)
+    }
+    fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+        self.inner.take_violations()
+    }
+    fn finish(&mut self, until: &S) {
+        self.inner.finish(until);
+    }
+    fn record(&mut self) {
+        self.inner.record();
+    }
+    fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.inner.intervals(until, cap)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_rational::BigRational;
+
+    fn r(p: i64, q: i64) -> BigRational {
+        BigRational::new(p.into(), q.into())
+    }
+
+    /// Brute force over every pair of end points (τ a start or end, t a start or end), exact.
+    fn brute(iv: &[(BigRational, BigRational)], kappa: &BigRational, rho: &BigRational) -> BigRational {
+        let mut pts: Vec<BigRational> = iv.iter().flat_map(|(a, e)| [a.clone(), e.clone()]).collect();
+        pts.sort();
+        let mut best = -kappa.clone();
+        for tau in &pts {
+            for t in pts.iter().filter(|t| *t >= tau) {
+                let meas: BigRational = iv
+                    .iter()
+                    .map(|(a, e)| {
+                        let lo = a.max(tau).clone();
+                        let hi = e.min(t).clone();
+                        if hi > lo { hi - lo } else { r(0, 1) }
+                    })
+                    .sum();
+                let v = meas - kappa - rho * (t - tau);
+                if v > best {
+                    best = v;
+                }
+            }
+        }
+        best
+    }
+
+    /// The sweep equals the brute-force supremum on disjoint schedules.
+    #[test]
+    fn sweep_matches_brute_force() {
+        let schedules = [
+            vec![(r(0, 1), r(1, 2)), (r(1, 1), r(7, 5)), (r(3, 2), r(2, 1))],
+            vec![(r(1, 10), r(1, 10)), (r(1, 5), r(9, 10))],
+            vec![(r(0, 1), r(3, 1))],
+            vec![],
+        ];
+        for iv in &schedules {
+            for (k, rho) in [(r(1, 5), r(4, 5)), (r(1, 10), r(1, 2)), (r(1, 1), r(3, 2))] {
+                assert_eq!(sup_excess(iv, &k, &rho).value, brute(iv, &k, &rho), "{iv:?}");
+            }
+        }
+    }
+
+    /// The paper's periodic attack (eq:example_attacks) with κ = 2/125 = ρ(1 − ρ)/σ, ρ = 4/5,
+    /// σ = 10 meets Assumption 1 with equality: the worst window is one jam, of length ρ/σ:
+    /// 2/25 − 2/125 − (4/5)(2/25) = 0.
+    #[test]
+    fn periodic_attack_is_tight() {
+        let iv: Vec<_> = (0..20)
+            .map(|k| (r(k, 10) + r(1, 50), r(k + 1, 10)))
+            .collect();
+        let e = sup_excess(&iv, &r(2, 125), &r(4, 5));
+        assert_eq!(e.value, r(0, 1));
+        let e = sup_excess(&iv, &r(1, 125), &r(4, 5));
+        assert_eq!(e.value, r(1, 125));
+    }
+
+    #[test]
+    fn coverage() {
+        let iv = vec![(1.0, 2.0), (3.0, 3.0)];
+        assert!(uncovered_blocked(&[1.0, 1.5, 3.0], &iv, &0.0).is_empty());
+        assert_eq!(uncovered_blocked(&[0.5, 2.5, 3.0, 4.0], &iv, &0.0), [0.5, 2.5, 4.0]);
+    }
+}
