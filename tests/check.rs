@@ -1,9 +1,10 @@
 //! The statistical checker: negative controls must come out `violated`, positive controls
 //! clean, results must not depend on the thread count, and sequential stopping must stop.
 //!
-//! False-alarm rate: every frequency check is a certified exact binomial test under Holm's
-//! procedure at family-wise α = 10⁻³, so a positive control comes out `violated` by chance with
-//! probability ≤ 10⁻³; the seeds are fixed, so each test is deterministic.
+//! False-alarm rate: every frequency row is a certified exact binomial test or a betting
+//! e-process, decided under Holm's procedure at family-wise α = 10⁻³, so a positive control
+//! comes out `refuted` by chance with probability ≤ 10⁻³; the seeds are fixed, so each test is
+//! deterministic.
 mod util;
 use util::jamcheck;
 
@@ -53,12 +54,67 @@ fn clairvoyant_attacker_is_flagged() {
     ] {
         let v = verdicts(&r, claim);
         assert_eq!(v.len(), 6, "{claim}");
-        assert!(v.iter().all(|v| *v == Verdict::Violated), "{claim}: {v:?}");
+        assert!(v.iter().all(|v| *v == Verdict::Refuted), "{claim}: {v:?}");
     }
-    assert_eq!(verdicts(&r, "consensus_reached"), [Verdict::Violated]);
-    // Assumption 1 still holds: the attacks have measure zero.
-    assert_eq!(verdicts(&r, "assumption1"), [Verdict::Holds]);
-    assert!(r.any_violated());
+    assert_eq!(verdicts(&r, "consensus_reached"), [Verdict::Refuted]);
+    // Assumption 1 still holds: the attacks have measure zero (independent sweep and bucket).
+    assert_eq!(verdicts(&r, "assumption1"), [Verdict::Consistent]);
+    assert_eq!(verdicts(&r, "assumption1_bucket"), [Verdict::Consistent]);
+    assert!(r.any_refuted());
+    // The stratified Lemma 2 rows fire too: zero-length jams never drain the bucket, so every
+    // window starts in the top stratum b = κ, with 0 successes.
+    let top: Vec<_> = r
+        .checks
+        .iter()
+        .filter(|c| c.claim == "lemma2_stratified" && c.trials > 0)
+        .collect();
+    assert_eq!(top.len(), 6);
+    for c in top {
+        assert_eq!(c.stratum.as_deref(), Some("b/κ ∈ [0.875, 1]"));
+        assert_eq!(
+            (c.verdict, c.successes),
+            (Verdict::Refuted, 0),
+            "{}",
+            c.note
+        );
+        assert_eq!(c.test, jamcheck::check::TestKind::Betting);
+    }
+    // prop3_paper fires (one trial per run: exact binomial).
+    let v = verdicts(&r, "prop3_paper");
+    assert_eq!(v.len(), 6);
+    assert!(v.iter().all(|v| *v == Verdict::Refuted), "{v:?}");
+}
+
+/// Proposition 3 at M ≥ 2, where the paper's tail (eq:LowerBoundResult) and the binomial tail
+/// differ: both are refuted against the clairvoyant attacker and both consistent on the
+/// positive control, and their bounds are different numbers.
+#[test]
+fn proposition3_at_m_2() {
+    let nm = CheckConfig {
+        windows: Some((12, 3)),
+        ..cfg(20)
+    };
+    let neg = check_scenario(&scenario("clairvoyant.toml", false), &nm);
+    let pos = check_scenario(&scenario("nonvacuous-aware.toml", false), &nm);
+    assert_eq!(neg.windows, (12, 3));
+    for claim in ["prop3_paper", "prop3_binomial"] {
+        let v = verdicts(&neg, claim);
+        assert_eq!(v.len(), 6);
+        assert!(v.iter().all(|v| *v == Verdict::Refuted), "{claim} {v:?}");
+        let v = verdicts(&pos, claim);
+        assert_eq!(v.len(), 6);
+        assert!(v.iter().all(|v| *v != Verdict::Refuted), "{claim} {v:?}");
+    }
+    let b = |claim: &str| {
+        pos.checks
+            .iter()
+            .find(|c| c.claim == claim)
+            .and_then(|c| c.bound())
+            .map(|b| b.approx())
+            .unwrap()
+    };
+    let (paper, bin) = (b("prop3_paper"), b("prop3_binomial"));
+    assert!((paper - bin).abs() > 1e-6 * bin, "{paper} {bin}");
 }
 
 /// Tⁱ = 1.5Δⁱ breaks KeyLemma's hypothesis; its monitor must fire and the exact replay must
@@ -67,7 +123,7 @@ fn clairvoyant_attacker_is_flagged() {
 fn hold_outside_hypotheses_flags_lemma1() {
     let r = check_scenario(&scenario("hold-outside.toml", true), &cfg(4));
     let c = r.checks.iter().find(|c| c.claim == "lemma1").unwrap();
-    assert_eq!(c.verdict, Verdict::Violated, "{}", c.note);
+    assert_eq!(c.verdict, Verdict::Refuted, "{}", c.note);
     match &c.kind {
         jamcheck::check::Kind::Pathwise {
             confirmed,
@@ -89,8 +145,9 @@ fn hold_outside_hypotheses_flags_lemma1() {
 fn nonvacuous_positive_controls_hold() {
     let r = check_scenario(&scenario("nonvacuous-aware.toml", false), &cfg(20));
     let v = verdicts(&r, "lemma2");
-    assert!(v.iter().all(|v| *v == Verdict::Holds), "{v:?}");
-    assert!(!r.any_violated());
+    assert_eq!(v.len(), 6);
+    assert!(v.iter().all(|v| *v == Verdict::Consistent), "{v:?}");
+    assert!(!r.any_refuted());
     for c in r
         .checks
         .iter()
@@ -100,27 +157,35 @@ fn nonvacuous_positive_controls_hold() {
         assert!(t > 0.0 && t < 1.0, "tightness {t}");
     }
     let r = check_scenario(&Scenario::preset("nonvacuous", false).unwrap(), &cfg(20));
-    assert!(verdicts(&r, "prop1").iter().all(|v| *v == Verdict::Holds));
-    assert!(!r.any_violated());
+    let v = verdicts(&r, "prop1");
+    assert_eq!(v.len(), 6);
+    assert!(v.iter().all(|v| *v == Verdict::Consistent));
+    // Against a periodic attack the windows are independent: exact binomial rows.
+    assert!(r
+        .checks
+        .iter()
+        .filter(|c| c.claim == "prop1")
+        .all(|c| c.test == jamcheck::check::TestKind::ExactBinomial));
+    assert!(!r.any_refuted());
 }
 
 /// The paper's presets: nothing violated; Lemma 2's 10^(−3703) is vacuous, not "holds".
 #[test]
 fn paper_presets_are_clean_and_honest() {
     let r = check_scenario(&Scenario::preset("paper-aware", false).unwrap(), &cfg(10));
-    assert!(!r.any_violated());
-    assert!(verdicts(&r, "lemma2")
-        .iter()
-        .all(|v| *v == Verdict::Vacuous));
-    assert_eq!(verdicts(&r, "consensus_reached"), [Verdict::Holds]);
+    assert!(!r.any_refuted());
+    let v = verdicts(&r, "lemma2");
+    assert_eq!(v.len(), 6);
+    assert!(v.iter().all(|v| *v == Verdict::Vacuous));
+    assert_eq!(verdicts(&r, "consensus_reached"), [Verdict::Consistent]);
     let r = check_scenario(
         &Scenario::preset("paper-deterministic", false).unwrap(),
         &cfg(10),
     );
-    assert!(!r.any_violated());
-    assert!(verdicts(&r, "prop1_improved")
-        .iter()
-        .all(|v| *v != Verdict::Violated));
+    assert!(!r.any_refuted());
+    let v = verdicts(&r, "prop1_improved");
+    assert_eq!(v.len(), 6);
+    assert!(v.iter().all(|v| *v != Verdict::Refuted));
 }
 
 /// Same seed ⇒ same report, whatever the number of threads.
@@ -152,7 +217,7 @@ fn until_decided_stops_early() {
         },
     );
     assert!(r.replicates < 1000, "{}", r.replicates);
-    assert!(r.any_violated());
+    assert!(r.any_refuted());
 }
 
 /// Exit status 1 for a violation, 0 when clean, 2 for bad input; the JSON has the documented
@@ -172,6 +237,20 @@ fn check_cli_exit_codes_and_json() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["seed"], 7);
     assert_eq!(v["alpha"], 0.001);
+    assert_eq!(v["family_alpha"], 0.001);
+    assert!(v["family_size"].as_u64().unwrap() > 0);
+    assert_eq!(v["refuted"], true);
+    assert_eq!(v["violated"], true);
+    let rows = v["checks"].as_array().unwrap();
+    assert!(rows.len() > 30);
+    for row in rows {
+        for key in ["test", "verdict", "interval", "power"] {
+            assert!(row.get(key).is_some(), "missing {key} in {row}");
+        }
+        if row["verdict"] == "refuted" {
+            assert_eq!(row["verdict_alias"], "violated");
+        }
+    }
     let c = &v["checks"][0];
     for key in [
         "claim",
@@ -180,7 +259,10 @@ fn check_cli_exit_codes_and_json() {
         "bound",
         "successes",
         "trials",
-        "ci",
+        "interval",
+        "test",
+        "power",
+        "verdict_alias",
         "verdict",
         "tightness_log10",
     ] {
@@ -222,33 +304,65 @@ fn check_cli_exit_codes_and_json() {
 }
 
 /// The checker catches a wrong step in the paper's proof (proofs/lemma2.md, erratum E2): with
-/// κ = 1/5, ρ = 4/5, Δ = 3/5 (γ = 2, 2q^γ = 2/2025) Lemma 2 itself holds, but the appendix's
-/// eq:last-prob — the *last* attempt of a window succeeds with conditional probability
-/// ≥ 2q^γ — fails in the low-budget stratum, where the budget refills during the first slot and
-/// the attacker jams the whole last slot: 0 successes in ≈ 16 000 windows.
+/// κ = 1/5, ρ = 4/5, Δ = 3/5 (γ = 2, 2q^γ = 2/2025) Lemma 2 itself is consistent, but the
+/// appendix's eq:last-prob — the *last* attempt of a window succeeds with conditional
+/// probability ≥ 2q^γ — is refuted in every budget stratum where that probability is exactly 0.
+///
+/// Which strata (by hand, eq:wiser-h-tau-1): a window starts with budget b₀; its first slot is
+/// jammed for s̲ ≤ min(Δ, b₀/(1 − ρ)) = min(3/5, 5b₀) and the bucket ends the slot at
+/// b₁ = min(κ, b₀ + (4/5)(3/5) − s̲) ≥ b₀ + 12/25 − min(3/5, 5b₀). The last slot is jammed for
+/// all of Δ (so φ_last = 0 surely) iff b₁/(1 − ρ) ≥ Δ, i.e. b₁ ≥ 3/25. For b₀ ≤ 3/25 the worst
+/// case s̲ = 5b₀ gives b₁ ≥ 12/25 − 4b₀ ≥ 3/25 iff b₀ ≤ 9/100 = 0.45κ; for b₀ > 3/25 it would need
+/// b₀ ≥ 6/25 > κ. So P[φ_last = 1 | ℋ] = 0 exactly when b₀ ≤ 0.45κ, and positive above (s̲ = 5b₀
+/// has positive probability). Of the eighths of κ, the strata [0, 1/8), [1/8, 1/4) and
+/// [1/4, 3/8) lie inside; [3/8, 1/2) straddles 0.45 (the average conditional probability there
+/// is ≈ 5 %, far above the bound, so no test of averages can refute it).
+///
+/// 800 replicates: the e-process needs ≈ ln(Jm/α)/(0.875·b) ≈ 1.7·10⁴ all-failure windows per
+/// stratum at m = 114; the thinnest zero stratum has ≈ 1.8·10⁴ of them.
 #[test]
 fn wrong_proof_step_eq_last_prob_is_caught() {
-    let r = check_scenario(&Scenario::preset("aware-gamma2", false).unwrap(), &cfg(200));
-    assert!(verdicts(&r, "lemma2").iter().all(|v| *v == Verdict::Holds));
+    let r = check_scenario(&Scenario::preset("aware-gamma2", false).unwrap(), &cfg(800));
+    let l2 = verdicts(&r, "lemma2");
+    assert_eq!(l2.len(), 6);
+    assert!(l2.iter().all(|v| *v == Verdict::Consistent), "{l2:?}");
     let last: Vec<_> = r
         .checks
         .iter()
         .filter(|c| c.claim == "lemma2_last_attempt")
         .collect();
-    assert_eq!(last.len(), 6 * 4);
+    assert_eq!(last.len(), 6 * jamcheck::check::STRATA);
+    let zero = [
+        "b/κ ∈ [0, 0.125)",
+        "b/κ ∈ [0.125, 0.25)",
+        "b/κ ∈ [0.25, 0.375)",
+    ];
     for c in &last {
-        let low = c.stratum.as_deref() == Some("b/κ ∈ [0, 0.25)");
-        if low {
+        assert_eq!(c.test, jamcheck::check::TestKind::Betting);
+        if zero.contains(&c.stratum.as_deref().unwrap()) {
             assert_eq!(
                 c.verdict,
-                Verdict::Violated,
+                Verdict::Refuted,
                 "agent {:?}: {}",
                 c.agent,
                 c.note
             );
             assert_eq!(c.successes, 0);
         } else {
-            assert_eq!(c.verdict, Verdict::Holds, "{:?} {:?}", c.agent, c.stratum);
+            assert_eq!(
+                c.verdict,
+                Verdict::Consistent,
+                "{:?} {:?}",
+                c.agent,
+                c.stratum
+            );
+            assert!(c.successes > 0);
         }
     }
+    assert_eq!(
+        last.iter()
+            .filter(|c| c.verdict == Verdict::Refuted)
+            .count(),
+        6 * zero.len()
+    );
 }

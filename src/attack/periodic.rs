@@ -148,7 +148,10 @@ mod tests {
         // b(11/100) = 249/125 = 1.992 (not κ).
         assert_eq!(p.budget(&r(11, 100)), r(249, 125));
         // The refill reaches κ exactly when the next jam starts, t = 1/10 + 1/50 = 3/25.
-        assert_eq!(p.budget(&r(119, 1000)), r(2, 1) - r(2, 125) + r(4, 5) * r(19, 1000));
+        assert_eq!(
+            p.budget(&r(119, 1000)),
+            r(2, 1) - r(2, 125) + r(4, 5) * r(19, 1000)
+        );
         assert_eq!(p.budget(&r(0, 1)), r(2, 1));
         assert_eq!(p.budget(&r(1, 100)), r(2, 1));
         assert_eq!(

@@ -32,11 +32,7 @@ pub struct Excess<S> {
 }
 
 fn merged<S: Scalar>(intervals: &[(S, S)]) -> Vec<(S, S)> {
-    let mut v: Vec<(S, S)> = intervals
-        .iter()
-        .filter(|(a, e)| a <= e)
-        .cloned()
-        .collect();
+    let mut v: Vec<(S, S)> = intervals.iter().filter(|(a, e)| a <= e).cloned().collect();
     v.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap_or(std::cmp::Ordering::Equal));
     let mut out: Vec<(S, S)> = Vec::with_capacity(v.len());
     for (a, e) in v {
@@ -54,7 +50,22 @@ fn merged<S: Scalar>(intervals: &[(S, S)]) -> Vec<(S, S)> {
 
 /// E for the closed intervals `intervals` (any order, overlaps allowed).
 pub fn sup_excess<S: Scalar>(intervals: &[(S, S)], kappa: &S, rho: &S) -> Excess<S> {
+    sweep(&merged(intervals), kappa, rho)
+}
+
+/// Both checks with one merge: E, and the blocked attempts outside every interval.
+pub fn monitor<S: Scalar>(
+    intervals: &[(S, S)],
+    blocked: &[S],
+    kappa: &S,
+    rho: &S,
+    tol: &S,
+) -> (Excess<S>, Vec<S>) {
     let m = merged(intervals);
+    (sweep(&m, kappa, rho), uncovered_in(blocked, &m, tol))
+}
+
+fn sweep<S: Scalar>(m: &[(S, S)], kappa: &S, rho: &S) -> Excess<S> {
     let mut best = Excess {
         value: -kappa.clone(),
         window: (S::zero(), S::zero()),
@@ -62,7 +73,7 @@ pub fn sup_excess<S: Scalar>(intervals: &[(S, S)], kappa: &S, rho: &S) -> Excess
     let mut s_prev = S::zero();
     // max over i ≤ j of ρaᵢ − S_{i−1}, and its τ = aᵢ.
     let mut left: Option<(S, S)> = None;
-    for (a, e) in &m {
+    for (a, e) in m {
         let cand = rho.clone() * a.clone() - s_prev.clone();
         if left.as_ref().is_none_or(|(v, _)| cand > *v) {
             left = Some((cand, a.clone()));
@@ -84,7 +95,10 @@ pub fn sup_excess<S: Scalar>(intervals: &[(S, S)], kappa: &S, rho: &S) -> Excess
 
 /// Blocked attempt times (nondecreasing) that lie in no recorded interval.
 pub fn uncovered_blocked<S: Scalar>(blocked: &[S], intervals: &[(S, S)], tol: &S) -> Vec<S> {
-    let m = merged(intervals);
+    uncovered_in(blocked, &merged(intervals), tol)
+}
+
+fn uncovered_in<S: Scalar>(blocked: &[S], m: &[(S, S)], tol: &S) -> Vec<S> {
     let mut out = Vec::new();
     let mut j = 0;
     for t in blocked {
@@ -161,8 +175,15 @@ mod tests {
     }
 
     /// Brute force over every pair of end points (τ a start or end, t a start or end), exact.
-    fn brute(iv: &[(BigRational, BigRational)], kappa: &BigRational, rho: &BigRational) -> BigRational {
-        let mut pts: Vec<BigRational> = iv.iter().flat_map(|(a, e)| [a.clone(), e.clone()]).collect();
+    fn brute(
+        iv: &[(BigRational, BigRational)],
+        kappa: &BigRational,
+        rho: &BigRational,
+    ) -> BigRational {
+        let mut pts: Vec<BigRational> = iv
+            .iter()
+            .flat_map(|(a, e)| [a.clone(), e.clone()])
+            .collect();
         pts.sort();
         let mut best = -kappa.clone();
         for tau in &pts {
@@ -172,7 +193,11 @@ mod tests {
                     .map(|(a, e)| {
                         let lo = a.max(tau).clone();
                         let hi = e.min(t).clone();
-                        if hi > lo { hi - lo } else { r(0, 1) }
+                        if hi > lo {
+                            hi - lo
+                        } else {
+                            r(0, 1)
+                        }
                     })
                     .sum();
                 let v = meas - kappa - rho * (t - tau);
@@ -195,7 +220,11 @@ mod tests {
         ];
         for iv in &schedules {
             for (k, rho) in [(r(1, 5), r(4, 5)), (r(1, 10), r(1, 2)), (r(1, 1), r(3, 2))] {
-                assert_eq!(sup_excess(iv, &k, &rho).value, brute(iv, &k, &rho), "{iv:?}");
+                assert_eq!(
+                    sup_excess(iv, &k, &rho).value,
+                    brute(iv, &k, &rho),
+                    "{iv:?}"
+                );
             }
         }
     }
@@ -218,6 +247,9 @@ mod tests {
     fn coverage() {
         let iv = vec![(1.0, 2.0), (3.0, 3.0)];
         assert!(uncovered_blocked(&[1.0, 1.5, 3.0], &iv, &0.0).is_empty());
-        assert_eq!(uncovered_blocked(&[0.5, 2.5, 3.0, 4.0], &iv, &0.0), [0.5, 2.5, 4.0]);
+        assert_eq!(
+            uncovered_blocked(&[0.5, 2.5, 3.0, 4.0], &iv, &0.0),
+            [0.5, 2.5, 4.0]
+        );
     }
 }

@@ -14,13 +14,13 @@
 //! attackers that know the attempt times (negative controls outside the model).
 use super::verdict::Check;
 use super::{stratum_label, AgentData, CheckConfig, Replicate, STRATA};
-use crate::sim::Bits;
-use crate::stats::EProcess;
 use crate::attack::AttackClass;
 use crate::bounds::prop3::{tail, TailKind};
 use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
 use crate::protocol::ProtocolKind;
 use crate::scenario::Scenario;
+use crate::sim::Bits;
+use crate::stats::EProcess;
 use num_bigint::BigUint;
 
 /// A frequency claim checked against simulated windows.

@@ -34,8 +34,8 @@ use crate::protocol::ProtocolKind;
 use crate::scenario::run_against;
 use crate::scenario::Scenario;
 use crate::sim::{Bits, Claim, RunOptions};
-use assumption1::Recording;
 use crate::stats::Summary;
+use assumption1::Recording;
 use num_rational::BigRational;
 use rayon::prelude::*;
 pub use report::{CheckReport, ScenarioReport};
@@ -165,9 +165,11 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
                 crate::scenario::approx(b.rho()),
             );
             let tol = crate::exact::tolerance::BUDGET_ABS * (1.0 + horizon);
+            let (excess, uncovered) =
+                assumption1::monitor(&iv, &attack.blocked, &kappa, &rho, &tol);
             A1Run {
-                excess: assumption1::sup_excess(&iv, &kappa, &rho).value,
-                uncovered: assumption1::uncovered_blocked(&attack.blocked, &iv, &tol).len() as u64,
+                excess: excess.value,
+                uncovered: uncovered.len() as u64,
                 intervals: iv.len() as u64,
             }
         }

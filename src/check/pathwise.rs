@@ -19,7 +19,7 @@
 //!   quantity (an independent re-derivation would need the trace of attempts; not done).
 //! - `lyapunov`, `active_time`: V(x) is recomputed from x, but ∫Σgⁱ is the engine's own
 //!   accumulator, shared by both monitors (not independent of each other).
-use super::assumption1::{sup_excess, uncovered_blocked, Recording};
+use super::assumption1::{monitor, Recording};
 use super::verdict::{Check, Counterexample, Kind, TestKind, Verdict};
 use super::{Replicate, MAX_INTERVALS, MAX_REPLAYS};
 use crate::scenario::{run_against, run_exact, Scenario};
@@ -122,11 +122,7 @@ pub(super) fn pathwise(
 
 /// Assumption 1 recomputed from the recorded intervals alone (f64 on every run; exact
 /// rationals on the replay of the flagged runs).
-pub(super) fn assumption1_independent(
-    scenario: &Scenario,
-    base: u64,
-    reps: &[Replicate],
-) -> Check {
+pub(super) fn assumption1_independent(scenario: &Scenario, base: u64, reps: &[Replicate]) -> Check {
     let runs = reps.len() as u64;
     let horizon = crate::scenario::approx(scenario.horizon());
     let tol = crate::exact::tolerance::BUDGET_ABS * (1.0 + horizon);
@@ -150,9 +146,8 @@ pub(super) fn assumption1_independent(
             let mut attack = Recording::new(scenario.build_attack::<BigRational>(seed));
             let _ = run_against(scenario, seed, &mut attack, &cfg);
             let iv = attack.intervals_until(scenario.horizon(), MAX_INTERVALS);
-            let e = sup_excess(&iv, bound.kappa(), bound.rho());
             let zero = BigRational::from_integer(0.into());
-            let uncovered = uncovered_blocked(&attack.blocked, &iv, &zero);
+            let (e, uncovered) = monitor(&iv, &attack.blocked, bound.kappa(), bound.rho(), &zero);
             replayed += 1;
             let positive = e.value > zero;
             if positive || !uncovered.is_empty() {

@@ -8,9 +8,9 @@
 //! Report fields: `seed family_alpha family_size refuted violated (alias) scenarios checks`.
 
 use super::verdict::{Check, Kind, Verdict};
-use crate::stats::betting::POWER_PROBABILITY;
 use crate::exact::rational_string;
 use crate::scenario::Scenario;
+use crate::stats::betting::POWER_PROBABILITY;
 use crate::stats::Summary;
 use serde_json::{json, Value};
 
@@ -287,16 +287,12 @@ impl CheckReport {
             for r in &rows {
                 out.push_str(&line(r));
             }
-            for c in s
-                .checks
-                .iter()
-                .filter(|c| {
-                    !matches!(
-                        c.verdict,
-                        Verdict::Consistent | Verdict::Vacuous | Verdict::Certified
-                    )
-                })
-            {
+            for c in s.checks.iter().filter(|c| {
+                !matches!(
+                    c.verdict,
+                    Verdict::Consistent | Verdict::Vacuous | Verdict::Certified
+                )
+            }) {
                 out.push_str(&format!(
                     "  {} {}{}: {}\n",
                     c.claim,

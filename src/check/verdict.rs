@@ -42,8 +42,8 @@ use crate::exact::certified::Certified;
 use crate::exact::Interval;
 use crate::stats::betting::{betting_windows_needed, POWER_PROBABILITY};
 use crate::stats::{
-    betting_power, binomial_power, clopper_pearson, lower_tail_pvalue, trials_to_refute,
-    EProcess, PValue, Power,
+    betting_power, binomial_power, clopper_pearson, lower_tail_pvalue, trials_to_refute, EProcess,
+    PValue, Power,
 };
 use serde::Serialize;
 use std::fmt;
@@ -349,13 +349,21 @@ impl Check {
             if lo_p >= hi_b {
                 self.test = TestKind::ExactProbability;
                 self.verdict = Verdict::Certified;
-                self.note = format!("exact probability ≈ {:.6e} ≥ the bound; {}", p.approx(), self.note);
+                self.note = format!(
+                    "exact probability ≈ {:.6e} ≥ the bound; {}",
+                    p.approx(),
+                    self.note
+                );
                 return false;
             }
             if hi_p < lo_b {
                 self.test = TestKind::ExactProbability;
                 self.verdict = Verdict::Refuted;
-                self.note = format!("exact probability ≈ {:.6e} < the bound; {}", p.approx(), self.note);
+                self.note = format!(
+                    "exact probability ≈ {:.6e} < the bound; {}",
+                    p.approx(),
+                    self.note
+                );
                 return false;
             }
         }
@@ -532,7 +540,11 @@ mod tests {
             if vacuous {
                 let need = rows[0].trials_needed.as_ref().unwrap();
                 let expect = 1e-3f64.ln() / 0.9f64.ln();
-                assert!((need.mid_approx() - expect).abs() < 1e-9, "{}", need.mid_approx());
+                assert!(
+                    (need.mid_approx() - expect).abs() < 1e-9,
+                    "{}",
+                    need.mid_approx()
+                );
             } else {
                 assert_eq!(rows[0].verdict, Verdict::Refuted);
             }

@@ -119,8 +119,33 @@ fn b_coeffs() -> &'static [f64; GRID] {
     })
 }
 
-/// Certified lower bounds of Aⱼ = ln(1 + rⱼ·o*), o* = b*/(1 − b*), for 0 < b* < 1.
+/// Certified lower bounds of Aⱼ = ln(1 + rⱼ·o*), o* = b*/(1 − b*), for 0 < b* < 1 (cached per
+/// thread for the last few bounds: a report tests the same bound on many rows).
 fn a_coeffs(b_star: &Dyadic) -> [f64; GRID] {
+    thread_local! {
+        static CACHE: std::cell::RefCell<Vec<(Dyadic, [f64; GRID])>> =
+            const { std::cell::RefCell::new(Vec::new()) };
+    }
+    if let Some(a) = CACHE.with(|c| {
+        c.borrow()
+            .iter()
+            .find(|(d, _)| d == b_star)
+            .map(|(_, a)| *a)
+    }) {
+        return a;
+    }
+    let a = a_coeffs_uncached(b_star);
+    CACHE.with(|c| {
+        let mut c = c.borrow_mut();
+        if c.len() >= 16 {
+            c.remove(0);
+        }
+        c.push((b_star.clone(), a));
+    });
+    a
+}
+
+fn a_coeffs_uncached(b_star: &Dyadic) -> [f64; GRID] {
     let mut out = [0.0; GRID];
     let b = Interval::point(b_star.clone());
     let Some(odds) = b.div(&Interval::one().sub(&b, COEF_PREC), COEF_PREC) else {
@@ -135,10 +160,7 @@ fn a_coeffs(b_star: &Dyadic) -> [f64; GRID] {
             .div(&one_x, COEF_PREC)
             .map(|q| f64_down(q.lo()))
             .unwrap_or(0.0);
-        let ln = one_x
-            .ln(COEF_PREC)
-            .map(|l| f64_down(l.lo()))
-            .unwrap_or(0.0);
+        let ln = one_x.ln(COEF_PREC).map(|l| f64_down(l.lo())).unwrap_or(0.0);
         *o = ratio.max(ln).max(0.0);
     }
     out
@@ -248,13 +270,21 @@ impl EProcess {
         self.k += u64::from(success);
         let p = (self.n, self.k);
         while self.lower.len() >= 2
-            && cross(self.lower[self.lower.len() - 2], self.lower[self.lower.len() - 1], p) <= 0
+            && cross(
+                self.lower[self.lower.len() - 2],
+                self.lower[self.lower.len() - 1],
+                p,
+            ) <= 0
         {
             self.lower.pop();
         }
         self.lower.push(p);
         while self.upper.len() >= 2
-            && cross(self.upper[self.upper.len() - 2], self.upper[self.upper.len() - 1], p) >= 0
+            && cross(
+                self.upper[self.upper.len() - 2],
+                self.upper[self.upper.len() - 1],
+                p,
+            ) >= 0
         {
             self.upper.pop();
         }
@@ -461,9 +491,7 @@ pub fn betting_windows_needed(bound: &Certified, level: f64) -> Option<Interval>
     let l = BigRational::from_float(level)?;
     let inv = Interval::from_rational(&l, prec).recip(prec)?;
     let ln_inv = inv.ln(prec)?;
-    let ln_j_inv = inv
-        .mul(&Interval::from_i64(GRID as i64), prec)
-        .ln(prec)?;
+    let ln_j_inv = inv.mul(&Interval::from_i64(GRID as i64), prec).ln(prec)?;
     let b = bound.interval(prec);
     let odds = b.div(&Interval::one().sub(&b, prec), prec)?;
     let x = odds.mul(
@@ -517,7 +545,9 @@ mod tests {
     #[test]
     fn certified_log_wealth_against_exact_product() {
         let b = BigRational::new(1.into(), 5.into());
-        let bits = [false, false, true, false, false, false, true, false, false, false];
+        let bits = [
+            false, false, true, false, false, false, true, false, false, false,
+        ];
         let one = BigRational::from_integer(1.into());
         let mut sum = BigRational::from_integer(0.into());
         for j in 0..GRID {
@@ -525,7 +555,11 @@ mod tests {
             let lambda = &rj / (&one - &b);
             let mut w = one.clone();
             for &x in &bits {
-                let xv = if x { one.clone() } else { BigRational::from_integer(0.into()) };
+                let xv = if x {
+                    one.clone()
+                } else {
+                    BigRational::from_integer(0.into())
+                };
                 w *= &one + &lambda * (&b - xv);
             }
             sum += w;
@@ -550,7 +584,10 @@ mod tests {
         let e = EProcess::from_counts(0, 40);
         let ev = e.evidence(&c(1, 2));
         let lower = 40.0 * (15.0f64 / 8.0).ln() - 20f64.ln();
-        assert!(ev.log_e_lo >= lower - 1e-6 && ev.log_e_lo < lower + 0.1, "{ev:?}");
+        assert!(
+            ev.log_e_lo >= lower - 1e-6 && ev.log_e_lo < lower + 0.1,
+            "{ev:?}"
+        );
         assert!(EProcess::rejects(&ev, 1e-6));
         let e = EProcess::from_counts(40, 40);
         assert_eq!(e.evidence(&c(1, 2)).log_e_lo, 0.0);
@@ -587,9 +624,15 @@ mod tests {
         let (lo, hi) = (e.lower_confidence(1e-3), e.upper_confidence(1e-3));
         assert!(lo < 0.3 && 0.3 < hi && hi < 0.35 && lo > 0.25, "{lo} {hi}");
         let above = BigRational::from_float(hi + 0.005).unwrap();
-        assert!(EProcess::rejects(&e.evidence(&Certified::exact(above)), 1e-3));
+        assert!(EProcess::rejects(
+            &e.evidence(&Certified::exact(above)),
+            1e-3
+        ));
         let below = BigRational::from_float(hi - 0.005).unwrap();
-        assert!(!EProcess::rejects(&e.evidence(&Certified::exact(below)), 1e-3));
+        assert!(!EProcess::rejects(
+            &e.evidence(&Certified::exact(below)),
+            1e-3
+        ));
     }
 
     /// Power is monotone: more windows detect smaller shortfalls; binomial beats betting.
