@@ -7,8 +7,28 @@ use num_traits::ToPrimitive;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// The verdict vocabulary, printed by `jamcheck check --help`.
+pub const VERDICTS: &str = "\
+Verdicts:
+  certified     settled by exact computation (an exact probability for the scenario's attacker
+                compared with the bound): a proof, not a test
+  refuted       the evidence passes the family-wise level α (Holm over every statistical row of
+                every scenario of the run), or an exact replay / certificate exhibits a violating
+                path (JSON alias for one release: \"violated\")
+  consistent    not refuted, and refutable; the row prints its power: the smallest shortfall δ
+                below the bound that this run detects with probability ≥ 0.9 (alias \"holds\")
+  vacuous       no outcome of this many trials could refute it at α; the row prints the trials
+                needed at that α
+  inconclusive  no trials (an empty stratum), or float violations not replayed exactly
+Tests (the `test` field): betting (anytime-valid e-process over the ordered windows; valid under
+dependence, for budget strata and with --until-decided), exact_binomial (independent trials only:
+one per run, or attack-independent windows), betting_final, exact_probability, exact_replay,
+certificate.
+Exit status: 0 nothing refuted, 1 something refuted, 2 bad input.";
+
 /// Arguments of `jamcheck check`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = VERDICTS)]
 pub struct CheckArgs {
     /// A scenario file (TOML).
     #[arg(long, conflicts_with = "preset")]
@@ -19,7 +39,7 @@ pub struct CheckArgs {
     /// Replicates R per scenario (the maximum with --until-decided).
     #[arg(long, default_value = "200")]
     replicates: String,
-    /// Family-wise significance level α (Holm).
+    /// Family-wise significance level α over the whole run (Holm).
     #[arg(long, default_value = "0.001")]
     alpha: String,
     /// Base seed S (replicate r uses S + r); default: the scenario's seed.
@@ -34,7 +54,8 @@ pub struct CheckArgs {
     /// Worker threads (default: all cores); results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
-    /// Stop as soon as every check is decided at α (sequential testing).
+    /// Stop as soon as every check is decided (looks after 50, 100, 200, … replicates; every row
+    /// then uses its e-process, valid at every look without splitting α).
     #[arg(long)]
     until_decided: bool,
     /// Accept scenarios outside the paper's hypotheses (the report says so).
@@ -52,7 +73,7 @@ fn count(name: &str, s: &str) -> Result<u64> {
         .with_context(|| format!("{name} = {s:?} must be a natural number"))
 }
 
-/// Run the command: exit 0 when nothing is violated, 1 when something is.
+/// Run the command: exit 0 when nothing is refuted, 1 when something is.
 pub fn run(args: CheckArgs) -> Result<ExitCode> {
     let allow = args.allow_outside_hypotheses;
     let scenarios: Vec<Scenario> = match (&args.scenario, &args.preset) {
@@ -103,7 +124,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
     } else {
         print!("{}", report.to_human());
     }
-    Ok(if report.any_violated() {
+    Ok(if report.any_refuted() {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
