@@ -130,16 +130,37 @@ proptest! {
         }
     }
 
-    /// The AM–GM step of `proofs/prop1-improved.md`: Π a_l ≤ (Σ a_l/γ)^γ for a_l ∈ [0, 1].
+    /// The AM–GM step of `proofs/prop1-improved.md`, derived independently of its algebra: for a
+    /// random attack schedule on one window [0, Δ̂) that satisfies Assumption 1 (checked by the
+    /// independent sweep of `check::assumption1`), an attack independent of the attempts blocks
+    /// the window's γ uniform attempts with probability Π_l |Ā ∩ I_l|/Δ exactly (one attempt per
+    /// slot I_l, independent); 1 minus that must be ≥ the crate's p_det⁺ (κ = 1/5, ρ = 1/2,
+    /// Δ = 1/4: γ = 2, Δ̂ = 1/2, p_det = 1/10).
     #[test]
-    fn am_gm_window_bound(a in prop::collection::vec((0i64..=60, 1i64..=60), 1..9)) {
-        let a: Vec<BigRational> = a.into_iter().map(|(x, y)| {
-            let v = r(x, y); if v > BigRational::one() { BigRational::one() / v } else { v }
-        }).collect();
-        let g = a.len();
-        let prod = a.iter().fold(BigRational::one(), |acc, x| acc * x);
-        let mean = a.iter().fold(BigRational::zero(), |acc, x| acc + x) / BigRational::from_integer(g.into());
-        prop_assert!(prod <= num_traits::pow(mean, g));
+    fn am_gm_window_bound(cuts in prop::collection::vec(0i64..=100, 2..12)) {
+        let p = Params::parse("0.2", "0.5", "0.25").unwrap();
+        let w = Window::new(p.bound(), &p.deltas()[0]);
+        prop_assert_eq!(w.gamma_u64(), Some(2));
+        // Sorted cut points on [0, 1/2] paired into closed intervals.
+        let mut c: Vec<BigRational> = cuts.iter().map(|&x| r(x, 200)).collect();
+        c.sort();
+        let iv: Vec<(BigRational, BigRational)> = c.chunks(2).filter(|p| p.len() == 2).map(|p| (p[0].clone(), p[1].clone())).collect();
+        let e = jamcheck::check::assumption1::sup_excess(&iv, p.bound().kappa(), p.bound().rho());
+        prop_assume!(e.value <= BigRational::zero());
+        let delta = r(1, 4);
+        let mut blocked = BigRational::one();
+        for l in 0..2i64 {
+            let (lo, hi) = (&delta * BigRational::from_integer(l.into()), &delta * BigRational::from_integer((l + 1).into()));
+            let meas: BigRational = iv.iter().map(|(a, b)| {
+                let (x, y) = (a.max(&lo).clone(), b.min(&hi).clone());
+                if y > x { y - x } else { BigRational::zero() }
+            }).sum();
+            blocked *= meas / &delta;
+        }
+        let pp = prop1_improved(p.bound(), &w);
+        let exact = pp.exact_value().unwrap().clone();
+        prop_assert_eq!(&exact, &(BigRational::one() - r(81, 100)));
+        prop_assert!(BigRational::one() - blocked >= exact);
     }
 
     /// P[Bin(N,p) ≥ M] ≥ the paper's eq:LowerBoundResult, exactly.
@@ -218,30 +239,79 @@ fn binom(n: u64, k: u64) -> BigRational {
     c
 }
 
-/// Lemma 3 (LemmaIntersection) / Proposition 3: summed over all 0/1 sequences with m ones, the
-/// product bound Π_j (1 − 2q^γ(1 − φ̄_j)) equals C(N, m)(1 − 2q^γ)^(N−m) exactly.
+/// Lemma 3 (LemmaIntersection) and Proposition 3, derived by brute force instead of by the
+/// product identity: over *every* adapted process on N ≤ 3 steps whose conditional success
+/// probability after each history is p or 1 (every one of the 2^(2^N − 1) policies), the exact
+/// P[Σ_{j<N} Xⱼ ≥ M] is ≥ the crate's paper tail (eq:LowerBoundResult), and its minimum equals
+/// the crate's binomial tail P[Bin(N, p) ≥ M] (attained by the constant policy p).
 #[test]
 fn lemma3_product_bound_exhaustive() {
     let p = r(2, 7);
-    for n in 1..=9u32 {
-        for m in 0..=n {
-            let mut sum = BigRational::zero();
-            for seq in 0u32..(1 << n) {
-                if seq.count_ones() != m {
-                    continue;
+    for n in 1..=3u32 {
+        let nodes = (1u32 << n) - 1; // histories of length 0..n−1, heap-indexed
+        for m in 0..=n as u64 {
+            let paper = tail_exact(TailKind::Paper, &p, n as u64, m);
+            let bin = tail_exact(TailKind::Binomial, &p, n as u64, m);
+            let mut min: Option<BigRational> = None;
+            for policy in 0u32..(1 << nodes) {
+                // Sum over outcome sequences of their probability under the policy.
+                let mut total = BigRational::zero();
+                for seq in 0u32..(1 << n) {
+                    let mut prob = BigRational::one();
+                    let mut node = 0u32;
+                    for j in 0..n {
+                        let q = if (policy >> node) & 1 == 1 {
+                            BigRational::one()
+                        } else {
+                            p.clone()
+                        };
+                        let x = (seq >> j) & 1 == 1;
+                        prob *= if x { q } else { BigRational::one() - q };
+                        node = 2 * node + 1 + u32::from(x);
+                    }
+                    if u64::from(seq.count_ones()) >= m {
+                        total += prob;
+                    }
                 }
-                let mut prod = BigRational::one();
-                for j in 0..n {
-                    let phi = BigRational::from_integer(((seq >> j) & 1).into());
-                    prod *= BigRational::one() - &p * (BigRational::one() - phi);
+                assert!(total >= paper, "N = {n}, M = {m}, policy {policy:b}");
+                if min.as_ref().is_none_or(|v| total < *v) {
+                    min = Some(total);
                 }
-                sum += prod;
             }
-            let expected = binom(n as u64, m as u64)
-                * num_traits::pow(BigRational::one() - &p, (n - m) as usize);
-            assert_eq!(sum, expected, "N = {n}, m = {m}");
+            assert_eq!(min.unwrap(), bin, "N = {n}, M = {m}");
         }
     }
+}
+
+/// The p_det⁺ enclosure path at the paper's parameters (κ = 0.2, ρ = 0.8, Δ = 0.001: p_det =
+/// 1/5005, γ = 1001, so (5004/5005)^1001 has ≈ 26 000 bits and the crate takes the enclosure
+/// path) against the exact rational 1 − (5004/5005)^1001, to full width: the enclosure contains
+/// it and is at most 10⁻¹⁶ wide relatively, and the 17-digit decimal ends bracket the exact
+/// value's own 20-digit expansion.
+#[test]
+fn p_det_improved_enclosure_to_full_width() {
+    let p = Params::parse("0.2", "0.8", "0.001").unwrap();
+    let w = Window::new(p.bound(), &p.deltas()[0]);
+    let pp = prop1_improved(p.bound(), &w);
+    assert!(pp.exact_value().is_none(), "expected the enclosure path");
+    let exact = BigRational::one() - num_traits::pow(r(5004, 5005), 1001);
+    assert!(pp.enclosure().contains_rational(&exact));
+    assert!(
+        pp.enclosure().rel_width_approx() <= 1e-16,
+        "{}",
+        pp.enclosure().rel_width_approx()
+    );
+    // 20 exact decimal digits of the rational: ⌊exact·10^20⌋.
+    let scaled =
+        (&exact * BigRational::from_integer(num_traits::pow(BigInt::from(10), 20))).floor();
+    let digits = scaled.to_integer().to_string();
+    let lo: f64 = pp.lo_string().parse().unwrap();
+    let hi: f64 = pp.hi_string().parse().unwrap();
+    let mid: f64 = format!("0.{digits}").parse().unwrap();
+    assert!(lo <= mid && mid <= hi, "{lo} {mid} {hi}");
+    // The same 20 digits from Python: `from fractions import Fraction as F;
+    // x = 1 - F(5004, 5005)**1001; x.numerator * 10**20 // x.denominator`.
+    assert_eq!(digits, "18128560719460984108");
 }
 
 /// The non-vacuous scenario κ = 0.1, ρ = 0.5, Δ = 1: by hand Δ̲ = 1/5, γ = 1, Δ̂ = 1,

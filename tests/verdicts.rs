@@ -42,7 +42,7 @@ fn small_check(rng: &mut ChaCha8Rng, n: u64, alpha: f64) -> bool {
     };
     let selected: Vec<bool> = iid.windows(2).filter(|w| !w[0]).map(|w| w[1]).collect();
     let k = iid.iter().filter(|x| **x).count() as u64;
-    let mut rows = vec![
+    let mut rows = [
         Check::frequency("size", "iid_binomial", None, None, b.clone(), (k, n), "")
             .exact_binomial(),
         Check::frequency("size", "iid_betting", None, None, b.clone(), (0, 0), "")
@@ -111,7 +111,7 @@ fn a_bound_ten_percent_too_high_is_refuted_with_the_predicted_power() {
             e.push(x);
         }
         let k = e.successes();
-        let mut rows = vec![
+        let mut rows = [
             Check::frequency("power", "betting", None, None, b.clone(), (0, 0), "").with_path(e),
             Check::frequency("power", "binomial", None, None, b.clone(), (k, n), "")
                 .exact_binomial(),
@@ -130,7 +130,7 @@ fn a_bound_ten_percent_too_high_is_refuted_with_the_predicted_power() {
 #[test]
 fn consistent_rows_quote_their_power() {
     let mut rows =
-        vec![Check::frequency("p", "x", None, None, q(3, 10), (3000, 10_000), "").exact_binomial()];
+        [Check::frequency("p", "x", None, None, q(3, 10), (3000, 10_000), "").exact_binomial()];
     decide_family(rows.iter_mut(), 1e-3);
     assert_eq!(rows[0].verdict, Verdict::Consistent);
     let p = rows[0].power.unwrap();

@@ -106,7 +106,7 @@ pub(super) fn pathwise(
     let float_violations = flagged.len() as u64;
     let (verdict, note) = replay_verdict(runs, float_violations, replayed, confirmed);
     Check::pathwise(
-        &scenario.name(),
+        scenario.name(),
         row_name(claim),
         Kind::Pathwise {
             float_violations,
@@ -185,7 +185,7 @@ pub(super) fn assumption1_independent(scenario: &Scenario, base: u64, reps: &[Re
         "sup |Ā(τ,t)| − κ − ρ(t−τ) over {swept} recorded intervals (independent of the bucket); {note}"
     );
     Check::pathwise(
-        &scenario.name(),
+        scenario.name(),
         "assumption1",
         Kind::Pathwise {
             float_violations,
@@ -250,7 +250,7 @@ pub(super) fn consensus_check(
         )
     };
     let mut c = Check::pathwise(
-        &scenario.name(),
+        scenario.name(),
         "consensus_reached",
         Kind::Pathwise {
             float_violations: runs - reached,

@@ -515,7 +515,7 @@ mod tests {
     /// test, below it refutes it; neither joins the family.
     #[test]
     fn exact_probabilities_settle_rows() {
-        let mut rows = vec![
+        let mut rows = [
             Check::frequency("s", "x", None, None, c(1, 5), (0, 0), "").certify(c(1, 4)),
             Check::frequency("s", "y", None, None, c(1, 5), (100, 100), "").certify(c(1, 6)),
             Check::frequency("s", "z", None, None, c(1, 5), (30, 100), ""),
@@ -534,7 +534,7 @@ mod tests {
     fn vacuity_and_trials_needed_agree() {
         for (n, vacuous) in [(65u64, true), (66, false)] {
             let mut rows =
-                vec![Check::frequency("s", "x", None, None, c(1, 10), (0, n), "").exact_binomial()];
+                [Check::frequency("s", "x", None, None, c(1, 10), (0, n), "").exact_binomial()];
             decide_family(rows.iter_mut(), 1e-3);
             assert_eq!(rows[0].verdict == Verdict::Vacuous, vacuous, "{n}");
             if vacuous {
@@ -554,7 +554,7 @@ mod tests {
     /// Empty strata are inconclusive, and pathwise rows quote their power 1 − 0.1^{1/R}.
     #[test]
     fn empty_rows_and_pathwise_power() {
-        let mut rows = vec![Check::frequency("s", "x", None, None, c(1, 10), (0, 0), "")];
+        let mut rows = [Check::frequency("s", "x", None, None, c(1, 10), (0, 0), "")];
         decide_family(rows.iter_mut(), 1e-3);
         assert_eq!(rows[0].verdict, Verdict::Inconclusive);
         let p = path_power(10).unwrap().shortfall;

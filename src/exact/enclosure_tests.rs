@@ -431,13 +431,13 @@ mod cases {
     }
 
     #[test]
-    #[should_panic]
+    #[should_panic(expected = "2^(2^61)")]
     fn exp_overflow_panics() {
         let _ = Interval::point(Dyadic::new(BigInt::one(), 62)).exp(64);
     }
 
     #[test]
-    #[should_panic]
+    #[should_panic(expected = "Interval::new: lo > hi")]
     fn new_panics_on_reversed() {
         let _ = Interval::new(Dyadic::one(), Dyadic::zero());
     }

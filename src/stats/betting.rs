@@ -84,6 +84,17 @@ fn dyadic_of(f: f64) -> Option<Dyadic> {
     BigRational::from_float(f).map(|q| Dyadic::from_rational(&q, 64, Round::Down))
 }
 
+/// The next `f64` towards −∞ (finite, non-NaN `f`).
+fn next_down(f: f64) -> f64 {
+    if f == 0.0 {
+        -f64::from_bits(1)
+    } else if f > 0.0 {
+        f64::from_bits(f.to_bits() - 1)
+    } else {
+        f64::from_bits(f.to_bits() + 1)
+    }
+}
+
 /// The largest `f64` ≤ d (exactly checked); −∞ when none is finite.
 pub(crate) fn f64_down(d: &Dyadic) -> f64 {
     let mut f = d.to_f64_approx();
@@ -96,7 +107,7 @@ pub(crate) fn f64_down(d: &Dyadic) -> f64 {
     for _ in 0..8 {
         match dyadic_of(f) {
             Some(x) if x <= *d => return f,
-            Some(_) => f = f.next_down(),
+            Some(_) => f = next_down(f),
             None => return f64::NEG_INFINITY,
         }
     }

@@ -129,22 +129,63 @@ fn polish(guess: f64, g: impl Fn(f64) -> f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// Closed forms at k = 0 and k = n.
+    /// The edges k = 0 and k = n, checked against the *definition* of the interval in exact
+    /// rational arithmetic rather than the closed form the implementation uses: the upper end u
+    /// for k = 0 is the p where P[Bin(n, p) = 0] = (1 − p)^n crosses α/2, so (1 − p)^n is > α/2
+    /// just below u and < α/2 just above (p = u(1 ∓ 10⁻⁹), powers computed exactly); likewise
+    /// pⁿ for the lower end at k = n.
     #[test]
     fn closed_forms_at_the_edges() {
-        for n in [1u64, 2, 10, 1000, 1_000_000] {
-            let a = 0.001;
-            let ci = clopper_pearson(0, n, a);
+        use num_rational::BigRational;
+        let q = |x: f64| BigRational::from_float(x).unwrap();
+        let half = q(0.001) / BigRational::from_integer(2.into());
+        let one = BigRational::from_integer(1.into());
+        for n in [1u64, 2, 10, 300] {
+            let ci = clopper_pearson(0, n, 0.001);
             assert_eq!(ci.lo, 0.0);
-            // defining identity: (1 − hi)^n = α/2, i.e. n·ln(1 − hi) = ln(α/2)
-            let lhs = n as f64 * (-ci.hi).ln_1p();
-            assert!(
-                (lhs - (a / 2.0).ln()).abs() <= 1e-12 * (a / 2.0).ln().abs(),
-                "{n}"
-            );
-            let ci = clopper_pearson(n, n, a);
+            let below = num_traits::pow(&one - q(ci.hi * (1.0 - 1e-9)), n as usize);
+            let above = num_traits::pow(&one - q(ci.hi * (1.0 + 1e-9)), n as usize);
+            assert!(below > half && above < half, "{n}");
+            let ci = clopper_pearson(n, n, 0.001);
             assert_eq!(ci.hi, 1.0);
-            assert!((ci.lo - (a / 2.0).powf(1.0 / n as f64)).abs() < 1e-12);
+            let below = num_traits::pow(q(ci.lo * (1.0 - 1e-9)), n as usize);
+            let above = num_traits::pow(q(ci.lo * (1.0 + 1e-9)), n as usize);
+            assert!(below < half && above > half, "{n}");
+        }
+    }
+
+    /// `statrs`'s regularised incomplete beta (behind [`binomial_cdf`]) against the exact sum
+    /// Σ_{j≤k} C(n, j) pʲ(1 − p)^(n−j) in rationals, for p exactly representable in f64.
+    #[test]
+    fn statrs_binomial_cdf_matches_exact_sum() {
+        use num_rational::BigRational;
+        use num_traits::ToPrimitive;
+        for (n, k, p) in [
+            (10u64, 3u64, 0.25f64),
+            (50, 10, 0.375),
+            (120, 50, 0.4375),
+            (500, 3, 0.0078125),
+            (300, 290, 0.96875),
+        ] {
+            let pr = BigRational::from_float(p).unwrap();
+            let one = BigRational::from_integer(1.into());
+            let mut c = BigRational::from_integer(1.into());
+            let mut sum = BigRational::from_integer(0.into());
+            for j in 0..=k {
+                if j > 0 {
+                    c = c * BigRational::from_integer((n - j + 1).into())
+                        / BigRational::from_integer(j.into());
+                }
+                sum += &c
+                    * num_traits::pow(pr.clone(), j as usize)
+                    * num_traits::pow(&one - &pr, (n - j) as usize);
+            }
+            let exact = sum.to_f64().unwrap();
+            let got = binomial_cdf(n, k, p);
+            assert!(
+                (got - exact).abs() <= 1e-10 * exact.max(1e-300),
+                "n = {n}, k = {k}, p = {p}: {got} vs {exact}"
+            );
         }
     }
 
