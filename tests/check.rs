@@ -205,6 +205,37 @@ fn results_do_not_depend_on_thread_count() {
     assert_eq!(a, b);
 }
 
+/// A suite of two scenarios (run in parallel, one family) gives the same report on 1 and 2
+/// threads, and its family covers the rows of both.
+#[test]
+fn suite_report_does_not_depend_on_thread_count() {
+    let s = vec![
+        Scenario::preset("nonvacuous", false).unwrap(),
+        scenario("nonvacuous-aware.toml", false),
+    ];
+    let run = |t| {
+        check_suite(
+            &s,
+            &CheckConfig {
+                threads: Some(t),
+                ..cfg(8)
+            },
+        )
+        .unwrap()
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.to_json(), b.to_json());
+    let single = check_scenario(&s[0], &cfg(8));
+    assert!(
+        a.family_size > single.family_size,
+        "{} {}",
+        a.family_size,
+        single.family_size
+    );
+    assert_eq!(a.scenarios.len(), 2);
+    assert!(a.scenarios.iter().all(|r| r.family_size == a.family_size));
+}
+
 /// Sequential stopping ends before R once every check is decided.
 #[test]
 fn until_decided_stops_early() {

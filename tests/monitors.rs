@@ -129,3 +129,50 @@ fn clairvoyant_attacker_blocks_everything_within_budget() {
     assert_eq!(o.t_consensus, None);
     assert_eq!(o.record.total(), 0);
 }
+
+/// A planted violation of eq:epsilon-integral (∫Σgⁱ ≤ V(x(0))/α), the `active_time` monitor.
+/// Outside KeyLemma (T = 10 ≫ Δ = 1/100), with ε = 30 and d = 1: α = ε − 2dT = 10. Agent 2
+/// sits at 301/10 and never attempts; agent 1 succeeds at sᶜ = 10c + 1/200 (c = 0..5) with
+/// ave = 301/10 − c/50 ≥ ε, and its next two attempts (10c + 3/200, 10c + 5/200) are jammed, so
+/// by the control law uⁱ drops to 0 after moving 1/50 (the second failure follows a failure).
+/// gⁱ = 1[t − π < T] stays 1 from s⁰ to s⁵ + T = 60.005 (each success renews π), so
+/// G = 60 > V(0)/α = ½(301/10)²/10 = 45.3005, while x never enters D_ε before s⁵.
+#[test]
+fn active_time_violated_when_hold_exceeds_delta_by_hand() {
+    let sys = two_agents([r(0, 1), r(301, 10)], r(1, 100), r(10, 1), r(30, 1));
+    let mut t1 = Vec::new();
+    let mut jams = Vec::new();
+    for c in 0..6i64 {
+        let base = r(10 * c, 1);
+        t1.extend([&base + r(1, 200), &base + r(3, 200), &base + r(5, 200)]);
+        jams.push((&base + r(1, 100), &base + r(3, 100)));
+    }
+    let mut a = jam(&jams);
+    let o = run_explicit(&sys, &t1, &[], &mut a, r(61, 1));
+    assert_eq!(o.alpha, r(10, 1));
+    assert_eq!(o.v0, r(90601, 200));
+    assert!(
+        o.record.count(Claim::ActiveTime) >= 1,
+        "G = {} {:?}",
+        o.active_time,
+        o.record.violations()
+    );
+    let v = o
+        .record
+        .violations()
+        .iter()
+        .find(|v| v.claim == Claim::ActiveTime)
+        .unwrap();
+    // G first exceeds 45.3005 at t ≈ 45.3; the monitor runs at the next event, s⁵ = 50.005.
+    assert!(v.time > r(453, 10) && v.time <= r(10001, 200), "{v:?}");
+    // The same attempts inside the hypotheses (T = 1/200 < Δ): no active-time violation.
+    let sys = two_agents([r(0, 1), r(301, 10)], r(1, 100), r(1, 200), r(30, 1));
+    let mut a = jam(&jams);
+    let o = run_explicit(&sys, &t1, &[], &mut a, r(61, 1));
+    assert_eq!(
+        o.record.count(Claim::ActiveTime),
+        0,
+        "{:?}",
+        o.record.violations()
+    );
+}

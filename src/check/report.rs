@@ -125,6 +125,8 @@ fn check_json(c: &Check) -> Value {
         "trials": c.trials,
         "test": c.test.as_str(),
         "interval": c.interval.map(|i| json!({"lo": i.lo, "hi": i.hi, "level": i.level, "kind": i.kind})),
+        // Deprecated (one release): the interval's ends.
+        "ci": c.interval.map(|i| vec![i.lo, i.hi]),
         "power": power_json(c),
         "level": if c.level.is_nan() { Value::Null } else { json!(c.level) },
         "pvalue_hi": c.p_upper,
