@@ -112,6 +112,7 @@ fn sign_consistency_violated_when_hold_exceeds_eps_over_2d() {
         r(1, 1),
     );
     assert_eq!(o.record.count(Claim::SignConsistency), 2);
+    assert_eq!(o.record.violations().len(), 2);
     assert!(o.record.violations().iter().all(|v| v.time == r(1, 5)));
     // α = ε − 2T < 0 makes eq:integral-ineq weaker than V's own decrease here: no lyapunov
     // violation can be planted this way (see the report in proofs/).

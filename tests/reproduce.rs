@@ -34,6 +34,7 @@ fn means(t: &table1::Table) -> Vec<Vec<f64>> {
 #[test]
 fn table1_shape_rises_in_rho_flat_in_sigma_and_one_minus_rho_scaling() {
     let t = reduced_table();
+    assert!(t.cells.iter().flatten().count() > 0);
     assert!(t
         .cells
         .iter()
@@ -253,6 +254,7 @@ fn self_triggered_scenarios_need_retry_and_pinpoint_needs_a_width() {
         "{:?}",
         o.t_consensus
     );
+    assert_eq!(o.successes.len(), s.n());
     assert!(o.successes.iter().all(|&k| k >= 1));
 }
 
@@ -302,6 +304,7 @@ fn pinpoint_respects_assumption1_and_blocks_every_self_triggered_attempt() {
     let p = baseline::pinpoint_run(5).unwrap();
     assert!(p.attempts > 1000, "{} attempts", p.attempts);
     assert_eq!(p.successes, 0);
+    assert!(!p.log.is_empty());
     assert!(p.log.iter().all(|l| l.jammed));
     assert_eq!(p.t_consensus, None);
     assert_eq!(p.monitor_violations, 0);

@@ -13,7 +13,10 @@
 //!   `assumption1` is the independent sweep over the recorded intervals, plus a check that
 //!   every blocked attempt lies in a recorded interval.
 //! - `consensus`: recomputes aveⁱ from x at t_C and at settle — independent of the engine's
-//!   own consensus flag.
+//!   own consensus flag. It cannot fire on any input unless the engine's own D_ε detection is
+//!   wrong, so no test makes it fire (that needs fault injection into `sim::engine`, which this
+//!   module does not own); `active_time` fires in `tests/monitors.rs`
+//!   (`active_time_violated_when_hold_exceeds_delta_by_hand`).
 //! - `lemma1`, `sign_consistency`: compare uⁱ with the latest successful attempt's data, which
 //!   the engine also uses to set uⁱ; they check the control law's bookkeeping, not a recomputed
 //!   quantity (an independent re-derivation would need the trace of attempts; not done).

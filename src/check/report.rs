@@ -110,7 +110,12 @@ fn power_json(c: &Check) -> Value {
             "level": p.level,
             "against": what,
         }),
-        None => json!({"shortfall": null, "probability": POWER_PROBABILITY, "against": what}),
+        None => json!({
+            "shortfall": null,
+            "probability": POWER_PROBABILITY,
+            "against": what,
+            "note": "no shortfall is detected with probability ≥ 0.9 at the strictest Holm level α/m with these trials (or the row is vacuous, empty or exact)",
+        }),
     }
 }
 
