@@ -9,7 +9,7 @@
 //! Beta quantiles come from `statrs`; each end is then polished by bisection on the defining
 //! identity P[Bin(n, upper) ≤ k] = α/2 (resp. P[Bin(n, lower) ≥ k] = α/2) evaluated with the
 //! regularised incomplete beta function, so the returned ends are accurate to ~1e-12 relative.
-//! These intervals are for display and for the `violated` decision's companion; the decision
+//! These intervals are for display (the `interval` of exact_binomial rows); the decision
 //! itself uses the certified p-values of [`super::binomial_test`].
 
 use statrs::distribution::{Beta, ContinuousCDF};
