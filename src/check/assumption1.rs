@@ -163,6 +163,12 @@ impl<S: Scalar> Attack<S> for Recording<S> {
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
         self.inner.intervals(until, cap)
     }
+    fn given_in_advance(&self) -> bool {
+        self.inner.given_in_advance()
+    }
+    fn attacked_windows(&self) -> &[u64] {
+        self.inner.attacked_windows()
+    }
 }
 
 #[cfg(test)]

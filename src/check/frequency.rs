@@ -8,14 +8,26 @@
 //! prop1               P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂               proposition:persistency_async
 //! prop1_improved      P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ          proofs/prop1-improved.md
 //! prop3_*             P[Σ_{k<N} φ̂ₖ ≥ M] ≥ tail               PropositionLowerBound
+//! lemma2_tight        P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ c^γ/γ!, c = (γ+1)q (proofs/worst-case.md)
+//! worst_case_exact    P[φ̂ₖ = 1 | attacked] = V_m, two-sided    (the optimal attacker's target)
 //! ```
+//! `lemma2_tight` holds for every admissible attacker that does not know the attempt times; it
+//! is checked for the communication-aware class (aware and optimal) over all windows of every
+//! agent (betting e-process: the windows are dependent), and for the optimal attacker's target
+//! also over its attacked windows, where it should be tight. `worst_case_exact` uses the first
+//! L attacked windows of each replicate (L fixed in advance, see `Attacked`), which are exactly
+//! i.i.d. Bernoulli(V_m): the certified two-sided exact test of [`super::two_sided`] (and the
+//! exact binomial test for `lemma2_tight` on the same windows), in the report's Holm family.
 //! Which apply is decided by the attack's [`AttackClass`]: Lemma 2's family for the
 //! communication-aware attack, Proposition 1's for attacks independent of the attempts, both for
 //! attackers that know the attempt times (negative controls outside the model).
+use super::two_sided::two_sided;
 use super::verdict::Check;
 use super::{stratum_label, AgentData, CheckConfig, Replicate, STRATA};
-use crate::attack::AttackClass;
+use crate::attack::{AttackClass, AttackSpec};
+use crate::bounds::lemma2_tight_bound;
 use crate::bounds::prop3::{tail, TailKind};
+use crate::bounds::worst_case::WorstCase;
 use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
 use crate::protocol::ProtocolKind;
 use crate::scenario::Scenario;
@@ -42,6 +54,11 @@ pub enum FrequencyClaim {
     Prop1Improved,
     /// P[Bin(N, p_det⁺) ≥ M].
     Prop1ImprovedTail,
+    /// The tight bound c^γ/γ! of one window (proofs/worst-case.md), one-sided.
+    Lemma2Tight,
+    /// The optimal attacker's attacked windows succeed with probability exactly V_m
+    /// (`bounds::worst_case`), two-sided.
+    WorstCaseExact,
 }
 
 impl FrequencyClaim {
@@ -56,6 +73,8 @@ impl FrequencyClaim {
             Self::Prop1 => "prop1",
             Self::Prop1Improved => "prop1_improved",
             Self::Prop1ImprovedTail => "prop1_improved_tail",
+            Self::Lemma2Tight => "lemma2_tight",
+            Self::WorstCaseExact => "worst_case_exact",
         }
     }
 }
@@ -97,13 +116,12 @@ pub(super) fn checks(
     // attempts (proofs/prop1-improved.md); then the exact binomial test is valid, except in
     // sequential mode, where only the e-processes are valid at every look.
     let windows_independent = class == AttackClass::AttemptIndependent && !cfg.until_decided;
-    let Some(bound) = scenario.attack().bound().filter(|_| randomized) else {
-        return checks;
-    };
-    if !bound.within_assumption1() {
-        return checks;
-    }
-    for i in 0..n {
+    // The paper's claims need Assumption 1 (a bound within it) and the randomized protocol.
+    let claimed = scenario
+        .attack()
+        .bound()
+        .filter(|b| randomized && b.within_assumption1());
+    for (i, bound) in (0..n).filter_map(|i| claimed.map(|b| (i, b))) {
         let w = Window::new(bound, &scenario.deltas()[i]);
         let ordered = |pick: &dyn Fn(&AgentData) -> &Bits| -> EProcess {
             let mut e = EProcess::new();
@@ -206,6 +224,17 @@ pub(super) fn checks(
                 );
             }
         }
+        if aware_like && class == AttackClass::CommunicationAware {
+            push(
+                FrequencyClaim::Lemma2Tight,
+                None,
+                lemma2_tight_bound(&w),
+                &all,
+                false,
+                "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ c^γ/γ!, c = (γ+1)q (proofs/lemma2-tight.md), all windows"
+                    .into(),
+            );
+        }
         if deterministic_like {
             let pp = prop1_improved(bound, &w);
             push(
@@ -234,6 +263,92 @@ pub(super) fn checks(
                     format!("{event} ≥ P[Bin(N, p_det⁺) ≥ M]"),
                 );
             }
+        }
+    }
+    if let (
+        AttackSpec::Optimal {
+            bound,
+            target,
+            table,
+        },
+        true,
+    ) = (scenario.attack(), randomized)
+    {
+        let i = *target;
+        let w = Window::new(bound, &scenario.deltas()[i]);
+        let first = reps
+            .iter()
+            .map(|r| r.attacked.first)
+            .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let all = reps
+            .iter()
+            .map(|r| r.attacked.all)
+            .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+        let short: u64 = reps.iter().map(|r| r.attacked.short).sum();
+        let stratum = Some("attacked windows".to_string());
+        let shortfall = if short > 0 {
+            format!("; {short} replicates had fewer attacked windows than guaranteed")
+        } else {
+            String::new()
+        };
+        {
+            // The first L attacked windows are i.i.d.: the exact binomial test is valid (not in
+            // sequential mode, where only e-processes are valid at every look).
+            let c = Check::frequency(
+                name,
+                FrequencyClaim::Lemma2Tight.as_str(),
+                Some(i + 1),
+                stratum.clone(),
+                lemma2_tight_bound(&w),
+                first,
+                format!(
+                    "P[φ̂ₖ = 1 | ℋ_{{k−1}}] ≥ c^γ/γ! on the windows the optimal attacker played \
+                     (first {} per replicate){shortfall}",
+                    table.guaranteed_attacks(
+                        reps.first().map_or(0, |r| r.agents[i].phi.len() as u64)
+                    )
+                ),
+            );
+            checks.push(if cfg.until_decided {
+                c
+            } else {
+                c.exact_binomial()
+            });
+        }
+        match WorstCase::solve(bound, &w, table.cells()) {
+            Ok(wc) => {
+                let v = wc.success();
+                let test = two_sided(&v, first.0, first.1);
+                let mut c = Check::frequency(
+                    name,
+                    FrequencyClaim::WorstCaseExact.as_str(),
+                    Some(i + 1),
+                    stratum,
+                    wc.success_certified(),
+                    first,
+                    format!(
+                        "P[φ̂ₖ = 1 | attacked] = V_{} = {} exactly (two-sided: p = 2·min tail, \
+                         shown: the smaller tail); all attacked windows: {}/{}{shortfall}",
+                        table.cells(),
+                        crate::exact::rational_string(&v),
+                        all.0,
+                        all.1
+                    ),
+                );
+                if first.1 > 0 {
+                    c = c.exact_two_sided(test.hi_up(), test.smaller().clone());
+                }
+                checks.push(c);
+            }
+            Err(e) => checks.push(Check::frequency(
+                name,
+                FrequencyClaim::WorstCaseExact.as_str(),
+                Some(i + 1),
+                stratum,
+                Certified::exact(num_rational::BigRational::from_integer(0.into())),
+                (0, 0),
+                format!("V_m not computable: {e}"),
+            )),
         }
     }
     checks

@@ -10,7 +10,10 @@
 //! - per run, whether Σ_{k<N} φ̂ₖ ≥ M (Proposition 3 and the binomial tail): one trial per run;
 //! - consensus times and the fraction of runs reaching D_ε by the horizon;
 //! - every monitor violation, replayed in exact arithmetic before it is believed, and the
-//!   independent Assumption 1 sweep of [`assumption1`] over the recorded attack intervals.
+//!   independent Assumption 1 sweep of [`assumption1`] over the recorded attack intervals;
+//! - for the `optimal` attacker, the target's windows it attacked (reported by the attacker,
+//!   [`crate::attack::Attack::attacked_windows`]), of which the first L per replicate — L fixed
+//!   in advance — are exactly i.i.d. Bernoulli(V_m) (`worst_case_exact`, `lemma2_tight`).
 //!
 //! Which test decides a row ([`TestKind`]): the exact binomial test only where the trials are
 //! independent — one trial per run (Proposition 3's prefix events), and windows against an
@@ -26,10 +29,13 @@ pub mod assumption1;
 mod frequency;
 mod pathwise;
 pub mod report;
+pub mod two_sided;
 pub mod verdict;
 
 pub use frequency::FrequencyClaim;
 
+use crate::attack::{Attack, AttackSpec};
+use crate::output::{NoProgress, Progress};
 use crate::protocol::ProtocolKind;
 use crate::scenario::run_against;
 use crate::scenario::Scenario;
@@ -48,6 +54,7 @@ pub const DEFAULT_SUITE: &[&str] = &[
     "paper-aware",
     "nonvacuous",
     "nonvacuous-aware",
+    "worst-case",
 ];
 
 /// Number of budget strata (eighths of κ). Eighths rather than quarters so that the region where
@@ -72,10 +79,9 @@ pub struct CheckConfig {
     pub windows: Option<(u64, u64)>,
     /// Threads (`None`: all cores).
     pub threads: Option<usize>,
-    /// Stop as soon as every check is decided (UPPAAL-style sequential testing).
+    /// Stop as soon as every check is decided (sequential testing with anytime-valid
+    /// e-processes).
     pub until_decided: bool,
-    /// Show a progress bar on stderr when it is a terminal.
-    pub progress: bool,
 }
 
 impl Default for CheckConfig {
@@ -87,7 +93,6 @@ impl Default for CheckConfig {
             windows: None,
             threads: None,
             until_decided: false,
-            progress: true,
         }
     }
 }
@@ -124,6 +129,26 @@ pub(crate) struct Replicate {
     pub(crate) total_successes: u64,
     pub(crate) violations: [u64; 6],
     pub(crate) a1: A1Run,
+    /// The optimal attacker's target: its attacked windows.
+    pub(crate) attacked: Attacked,
+}
+
+/// The target's windows that the `optimal` attacker played its policy on, in one replicate.
+///
+/// `first` counts φ̂ = 1 over the first L attacked complete windows, where L =
+/// `JamTable::guaranteed_attacks(W)` is fixed in advance by the W complete windows of the
+/// horizon (attacked windows are at most `max_attack_spacing` apart, window 0 is attacked): the
+/// j-th attacked window succeeds with probability V_m given everything before its start, so
+/// these L outcomes are exactly i.i.d. Bernoulli(V_m) — unlike all attacked windows up to the
+/// horizon, whose number depends on the outcomes through the bucket.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Attacked {
+    /// (φ̂ = 1, windows) over the first L attacked windows.
+    pub(crate) first: (u64, u64),
+    /// (φ̂ = 1, windows) over every attacked complete window.
+    pub(crate) all: (u64, u64),
+    /// Replicates with fewer than L attacked windows (never, by the spacing argument).
+    pub(crate) short: u64,
 }
 
 fn stratum_of(budget: f64, kappa: f64) -> usize {
@@ -204,6 +229,24 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
             a.prefix_hits = (bits.len() >= prefix_len).then_some(hits);
         }
     }
+    let mut attacked = Attacked::default();
+    if let (AttackSpec::Optimal { target, table, .. }, Some(w)) = (scenario.attack(), &out.windows)
+    {
+        let bits = &w.phi_hat[*target];
+        let complete = bits.len() as u64;
+        let l = table.guaranteed_attacks(complete);
+        let done: Vec<u64> = attack
+            .attacked_windows()
+            .iter()
+            .copied()
+            .filter(|&k| k < complete)
+            .collect();
+        let hits = |ks: &[u64]| ks.iter().filter(|&&k| bits.get(k as usize)).count() as u64;
+        let first = &done[..done.len().min(l as usize)];
+        attacked.first = (hits(first), first.len() as u64);
+        attacked.all = (hits(&done), done.len() as u64);
+        attacked.short = u64::from((first.len() as u64) < l);
+    }
     let mut violations = [0u64; 6];
     for (j, c) in Claim::ALL.iter().enumerate() {
         violations[j] = out.record.count(*c);
@@ -214,6 +257,7 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
         total_successes: out.successes.iter().sum(),
         violations,
         a1,
+        attacked,
     }
 }
 
@@ -223,15 +267,13 @@ fn run_batch(
     base: u64,
     range: std::ops::Range<u64>,
     prefix_len: usize,
-    bar: Option<&indicatif::ProgressBar>,
+    progress: &dyn Progress,
 ) -> Vec<Replicate> {
     range
         .into_par_iter()
         .map(|r| {
             let rep = run_replicate(scenario, base.wrapping_add(r), prefix_len);
-            if let Some(b) = bar {
-                b.inc(1);
-            }
+            progress.tick();
             rep
         })
         .collect()
@@ -239,7 +281,11 @@ fn run_batch(
 
 /// Simulate `scenario` and build its rows, undecided: the statistical verdicts are decided
 /// once for the whole family of a report ([`verdict::decide_family`]).
-fn collect_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
+fn collect_scenario(
+    scenario: &Scenario,
+    cfg: &CheckConfig,
+    progress: &dyn Progress,
+) -> ScenarioReport {
     let base = cfg.seed.unwrap_or(scenario.seed());
     // Windows per replicate that every run completes (the horizon fixes them).
     let horizon = crate::scenario::approx(scenario.horizon());
@@ -269,11 +315,7 @@ fn collect_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
     // The scenario that is simulated: the same, run to the longer horizon when asked.
     let extended = horizon_override.and_then(|h| scenario.with_horizon(h).ok());
     let simulated = extended.as_ref().unwrap_or(scenario);
-    let bar = (cfg.progress && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
-        let b = indicatif::ProgressBar::new(cfg.replicates);
-        b.set_message(scenario.name().to_string());
-        b
-    });
+    progress.begin(scenario.name(), cfg.replicates);
     // Sequential mode looks at the data after R = 50, 100, 200, … replicates. Every row is then
     // tested by its betting e-process (anytime-valid by Ville's inequality), so stopping at
     // the first look that decides everything needs no split of α.
@@ -286,13 +328,7 @@ fn collect_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
         } else {
             cfg.replicates
         };
-        reps.extend(run_batch(
-            simulated,
-            base,
-            done..next,
-            prefix_len,
-            bar.as_ref(),
-        ));
+        reps.extend(run_batch(simulated, base, done..next, prefix_len, progress));
         report = evaluate(scenario, cfg, base, &reps, (n_windows, m_successes));
         if !cfg.until_decided || reps.len() as u64 >= cfg.replicates {
             break;
@@ -313,15 +349,22 @@ fn collect_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
             break;
         }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    progress.end();
     report
 }
 
 /// Check one scenario: its rows are one family at `cfg.alpha`.
 pub fn check_scenario(scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
-    let mut report = collect_scenario(scenario, cfg);
+    check_scenario_with(scenario, cfg, &NoProgress)
+}
+
+/// [`check_scenario`], reporting each finished replicate to `progress`.
+pub fn check_scenario_with(
+    scenario: &Scenario,
+    cfg: &CheckConfig,
+    progress: &dyn Progress,
+) -> ScenarioReport {
+    let mut report = collect_scenario(scenario, cfg, progress);
     report.family_size = decide_family(report.checks.iter_mut(), cfg.alpha);
     report
 }
@@ -361,10 +404,9 @@ fn evaluate(
     )
 }
 
-/// Check every scenario of a suite with a dedicated thread pool. The scenarios run in
-/// parallel (the report does not depend on the number of threads), and every statistical row
-/// of every scenario is one family at `cfg.alpha`: the exit status and the "nothing refuted"
-/// line cover all of them.
+/// Check every scenario of a suite with a dedicated thread pool. Every statistical row of every
+/// scenario is one family at `cfg.alpha`: the exit status and the "nothing refuted" line cover
+/// all of them. The report does not depend on the number of threads.
 ///
 /// # Errors
 /// When the thread pool cannot be built.
@@ -372,19 +414,28 @@ pub fn check_suite(
     scenarios: &[Scenario],
     cfg: &CheckConfig,
 ) -> Result<CheckReport, rayon::ThreadPoolBuildError> {
+    check_suite_with(scenarios, cfg, &NoProgress)
+}
+
+/// [`check_suite`], reporting progress (one sweep per scenario) to `progress`. The scenarios run
+/// one after the other (each sweep's replicates in parallel) so that the sweeps do not overlap.
+///
+/// # Errors
+/// The thread pool could not be built.
+pub fn check_suite_with(
+    scenarios: &[Scenario],
+    cfg: &CheckConfig,
+    progress: &dyn Progress,
+) -> Result<CheckReport, rayon::ThreadPoolBuildError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = cfg.threads {
         builder = builder.num_threads(t);
     }
     let pool = builder.build()?;
-    let one_bar = CheckConfig {
-        progress: cfg.progress && scenarios.len() == 1,
-        ..cfg.clone()
-    };
     let mut reports: Vec<ScenarioReport> = pool.install(|| {
         scenarios
-            .par_iter()
-            .map(|s| collect_scenario(s, &one_bar))
+            .iter()
+            .map(|s| collect_scenario(s, cfg, progress))
             .collect()
     });
     let m = decide_family(

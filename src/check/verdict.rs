@@ -95,6 +95,9 @@ pub enum TestKind {
     /// Certified exact binomial test: independent trials (one per run, or attack-independent
     /// windows: proofs/prop1-improved.md).
     ExactBinomial,
+    /// Certified two-sided exact binomial test of a claimed value (i.i.d. trials:
+    /// `worst_case_exact`, check::two_sided).
+    ExactTwoSided,
     /// Betting test supermartingale over the ordered windows (stats::betting).
     Betting,
     /// The same, stopped at the end: only the totals were available.
@@ -112,6 +115,7 @@ impl TestKind {
     pub fn as_str(self) -> &'static str {
         match self {
             Self::ExactBinomial => "exact_binomial",
+            Self::ExactTwoSided => "exact_two_sided",
             Self::Betting => "betting",
             Self::BettingFinal => "betting_final",
             Self::ExactProbability => "exact_probability",
@@ -276,6 +280,16 @@ impl Check {
         self
     }
 
+    /// Test a claimed *value* with the two-sided exact test (i.i.d. trials only): `p_upper` is
+    /// an f64 certainly ≥ the two-sided p-value, `shown` the smaller tail.
+    pub fn exact_two_sided(mut self, p_upper: f64, shown: PValue) -> Self {
+        self.test = TestKind::ExactTwoSided;
+        self.eprocess = None;
+        self.pvalue = Some(shown);
+        self.p_upper = Some(p_upper);
+        self
+    }
+
     /// The `certified` hook: an exact (certified) probability of the row's event for the
     /// scenario's attacker. The verdict then compares it with the bound directly: `certified`
     /// when it is certainly ≥ the bound, `refuted` when certainly below, and the statistical
@@ -373,6 +387,7 @@ impl Check {
             return false;
         }
         self.p_upper = Some(match self.test {
+            TestKind::ExactTwoSided => self.p_upper.unwrap_or(1.0),
             TestKind::ExactBinomial => self.pvalue.as_ref().map(PValue::hi_up).unwrap_or(1.0),
             _ => match &self.eprocess {
                 Some(e) if self.trials > 0 => {
@@ -409,12 +424,23 @@ impl Check {
             TestKind::ExactBinomial => {
                 lower_tail_pvalue(&bound, 0, self.trials).certainly_at_most(alpha)
             }
+            // Two-sided: 0 hits refute when 2·P[Bin(n, v) = 0] ≤ α (or n hits by symmetry).
+            TestKind::ExactTwoSided => {
+                let one_sided = alpha / 2.0;
+                lower_tail_pvalue(&bound, 0, self.trials).certainly_at_most(one_sided)
+                    || bound.exact_value().is_some_and(|v| {
+                        let flip =
+                            Certified::exact(num_rational::BigRational::from_integer(1.into()) - v);
+                        lower_tail_pvalue(&flip, 0, self.trials).certainly_at_most(one_sided)
+                    })
+            }
             _ => EProcess::refutable(&bound, self.trials, alpha),
         };
         if !refutable {
             self.verdict = Verdict::Vacuous;
             self.trials_needed = match self.test {
                 TestKind::ExactBinomial => trials_to_refute(&bound, alpha),
+                TestKind::ExactTwoSided => trials_to_refute(&bound, alpha / 2.0),
                 _ => betting_windows_needed(&bound, alpha),
             };
             self.note = format!(
@@ -430,6 +456,8 @@ impl Check {
         }
         self.power = match self.test {
             TestKind::ExactBinomial => binomial_power(b, self.trials, strict),
+            // Shortfalls below the value, by the lower tail at half the level.
+            TestKind::ExactTwoSided => binomial_power(b, self.trials, strict / 2.0),
             _ => betting_power(b, self.trials, strict),
         };
         if rejected {
@@ -456,7 +484,7 @@ impl Check {
 
     fn shown_interval(&self, level: f64) -> ShownInterval {
         match (&self.test, &self.eprocess) {
-            (TestKind::ExactBinomial, _) | (_, None) => {
+            (TestKind::ExactBinomial | TestKind::ExactTwoSided, _) | (_, None) => {
                 let ci = clopper_pearson(self.successes, self.trials, (2.0 * level).min(0.999));
                 ShownInterval {
                     lo: ci.lo,

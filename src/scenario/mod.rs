@@ -14,10 +14,14 @@
 //! hold_divisor = "1.01"        # Tⁱ = Δⁱ/1.01; or hold = one value / one per agent
 //! epsilon = "0.02"
 //! [attack]
-//! kind = "periodic"            # none | schedule | periodic | random | aware | clairvoyant | pinpoint
+//! kind = "periodic"            # none | schedule | periodic | random | aware | optimal
+//!                              # | clairvoyant | pinpoint
 //! rho = "0.8"
 //! sigma = "100000"
 //! kappa = "0.2"
+//! # aware:   targets = [1, 3]   (optional, 1-based; default all agents = eq:wiser-h-tau-1)
+//! # optimal: target = 1, cells = 64   (the solved window worst case against agent 1,
+//! #          bounds::worst_case; only the target's Δ is used)
 //! [run]
 //! horizon = "30"
 //! seed = 1
@@ -33,11 +37,13 @@
 //! the reader runs), the reader of the TOML form (`toml`, `attack`), and the entry points that
 //! run one replicate of a scenario ([`run`], [`run_f64`], [`run_exact`]).
 mod attack;
+pub mod precision;
 mod report;
 mod run;
 mod toml;
 
-pub use run::{run, run_against, run_exact, run_f64};
+pub use attack::{optimal_attack, DEFAULT_CELLS};
+pub use run::{run, run_against, run_exact, run_f64, run_keeping_attack};
 
 use crate::attack::schedule::ScheduleError;
 use crate::attack::AttackSpec;
@@ -73,6 +79,7 @@ pub const PRESETS: &[(&str, &str)] = &[
         "aware-gamma2",
         include_str!("../../presets/aware-gamma2.toml"),
     ),
+    ("worst-case", include_str!("../../presets/worst-case.toml")),
 ];
 
 /// The names of the embedded presets, in table order (the CLI's `--preset` values).
@@ -154,25 +161,13 @@ pub enum ScenarioError {
 /// common Δ for the aware attack, …): a `Scenario` that exists is one the reader would accept.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
-    name: String,
-    graph: Graph,
-    edges: Vec<(usize, usize)>,
-    x0: Vec<BigRational>,
-    protocol: ProtocolKind,
-    deltas: Vec<BigRational>,
-    holds: Vec<BigRational>,
-    epsilon: BigRational,
-    attack: AttackSpec,
-    horizon: BigRational,
-    seed: u64,
-    /// The label of the schedule's intervals in messages (`attack.intervals` or the CSV file).
-    schedule_source: String,
+    parts: Parts,
     allow_outside: bool,
     outside: Vec<String>,
 }
 
 /// The parts of a scenario before validation (what the reader produces).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 struct Parts {
     name: String,
     graph: Graph,
@@ -213,8 +208,8 @@ impl Scenario {
             message: e.to_string(),
         })?;
         let mut s = Self::parse(&text, path.parent(), allow_outside)?;
-        if s.name.is_empty() {
-            s.name = path.display().to_string();
+        if s.parts.name.is_empty() {
+            s.parts.name = path.display().to_string();
         }
         Ok(s)
     }
@@ -229,7 +224,7 @@ impl Scenario {
             .find(|(n, _)| *n == name)
             .ok_or_else(|| ScenarioError::UnknownPreset(name.to_string()))?;
         let mut s = Self::parse(text, None, allow_outside)?;
-        s.name = name.to_string();
+        s.parts.name = name.to_string();
         Ok(s)
     }
 
@@ -288,42 +283,14 @@ impl Scenario {
             });
         }
         Ok(Self {
-            name: p.name,
-            graph: p.graph,
-            edges: p.edges,
-            x0: p.x0,
-            protocol: p.protocol,
-            deltas: p.deltas,
-            holds: p.holds,
-            epsilon: p.epsilon,
-            attack: p.attack,
-            horizon: p.horizon,
-            seed: p.seed,
-            schedule_source: p.schedule_source,
+            parts: p,
             allow_outside,
             outside: c.outside,
         })
     }
 
-    fn parts(&self) -> Parts {
-        Parts {
-            name: self.name.clone(),
-            graph: self.graph.clone(),
-            edges: self.edges.clone(),
-            x0: self.x0.clone(),
-            protocol: self.protocol,
-            deltas: self.deltas.clone(),
-            holds: self.holds.clone(),
-            epsilon: self.epsilon.clone(),
-            attack: self.attack.clone(),
-            horizon: self.horizon.clone(),
-            seed: self.seed,
-            schedule_source: self.schedule_source.clone(),
-        }
-    }
-
     fn rebuilt(&self, edit: impl FnOnce(&mut Parts)) -> Result<Self, ScenarioError> {
-        let mut p = self.parts();
+        let mut p = self.parts.clone();
         edit(&mut p);
         Self::validate(p, self.allow_outside)
     }
@@ -380,7 +347,7 @@ impl Scenario {
 
     /// The same scenario under another name (for reports).
     pub fn with_name(mut self, name: impl Into<String>) -> Self {
-        self.name = name.into();
+        self.parts.name = name.into();
         self
     }
 
@@ -396,75 +363,76 @@ impl Scenario {
 
     /// A name (the preset's name, or the file's `name` key).
     pub fn name(&self) -> &str {
-        &self.name
+        &self.parts.name
     }
 
     /// The topology.
     pub fn graph(&self) -> &Graph {
-        &self.graph
+        &self.parts.graph
     }
 
     /// The edges as written (1-based).
     pub fn edges(&self) -> &[(usize, usize)] {
-        &self.edges
+        &self.parts.edges
     }
 
     /// x(0).
     pub fn x0(&self) -> &[BigRational] {
-        &self.x0
+        &self.parts.x0
     }
 
     /// The protocol.
     pub fn protocol(&self) -> ProtocolKind {
-        self.protocol
+        self.parts.protocol
     }
 
     /// Δⁱ, one per agent (the retry intervals Δ* for the self-triggered protocol).
     pub fn deltas(&self) -> &[BigRational] {
-        &self.deltas
+        &self.parts.deltas
     }
 
     /// Tⁱ, one per agent.
     pub fn holds(&self) -> &[BigRational] {
-        &self.holds
+        &self.parts.holds
     }
 
     /// ε.
     pub fn epsilon(&self) -> &BigRational {
-        &self.epsilon
+        &self.parts.epsilon
     }
 
     /// The attacker.
     pub fn attack(&self) -> &AttackSpec {
-        &self.attack
+        &self.parts.attack
     }
 
     /// The horizon of a run.
     pub fn horizon(&self) -> &BigRational {
-        &self.horizon
+        &self.parts.horizon
     }
 
     /// The default seed.
     pub fn seed(&self) -> u64 {
-        self.seed
+        self.parts.seed
     }
 
     /// n.
     pub fn n(&self) -> usize {
-        self.graph.n()
+        self.parts.graph.n()
     }
 
     /// The common Δ when all agents share it.
     pub fn common_delta(&self) -> Option<&BigRational> {
-        let d = &self.deltas[0];
-        self.deltas.iter().all(|x| x == d).then_some(d)
+        let d = &self.parts.deltas[0];
+        self.parts.deltas.iter().all(|x| x == d).then_some(d)
     }
 
     /// γⁱ (eq:gamma-def, from [`Window`]); 1 when the attack has no (κ, ρ) with ρ ∈ (0, 1).
     pub fn gammas(&self) -> Vec<u64> {
-        self.deltas
+        self.parts
+            .deltas
             .iter()
-            .map(|d| match self.attack.bound() {
+            .map(|d| match self.parts.attack.bound() {
                 Some(b) if b.within_assumption1() => {
                     Window::new(b, d).gamma_u64().unwrap_or(u64::MAX)
                 }
@@ -541,11 +509,11 @@ seed = 3
     #[test]
     fn reads_numbers_exactly() {
         let s = Scenario::parse(BASE, None, false).unwrap();
-        assert_eq!(s.x0[0], BigRational::new(1.into(), 2.into()));
-        assert_eq!(s.x0[2], BigRational::new((-1).into(), 2.into()));
-        assert_eq!(s.epsilon, BigRational::new(1.into(), 50.into()));
-        assert_eq!(s.holds[0], BigRational::new(1.into(), 1010.into()));
-        assert_eq!(s.seed, 3);
+        assert_eq!(s.x0()[0], BigRational::new(1.into(), 2.into()));
+        assert_eq!(s.x0()[2], BigRational::new((-1).into(), 2.into()));
+        assert_eq!(*s.epsilon(), BigRational::new(1.into(), 50.into()));
+        assert_eq!(s.holds()[0], BigRational::new(1.into(), 1010.into()));
+        assert_eq!(s.seed(), 3);
         assert!(!s.outside_hypotheses());
     }
 
@@ -586,6 +554,50 @@ seed = 3
         );
         let s = Scenario::parse(&text, None, true).unwrap();
         assert!(s.outside_hypotheses());
+    }
+
+    #[test]
+    fn errors_return_their_source() {
+        use std::error::Error;
+        let text = BASE.replace("hold_divisor = \"1.01\"", "hold = \"0.0015\"");
+        let e = Scenario::parse(&text, None, false).unwrap_err();
+        let src = e.source().expect("the ParamError behind it");
+        assert!(src.to_string().starts_with("T[1] = 3/2000"), "{src}");
+        let e = Scenario::parse(
+            &BASE.replace("epsilon = 0.02", "epsilon = \"x\""),
+            None,
+            false,
+        )
+        .unwrap_err();
+        let param = e.source().expect("ParamError");
+        assert!(
+            param.source().is_some(),
+            "the number's parse error: {param}"
+        );
+    }
+
+    #[test]
+    fn float_resolution_guard_fires_on_extreme_periodic_attacks() {
+        use crate::attack::AttackSpec;
+        use crate::params::DurationBound;
+        let r = |p: i64, q: i64| BigRational::new(p.into(), q.into());
+        let s = Scenario::preset("nonvacuous", false).unwrap();
+        assert_eq!(s.float_unresolved(), None);
+        for p in PRESETS {
+            let s = Scenario::preset(p.0, false).unwrap();
+            assert_eq!(s.float_unresolved(), None, "{}", p.0);
+        }
+        // σ = 10^15 with H = 30: H·σ·2^-40 ≈ 2.7·10^4 ≫ min(ρ, 1 − ρ); σ = 10^5 is fine.
+        let bound = DurationBound::new(r(1, 1), r(1, 2)).unwrap();
+        for (sigma, resolved) in [(1_000_000_000_000_000i64, false), (100_000, true)] {
+            let s = s
+                .with_attack(AttackSpec::Periodic {
+                    bound: bound.clone(),
+                    sigma: r(sigma, 1),
+                })
+                .unwrap();
+            assert_eq!(s.float_unresolved().is_none(), resolved, "σ = {sigma}");
+        }
     }
 
     #[test]
