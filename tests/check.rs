@@ -396,3 +396,48 @@ fn wrong_proof_step_eq_last_prob_is_caught() {
         6 * zero.len()
     );
 }
+
+/// Regression (issue "No false verdicts" #1): `nonvacuous` with a periodic attack of σ = 10¹⁵
+/// (κ = 0.1 ≥ ρ(1 − ρ)/σ, inside every hypothesis) was refuted on `prop1` because f64 cannot
+/// resolve the phase tσ; the exact engine reaches consensus. The guard
+/// (`Scenario::float_unresolved`) makes such rows inconclusive: no refutation, exit 0. The
+/// same scenario at σ = 10⁵ (resolved) is still tested.
+#[test]
+fn no_refutation_from_float_error_at_sigma_1e15_and_1e14() {
+    use jamcheck::attack::AttackSpec;
+    use num_rational::BigRational;
+    let base = Scenario::preset("nonvacuous", false).unwrap();
+    let bound = base.attack().bound().unwrap().clone();
+    for (sigma, resolved) in [
+        (1_000_000_000_000_000i64, false),
+        (100_000_000_000_000, false),
+        (100_000, true),
+    ] {
+        let s = base
+            .with_attack(AttackSpec::Periodic {
+                bound: bound.clone(),
+                sigma: BigRational::from_integer(sigma.into()),
+            })
+            .unwrap();
+        assert_eq!(s.float_unresolved().is_none(), resolved, "σ = {sigma}");
+        let r = check_scenario(&s, &cfg(20));
+        let freq: Vec<_> = r.checks.iter().filter(|c| c.bound().is_some()).collect();
+        assert!(!freq.is_empty(), "σ = {sigma}: frequency rows exist");
+        assert!(
+            r.checks.iter().all(|c| c.verdict != Verdict::Refuted),
+            "σ = {sigma}: nothing refuted"
+        );
+        if resolved {
+            assert!(
+                freq.iter().any(|c| c.verdict == Verdict::Consistent),
+                "σ = {sigma}"
+            );
+        } else {
+            assert!(
+                freq.iter().all(|c| c.verdict == Verdict::Inconclusive
+                    && c.note.contains("f64 cannot be trusted")),
+                "σ = {sigma}"
+            );
+        }
+    }
+}

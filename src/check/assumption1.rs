@@ -93,6 +93,24 @@ fn sweep<S: Scalar>(m: &[(S, S)], kappa: &S, rho: &S) -> Excess<S> {
     best
 }
 
+/// The blocked attempts a recording of `intervals` can speak for: all of them, or, when the
+/// recording stopped at `cap` intervals, those up to the end of the last recorded one (later
+/// attempts may lie in intervals that were not recorded: flagging them would be a false
+/// refutation from a capacity limit, not from the attack).
+pub fn covered_prefix<'a, S: Scalar>(
+    blocked: &'a [S],
+    intervals: &[(S, S)],
+    cap: usize,
+) -> &'a [S] {
+    match intervals.last() {
+        Some((_, end)) if intervals.len() >= cap => {
+            let k = blocked.partition_point(|t| t <= end);
+            &blocked[..k]
+        }
+        _ => blocked,
+    }
+}
+
 /// Blocked attempt times (nondecreasing) that lie in no recorded interval.
 pub fn uncovered_blocked<S: Scalar>(blocked: &[S], intervals: &[(S, S)], tol: &S) -> Vec<S> {
     uncovered_in(blocked, &merged(intervals), tol)
@@ -257,5 +275,20 @@ mod tests {
             uncovered_blocked(&[0.5, 2.5, 3.0, 4.0], &iv, &0.0),
             [0.5, 2.5, 4.0]
         );
+    }
+
+    #[test]
+    fn a_truncated_recording_speaks_only_for_its_prefix() {
+        let iv = [(1.0, 2.0), (3.0, 4.0)];
+        let blocked = [1.5, 3.5, 5.0];
+        // Complete recording: the attempt at 5 is uncovered (a real violation).
+        assert_eq!(covered_prefix(&blocked, &iv, 10), &blocked[..]);
+        assert_eq!(
+            uncovered_blocked(covered_prefix(&blocked, &iv, 10), &iv, &0.0),
+            vec![5.0]
+        );
+        // Stopped at cap = 2 intervals: nothing is known after t = 4.
+        assert_eq!(covered_prefix(&blocked, &iv, 2), &blocked[..2]);
+        assert!(uncovered_blocked(covered_prefix(&blocked, &iv, 2), &iv, &0.0).is_empty());
     }
 }

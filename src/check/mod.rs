@@ -190,8 +190,8 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
                 crate::scenario::approx(b.rho()),
             );
             let tol = crate::exact::tolerance::BUDGET_ABS * (1.0 + horizon);
-            let (excess, uncovered) =
-                assumption1::monitor(&iv, &attack.blocked, &kappa, &rho, &tol);
+            let blocked = assumption1::covered_prefix(&attack.blocked, &iv, MAX_INTERVALS);
+            let (excess, uncovered) = assumption1::monitor(&iv, blocked, &kappa, &rho, &tol);
             A1Run {
                 excess: excess.value,
                 uncovered: uncovered.len() as u64,
@@ -378,6 +378,13 @@ fn evaluate(
 ) -> ScenarioReport {
     let randomized = scenario.protocol() == ProtocolKind::Randomized;
     let mut checks = frequency::checks(scenario, cfg, reps, (n_windows, m_successes));
+    // No verdict may rest on float error: where f64 cannot resolve the scenario's time scales
+    // (scenario::precision), the frequency rows are inconclusive, never refuted.
+    if let Some(why) = scenario.float_unresolved() {
+        for c in &mut checks {
+            c.unresolved = Some(why.clone());
+        }
+    }
     // Pathwise claims, with exact replays of runs whose float monitors fired.
     // The control-law claims (Lemma 1, Theorem 1's steps) are about the paper's ternary law
     // with holds; the self-triggered baseline only keeps Assumption 1 and the bookkeeping.

@@ -22,7 +22,7 @@
 //!   quantity (an independent re-derivation would need the trace of attempts; not done).
 //! - `lyapunov`, `active_time`: V(x) is recomputed from x, but ∫Σgⁱ is the engine's own
 //!   accumulator, shared by both monitors (not independent of each other).
-use super::assumption1::{monitor, Recording};
+use super::assumption1::{covered_prefix, monitor, Recording};
 use super::verdict::{Check, Counterexample, Kind, TestKind, Verdict};
 use super::{Replicate, MAX_INTERVALS, MAX_REPLAYS};
 use crate::scenario::{run_against, run_exact, Scenario};
@@ -150,7 +150,8 @@ pub(super) fn assumption1_independent(scenario: &Scenario, base: u64, reps: &[Re
             let _ = run_against(scenario, seed, &mut attack, &cfg);
             let iv = attack.intervals_until(scenario.horizon(), MAX_INTERVALS);
             let zero = BigRational::from_integer(0.into());
-            let (e, uncovered) = monitor(&iv, &attack.blocked, bound.kappa(), bound.rho(), &zero);
+            let blocked = covered_prefix(&attack.blocked, &iv, MAX_INTERVALS);
+            let (e, uncovered) = monitor(&iv, blocked, bound.kappa(), bound.rho(), &zero);
             replayed += 1;
             let positive = e.value > zero;
             if positive || !uncovered.is_empty() {

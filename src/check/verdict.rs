@@ -219,6 +219,10 @@ pub struct Check {
     pub trials_needed: Option<Interval>,
     /// A sentence for the reader.
     pub note: String,
+    /// Why the fast f64 engine cannot be trusted for this row's data (the scenario's time
+    /// scales are below its resolution, `scenario::precision`): the row is then inconclusive
+    /// and outside the family, never refuted on float error.
+    pub unresolved: Option<String>,
 }
 
 impl Check {
@@ -256,6 +260,7 @@ impl Check {
             tightness_log10: None,
             trials_needed: None,
             note: note.into(),
+            unresolved: None,
         }
     }
 
@@ -339,6 +344,7 @@ impl Check {
             tightness_log10: None,
             trials_needed: None,
             note,
+            unresolved: None,
         }
     }
 
@@ -357,6 +363,11 @@ impl Check {
         let Kind::Frequency { bound } = &self.kind else {
             return false;
         };
+        if let Some(why) = &self.unresolved {
+            self.verdict = Verdict::Inconclusive;
+            self.note = format!("f64 cannot be trusted here ({why}); {}", self.note);
+            return false;
+        }
         if let Some(p) = &self.exact {
             let (lo_p, hi_b) = (p.enclosure().lo(), bound.enclosure().hi());
             let (hi_p, lo_b) = (p.enclosure().hi(), bound.enclosure().lo());
