@@ -441,3 +441,34 @@ fn no_refutation_from_float_error_at_sigma_1e15_and_1e14() {
         }
     }
 }
+
+/// Regression (issue "No false verdicts" #2): sequential checking never hides a refutation.
+/// `aware-gamma2` at 800 replicates refutes eq:last-prob (erratum E2) in the budget strata
+/// where its conditional probability is exactly 0; with `--until-decided` and the same
+/// maximum the run must not stop at a look where those rows are merely vacuous (too few
+/// windows yet), and must end refuted too.
+#[test]
+fn until_decided_never_hides_a_refutation() {
+    let s = Scenario::preset("aware-gamma2", false).unwrap();
+    let fixed = check_scenario(&s, &cfg(800));
+    assert!(fixed.any_refuted(), "the fixed-size run refutes E2");
+    let seq = check_scenario(
+        &s,
+        &CheckConfig {
+            until_decided: true,
+            ..cfg(800)
+        },
+    );
+    assert!(
+        seq.any_refuted(),
+        "stopped after {} replicates",
+        seq.replicates
+    );
+    let refuted = |r: &ScenarioReport| {
+        r.checks
+            .iter()
+            .filter(|c| c.claim == "lemma2_last_attempt" && c.verdict == Verdict::Refuted)
+            .count()
+    };
+    assert!(refuted(&seq) > 0);
+}

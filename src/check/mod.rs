@@ -341,7 +341,10 @@ fn collect_scenario(
         let decided = look.checks.iter().all(|c| match (c.bound(), c.verdict) {
             (None, _) => true,
             (Some(_), _) if c.trials == 0 => true,
-            (Some(_), Verdict::Refuted | Verdict::Vacuous | Verdict::Certified) => true,
+            (Some(_), Verdict::Refuted | Verdict::Certified) => true,
+            // Vacuous only because of too few trials so far: more data may refute it, so it
+            // never stops the run (a bound ≤ 0 stays vacuous whatever the data).
+            (Some(b), Verdict::Vacuous) => b.is_nonpositive(),
             (Some(b), Verdict::Consistent) => c.interval.is_some_and(|i| i.lo > b.approx()),
             (Some(_), Verdict::Inconclusive) => false,
         });
