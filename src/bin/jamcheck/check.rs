@@ -32,7 +32,7 @@ Exit status: 0 nothing refuted, 1 something refuted, 2 bad input.";
 #[derive(clap::Args, Debug)]
 #[command(after_help = VERDICTS)]
 pub struct CheckArgs {
-    /// A scenario file (TOML).
+    /// A scenario file (TOML; at most 10^6 agents, numbers of magnitude 1e-300..1e300).
     #[arg(long, conflicts_with = "preset")]
     scenario: Option<PathBuf>,
     /// Without --scenario/--preset the default suite runs.

@@ -18,7 +18,7 @@ use std::process::ExitCode;
 /// Arguments of `jamcheck simulate`.
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
-    /// Scenario file (TOML).
+    /// Scenario file (TOML; at most 10^6 agents, numbers of magnitude 1e-300..1e300).
     #[arg(
         long,
         value_name = "FILE",
