@@ -219,3 +219,53 @@ fn schedule_breaking_assumption1_exits_2_then_reports_assumption1() {
     assert!(viol.iter().any(|x| x["claim"] == "assumption1"), "{viol:?}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Regression (issue "No false verdicts" #1): every run says which arithmetic produced it, and
+/// a scenario whose time scales f64 cannot resolve (σ = 10¹⁵ periodic attack on `nonvacuous`)
+/// is simulated exactly without being asked, reaching consensus as the exact engine does.
+#[test]
+fn simulate_names_its_arithmetic_and_goes_exact_where_f64_cannot_resolve() {
+    let o = jamcheck(&[
+        "simulate",
+        "--preset",
+        "nonvacuous",
+        "--seed",
+        "1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(j["runs"][0]["arithmetic"], "f64");
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("presets/nonvacuous.toml"),
+    )
+    .unwrap()
+    .replace("sigma = \"5\"", "sigma = \"1000000000000000\"");
+    let dir = std::env::temp_dir().join(format!("jamcheck-sigma-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("s15.toml");
+    std::fs::write(&path, text).unwrap();
+    let o = jamcheck(&[
+        "simulate",
+        "--scenario",
+        path.to_str().unwrap(),
+        "--seed",
+        "1",
+        "--horizon",
+        "20",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("running in exact arithmetic"),
+        "{}",
+        stderr(&o)
+    );
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(j["runs"][0]["arithmetic"], "exact");
+    assert!(
+        j["runs"][0]["t_consensus"].is_number(),
+        "the exact run reaches D_ε"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

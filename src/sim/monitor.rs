@@ -304,3 +304,45 @@ impl<S: Scalar> Monitors<S> {
         self.record
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_rational::BigRational;
+
+    fn r(p: i64, q: i64) -> BigRational {
+        BigRational::new(p.into(), q.into())
+    }
+
+    /// The `consensus` monitor (eq:finalset) fires on a planted violation — aveⁱ recomputed from
+    /// x outside [−ε, ε] at t_C, or a nonzero input at settle — and stays quiet on the boundary
+    /// |aveⁱ| = ε (exact arithmetic, no tolerance).
+    #[test]
+    fn consensus_monitor_fires_on_a_planted_violation_and_not_on_the_boundary() {
+        let mut m = Monitors::<BigRational>::new(2, 10);
+        let eps = r(1, 50);
+        m.consensus(0, &r(1, 50), &eps, &r(1, 1), "t_C");
+        m.consensus(1, &r(-1, 50), &eps, &r(1, 1), "t_C");
+        assert_eq!(m.clone().into_record().count(Claim::Consensus), 0);
+        m.consensus(1, &r(21, 1000), &eps, &r(2, 1), "t_C");
+        m.settled_with_nonzero_input(&r(3, 1));
+        let rec = m.into_record();
+        assert_eq!(rec.count(Claim::Consensus), 2);
+        assert_eq!(rec.violations()[0].agent, Some(1));
+        assert!(
+            rec.violations()[0].detail.contains("> ε"),
+            "{}",
+            rec.violations()[0].detail
+        );
+    }
+
+    /// The float tolerance keeps a rounding-size excess quiet in f64 but not a real one.
+    #[test]
+    fn consensus_monitor_tolerance_in_f64() {
+        let mut m = Monitors::<f64>::new(1, 10);
+        m.consensus(0, &(0.02 + 1e-12), &0.02, &1.0, "settle");
+        assert_eq!(m.clone().into_record().count(Claim::Consensus), 0);
+        m.consensus(0, &0.021, &0.02, &1.0, "settle");
+        assert_eq!(m.into_record().count(Claim::Consensus), 1);
+    }
+}

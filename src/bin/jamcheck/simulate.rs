@@ -94,7 +94,12 @@ fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
         .join(", ");
     RunReport {
         seed,
-        json: o.to_json(seed, outside),
+        json: {
+            // Which arithmetic produced every number of this run.
+            let mut j = o.to_json(seed, outside);
+            j["arithmetic"] = serde_json::json!(if S::EXACT { "exact" } else { "f64" });
+            j
+        },
         violations: o.record.total(),
         t_c: o.t_consensus.as_ref().map(Scalar::to_f64),
         t_settle: o.t_settle.as_ref().map(Scalar::to_f64),
@@ -228,10 +233,19 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         trace,
         ..RunOptions::default()
     };
+    // No number may rest on float error: where f64 cannot resolve the scenario's time scales up
+    // to its horizon (scenario::precision), every run is made in exact arithmetic.
+    let unresolved = scenario.float_unresolved();
+    if let (Some(why), false) = (&unresolved, args.exact) {
+        eprintln!(
+            "note: f64 cannot be trusted for this scenario ({why}); running in exact arithmetic"
+        );
+    }
+    let exact = args.exact || unresolved.is_some();
     let one = |k: u64| -> (RunReport, Option<String>) {
         let seed = first.wrapping_add(k);
         let want_trace = k == 0 && args.trace.is_some();
-        if args.exact {
+        if exact {
             let o = run_exact(&scenario, seed, &cfg(want_trace));
             (
                 report(seed, &o, outside),
