@@ -472,3 +472,43 @@ fn until_decided_never_hides_a_refutation() {
     };
     assert!(refuted(&seq) > 0);
 }
+
+/// Issue "No false verdicts" #10: the text report ends with a summary (a line per scenario
+/// counting its verdicts, the overall line, the exit status); `--quiet` prints only that.
+#[test]
+fn check_text_ends_with_a_summary_and_quiet_prints_only_it() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
+    let clairvoyant = data.join("clairvoyant.toml");
+    let full = jamcheck(&[
+        "check",
+        "--scenario",
+        clairvoyant.to_str().unwrap(),
+        "--replicates",
+        "5",
+    ]);
+    assert_eq!(full.status.code(), Some(1));
+    let text = String::from_utf8_lossy(&full.stdout).into_owned();
+    let at = text.rfind("summary:").expect("a summary");
+    assert!(
+        text[..at].contains("lemma2"),
+        "the per-claim table comes first"
+    );
+    assert!(text.trim_end().ends_with("exit status 1"), "{text}");
+    let quiet = jamcheck(&[
+        "check",
+        "--scenario",
+        clairvoyant.to_str().unwrap(),
+        "--replicates",
+        "5",
+        "--quiet",
+    ]);
+    assert_eq!(quiet.status.code(), Some(1));
+    let q = String::from_utf8_lossy(&quiet.stdout).into_owned();
+    assert!(q.trim_start().starts_with("summary:"), "{q}");
+    assert!(!q.contains("lemma2_stratified"), "no table with --quiet");
+    let line = q
+        .lines()
+        .find(|l| l.contains(" refuted, "))
+        .expect("scenario line");
+    assert!(!line.contains(" 0 refuted"), "{line}");
+}

@@ -329,6 +329,27 @@ impl CheckReport {
                 ));
             }
         }
+        out.push_str(&self.summary());
+        out
+    }
+
+    /// The closing summary: one line per scenario counting its verdicts, the vocabulary, the
+    /// overall line (seeds, the family, refuted or not) and the exit status (`--quiet` prints
+    /// only this).
+    pub fn summary(&self) -> String {
+        let mut out = String::from("\nsummary:\n");
+        for s in &self.scenarios {
+            let count = |v: Verdict| s.checks.iter().filter(|c| c.verdict == v).count();
+            out.push_str(&format!(
+                "  {:<24} {} refuted, {} certified, {} consistent, {} vacuous, {} inconclusive\n",
+                s.name,
+                count(Verdict::Refuted),
+                count(Verdict::Certified),
+                count(Verdict::Consistent),
+                count(Verdict::Vacuous),
+                count(Verdict::Inconclusive)
+            ));
+        }
         let refuted = self.any_refuted();
         out.push_str(
             "verdicts: certified (exact computation) | refuted (evidence passes α, or an exact \
@@ -350,6 +371,7 @@ impl CheckReport {
                 "no claim refuted"
             }
         ));
+        out.push_str(&format!("exit status {}\n", u8::from(refuted)));
         out
     }
 }

@@ -68,6 +68,10 @@ pub struct CheckArgs {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
+    /// Print only the closing summary (one line per scenario, the overall line, the exit
+    /// status) instead of the per-claim table.
+    #[arg(long, conflicts_with = "json")]
+    quiet: bool,
 }
 
 /// Largest `--replicates` R accepted.
@@ -216,7 +220,11 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&report.to_json())?)?;
     } else {
-        out!("{}", report.to_human())?;
+        if args.quiet {
+            out!("{}", report.summary())?;
+        } else {
+            out!("{}", report.to_human())?;
+        }
     }
     Ok(if report.any_refuted() {
         ExitCode::from(1)
