@@ -11,7 +11,7 @@
 //! sₖ is the paper's max{s ∈ [0, Δ] : |Ā(τ, kΔ)| + s ≤ κ + ρ(kΔ + s − τ), τ ≤ kΔ}: the bucket
 //! drains at rate 1 − ρ while jamming. All slot-k attempt times are known at kΔ (each agent
 //! draws tₖ₊₁ at tₖ), so the engine hands them over as the pending attempts.
-use super::{Attack, AttemptContext, Bucket, BudgetViolation};
+use super::{recorded_until, Attack, AttemptContext, Bucket, BudgetViolation};
 use crate::exact::{tolerance, Scalar};
 
 /// The communication-aware attacker.
@@ -150,11 +150,6 @@ impl<S: Scalar> Attack<S> for Aware<S> {
         self.recording = true;
     }
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
-        self.recorded
-            .iter()
-            .filter(|(a, _)| a <= until)
-            .take(cap)
-            .cloned()
-            .collect()
+        recorded_until(&self.recorded, until, cap)
     }
 }

@@ -3,7 +3,7 @@
 //! b(t) = κ, yet every attempt fails (φ = 0) and consensus is never reached. The paper's
 //! guarantees need the attack to be independent of the attempt times
 //! (Assumption:deterministic_sync) or at most communication-aware (eq:wiser-h-tau-1).
-use super::{Attack, AttemptContext, BudgetViolation};
+use super::{recorded_until, Attack, AttemptContext, BudgetViolation};
 use crate::exact::Scalar;
 
 /// The attacker that jams each attempt instant.
@@ -46,11 +46,6 @@ impl<S: Scalar> Attack<S> for Clairvoyant<S> {
         self.recording = true;
     }
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
-        self.recorded
-            .iter()
-            .filter(|(a, _)| a <= until)
-            .take(cap)
-            .cloned()
-            .collect()
+        recorded_until(&self.recorded, until, cap)
     }
 }

@@ -1,5 +1,5 @@
 //! A cursor over lazily generated attack intervals, shared by `schedule` and `random`.
-use super::{Bucket, BudgetViolation};
+use super::{recorded_until, Bucket, BudgetViolation};
 use crate::exact::{tolerance, Scalar};
 
 /// Produces the next interval [a, end] (a > previous end) given the budget so far.
@@ -102,11 +102,6 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
 
     pub(crate) fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
         // The engine's queries generate every interval that starts before the end of a run.
-        self.recorded
-            .iter()
-            .filter(|(a, _)| a <= until)
-            .take(cap)
-            .cloned()
-            .collect()
+        recorded_until(&self.recorded, until, cap)
     }
 }

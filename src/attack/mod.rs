@@ -49,6 +49,17 @@ use crate::params::DurationBound;
 use num_rational::BigRational;
 use std::sync::Arc;
 
+/// The recorded intervals [a, a + τ] with a ≤ `until`, at most `cap` of them (what
+/// [`Attack::intervals`] returns for every attacker that records as it goes).
+pub fn recorded_until<S: Scalar>(recorded: &[(S, S)], until: &S, cap: usize) -> Vec<(S, S)> {
+    recorded
+        .iter()
+        .filter(|(a, _)| a <= until)
+        .take(cap)
+        .cloned()
+        .collect()
+}
+
 /// What the attacker may see when an attempt is made.
 #[derive(Debug)]
 pub struct AttemptContext<'a, S> {

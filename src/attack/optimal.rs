@@ -36,7 +36,7 @@
 //! "attempt < cell start", so f64 and exact runs decide alike (up to an attempt within rounding
 //! of a cell boundary). In exact arithmetic the real-time bucket is compared with K·u… at every
 //! cell boundary ([`Optimal::level_mismatches`] counts disagreements: always 0).
-use super::{Attack, AttemptContext, Bucket, BudgetViolation};
+use super::{recorded_until, Attack, AttemptContext, Bucket, BudgetViolation};
 use crate::exact::{tolerance, Scalar};
 use num_bigint::BigInt;
 use num_rational::BigRational;
@@ -491,12 +491,7 @@ impl<S: Scalar> Attack<S> for Optimal<S> {
         self.recording = true;
     }
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
-        self.recorded
-            .iter()
-            .filter(|(a, _)| a <= until)
-            .take(cap)
-            .cloned()
-            .collect()
+        recorded_until(&self.recorded, until, cap)
     }
     fn attacked_windows(&self) -> &[u64] {
         &self.attacked

@@ -15,7 +15,7 @@
 //! The interval starts w/2 before the attempt it is centred on; a budget read by the engine at a
 //! window start inside that half-width does not yet include it (off by at most (1 − ρ)w/2).
 //! Assumption 1 itself is checked at every interval end, as for every attacker.
-use super::{Attack, AttemptContext, Bucket, BudgetViolation};
+use super::{recorded_until, Attack, AttemptContext, Bucket, BudgetViolation};
 use crate::exact::{tolerance, Scalar};
 
 /// The pinpoint attacker.
@@ -150,13 +150,7 @@ impl<S: Scalar> Attack<S> for Pinpoint<S> {
         self.recording = true;
     }
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
-        let mut v: Vec<(S, S)> = self
-            .recorded
-            .iter()
-            .filter(|(a, _)| a <= until)
-            .take(cap)
-            .cloned()
-            .collect();
+        let mut v: Vec<(S, S)> = recorded_until(&self.recorded, until, cap);
         if let Some((a, e, _)) = &self.current {
             if a <= until && v.len() < cap {
                 v.push((a.clone(), e.clone()));

@@ -8,7 +8,6 @@ use jamcheck::exact::parse_natural;
 use jamcheck::export::prism::worst_case_prism;
 use jamcheck::output::write_atomic;
 use jamcheck::params::{ParamError, Params};
-use num_traits::ToPrimitive;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -55,16 +54,7 @@ pub fn run(cmd: ExportCommand) -> Result<ExitCode> {
         input: args.cells.clone(),
         source,
     })?;
-    let m = cells.to_u64().ok_or_else(|| ParamError::Inconsistent {
-        name: "cells".into(),
-        message: format!(
-            "m = {} is too large: the worst-case MDP has at most 2^27 states \
-             (γ slots × m cells × bucket levels)",
-            jamcheck::params::short_rational(&num_rational::BigRational::from_integer(
-                cells.clone().into()
-            ))
-        ),
-    })?;
+    let m = crate::worst_case::cells_u64("cells", "m", &cells)?;
     let window = Window::new(params.bound(), delta);
     let export = worst_case_prism(params.bound(), &window, m).context("--cells")?;
     let props = args.out.with_extension("props");

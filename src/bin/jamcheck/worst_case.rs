@@ -17,22 +17,27 @@ pub struct AgentWorstCase {
     tight: Option<Certified>,
 }
 
+/// The number of cells as a `u64`, or the parameter error naming `name` (`sym` in the message).
+pub fn cells_u64(name: &str, sym: &str, cells: &BigUint) -> Result<u64, ParamError> {
+    cells.to_u64().ok_or_else(|| ParamError::Inconsistent {
+        name: name.into(),
+        message: format!(
+            "{sym} = {} is too large: the worst-case MDP has at most 2^27 states \
+             (γ slots × {sym} cells × bucket levels)",
+            jamcheck::params::short_rational(&num_rational::BigRational::from_integer(
+                cells.clone().into()
+            ))
+        ),
+    })
+}
+
 /// Solve the MDP with `cells` cells per slot for every Δ of `params`.
 ///
 /// # Errors
 /// `--worst-case-cells` = 0 or too large a state space (typed
 /// [`jamcheck::bounds::worst_case::WorstCaseError`], exit status 2).
 pub fn compute(params: &Params, cells: &BigUint) -> Result<Vec<AgentWorstCase>> {
-    let m = cells.to_u64().ok_or_else(|| ParamError::Inconsistent {
-        name: "worst-case-cells".into(),
-        message: format!(
-            "M = {} is too large: the worst-case MDP has at most 2^27 states \
-             (γ slots × M cells × bucket levels)",
-            jamcheck::params::short_rational(&num_rational::BigRational::from_integer(
-                cells.clone().into()
-            ))
-        ),
-    })?;
+    let m = cells_u64("worst-case-cells", "M", cells)?;
     params
         .deltas()
         .iter()
