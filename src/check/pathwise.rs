@@ -106,20 +106,17 @@ pub(super) fn pathwise(
             }
         }
     }
-    let float_violations = flagged.len() as u64;
-    let (verdict, note) = replay_verdict(runs, float_violations, replayed, confirmed);
-    Check::pathwise(
-        scenario.name(),
+    replayed_row(
+        scenario,
         row_name(claim),
-        Kind::Pathwise {
-            float_violations,
-            confirmed,
+        runs,
+        Replays {
+            float_violations: flagged.len() as u64,
             replayed,
+            confirmed,
             counterexample,
         },
-        (runs - float_violations, runs),
-        verdict,
-        note,
+        "",
     )
 }
 
@@ -182,24 +179,46 @@ pub(super) fn assumption1_independent(scenario: &Scenario, base: u64, reps: &[Re
             }
         }
     }
-    let float_violations = flagged.len() as u64;
-    let (verdict, mut note) = replay_verdict(runs, float_violations, replayed, confirmed);
     let swept: u64 = reps.iter().map(|r| r.a1.intervals).sum();
-    note = format!(
-        "sup |Ā(τ,t)| − κ − ρ(t−τ) over {swept} recorded intervals (independent of the bucket); {note}"
-    );
-    Check::pathwise(
-        scenario.name(),
+    replayed_row(
+        scenario,
         "assumption1",
-        Kind::Pathwise {
-            float_violations,
-            confirmed,
+        runs,
+        Replays {
+            float_violations: flagged.len() as u64,
             replayed,
+            confirmed,
             counterexample,
         },
-        (runs - float_violations, runs),
+        &format!(
+            "sup |Ā(τ,t)| − κ − ρ(t−τ) over {swept} recorded intervals (independent of the bucket); "
+        ),
+    )
+}
+
+/// What the exact replays of the runs whose float monitors fired found.
+struct Replays {
+    float_violations: u64,
+    replayed: u64,
+    confirmed: u64,
+    counterexample: Option<Counterexample>,
+}
+
+/// A pathwise row from its replays: the verdict of [`replay_verdict`], its note after `prefix`.
+fn replayed_row(scenario: &Scenario, claim: &str, runs: u64, r: Replays, prefix: &str) -> Check {
+    let (verdict, note) = replay_verdict(runs, r.float_violations, r.replayed, r.confirmed);
+    Check::pathwise(
+        scenario.name(),
+        claim,
+        Kind::Pathwise {
+            float_violations: r.float_violations,
+            confirmed: r.confirmed,
+            replayed: r.replayed,
+            counterexample: r.counterexample,
+        },
+        (runs - r.float_violations, runs),
         verdict,
-        note,
+        format!("{prefix}{note}"),
     )
 }
 

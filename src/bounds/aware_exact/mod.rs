@@ -588,30 +588,29 @@ mod tests {
         assert_eq!(p.derivative(), Poly::new(vec![r(-3, 1), r(4, 1)]));
     }
 
+    /// One polynomial piece on [0, 1].
+    fn on_unit_interval(poly: Poly) -> Piecewise {
+        Piecewise {
+            pieces: vec![Piece {
+                lo: r(0, 1),
+                hi: r(1, 1),
+                poly,
+            }],
+        }
+    }
+
     #[test]
     fn interior_minimum_is_enclosed() {
         // (x − 1/3)² + 1/7 on [0, 1]: minimum 1/7 at the rational 1/3 (found exactly? no: it is
         // an interior critical point, so enclosed).
         let p = Poly::new(vec![r(1, 9) + r(1, 7), r(-2, 3), r(1, 1)]);
-        let pw = Piecewise {
-            pieces: vec![Piece {
-                lo: r(0, 1),
-                hi: r(1, 1),
-                poly: p,
-            }],
-        };
+        let pw = on_unit_interval(p);
         let (m, b) = minimum(&pw);
         assert!(m.enclosure().contains_rational(&r(1, 7)));
         assert!(b.enclosure().contains_rational(&r(1, 3)));
         // (x − √2/2)² on [0, 1]: irrational minimiser.
         let p = Poly::new(vec![r(1, 4), r(0, 1), r(-1, 1), r(0, 1), r(1, 1)]); // (x² − 1/2)²
-        let pw = Piecewise {
-            pieces: vec![Piece {
-                lo: r(0, 1),
-                hi: r(1, 1),
-                poly: p,
-            }],
-        };
+        let pw = on_unit_interval(p);
         let (m, b) = minimum(&pw);
         assert!(m.enclosure().contains_rational(&r(0, 1)));
         let lo = b.enclosure().lo().to_rational().unwrap();
