@@ -49,6 +49,11 @@ pub trait AttemptTimes<S> {
     ) -> Option<S> {
         self.attempt(agent, slot)
     }
+    /// Whether [`AttemptTimes::next_attempt`] reads the outcome's aveⁱ (when it does not, the
+    /// engine skips computing aveⁱ at jammed attempts). Default: true.
+    fn uses_outcome(&self) -> bool {
+        true
+    }
     /// Whether ũₖ is held until the next attempt (self-triggering) instead of the hold Tⁱ of
     /// eq:control-input. Default: false.
     fn holds_until_next_attempt(&self) -> bool {
@@ -78,6 +83,10 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     fn attempt(&mut self, agent: usize, slot: u64) -> Option<S> {
         let u = next_u53(&mut self.rngs[agent]);
         Some(slot_time(slot, u, &self.deltas[agent]))
+    }
+    #[inline]
+    fn uses_outcome(&self) -> bool {
+        false
     }
 }
 

@@ -72,6 +72,35 @@ pub trait Scalar:
     fn is_zero_value(&self) -> bool {
         self.total_cmp(&Self::zero()) == Ordering::Equal
     }
+    /// The first index of a least key among the slots whose bit is set in `present` (≠ 0):
+    /// the event queue's rescan of a sparse part, visiting the present slots only.
+    #[inline]
+    fn argmin_present(keys: &[Self], present: u64) -> usize {
+        let mut bits = present;
+        let mut best = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        while bits != 0 {
+            let s = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            if keys[s] < keys[best] {
+                best = s;
+            }
+        }
+        best
+    }
+    /// The first index of a least key of `keys` (non-empty): the event queue's rescan of a
+    /// dense part, whose absent slots hold [`Scalar::far_future`]. `f64` scans without
+    /// unpredictable branches.
+    #[inline]
+    fn argmin(keys: &[Self]) -> usize {
+        let mut best = 0;
+        for (s, k) in keys.iter().enumerate().skip(1) {
+            if *k < keys[best] {
+                best = s;
+            }
+        }
+        best
+    }
     /// min(self, other).
     fn min_of(self, other: Self) -> Self {
         if other < self {
@@ -124,6 +153,18 @@ impl Scalar for f64 {
     #[inline]
     fn far_future() -> Self {
         f64::INFINITY
+    }
+    #[inline]
+    fn argmin(keys: &[Self]) -> usize {
+        // Strict < keeps the first of equal keys (cmov, no unpredictable branch).
+        let mut best = 0;
+        let mut best_key = keys[0];
+        for (s, &k) in keys.iter().enumerate().skip(1) {
+            let less = k < best_key;
+            best = if less { s } else { best };
+            best_key = if less { k } else { best_key };
+        }
+        best
     }
     #[inline]
     fn to_f64(&self) -> f64 {

@@ -135,54 +135,57 @@ impl<S: Scalar> Heap<S> {
 }
 
 /// A flat queue for at most 64 slots: keys in an array, presence in a bit mask, the minimum
-/// cached between updates.
+/// cached between updates; absent slots hold [`Scalar::far_future`]. A rescan
+/// ([`Scalar::argmin_present`]) keeps the smallest slot among equal times.
 #[derive(Debug, Clone)]
 pub(crate) struct Scan<S> {
     keys: Vec<S>,
     present: u64,
+    /// The present slot with the least (key, slot), when known.
     min: Option<usize>,
+    /// Most slots are present (the attempts): rescan every key rather than the present ones.
+    dense: bool,
 }
 
 impl<S: Scalar> Scan<S> {
-    fn new(slots: usize) -> Self {
+    fn new(slots: usize, dense: bool) -> Self {
         assert!(slots <= 64);
         Self {
             keys: vec![S::far_future(); slots],
             present: 0,
             min: None,
+            dense,
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn set(&mut self, slot: usize, t: S) {
         match self.min {
             // The minimum moving earlier (or staying) is still the minimum; only a later key
             // forces a rescan.
             Some(m) if m == slot => {
-                if !matches!(
-                    t.partial_cmp(&self.keys[slot]),
-                    Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
-                ) {
+                if t > self.keys[slot] {
                     self.min = None;
                 }
-                self.keys[slot] = t;
             }
             Some(m) => {
-                self.keys[slot] = t;
-                let (k, km) = (&self.keys[slot], &self.keys[m]);
-                if k < km || (k == km && slot < m) {
+                if t < self.keys[m] || (slot < m && t == self.keys[m]) {
                     self.min = Some(slot);
                 }
             }
-            None => self.keys[slot] = t,
+            // An empty queue gets its only key, which is its minimum.
+            None if self.present == 0 => self.min = Some(slot),
+            None => {}
         }
-        self.present |= 1 << slot;
+        self.keys[slot] = t;
+        self.present |= 1u64 << slot;
     }
 
-    #[inline]
+    #[inline(always)]
     fn remove(&mut self, slot: usize) {
-        if self.present >> slot & 1 == 1 {
-            self.present &= !(1 << slot);
+        let bit = 1u64 << slot;
+        if self.present & bit != 0 {
+            self.present &= !bit;
             self.keys[slot] = S::far_future();
             if self.min == Some(slot) {
                 self.min = None;
@@ -190,30 +193,28 @@ impl<S: Scalar> Scan<S> {
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn key(&self, slot: usize) -> Option<&S> {
         (self.present >> slot & 1 == 1).then(|| &self.keys[slot])
     }
 
-    #[inline]
+    #[inline(always)]
     fn find_min(&mut self) -> Option<usize> {
         if self.present == 0 {
             return None;
         }
-        if self.min.is_none() {
-            // Empty slots hold far_future(), so a branch-free scan of the whole array works;
-            // strict < keeps the smallest slot among equal times.
-            let mut best = 0;
-            let mut best_key = &self.keys[0];
-            for (s, k) in self.keys.iter().enumerate().skip(1) {
-                if k < best_key {
-                    best = s;
-                    best_key = k;
-                }
-            }
-            self.min = Some(best);
+        if let Some(m) = self.min {
+            return Some(m);
         }
-        self.min
+        // Absent slots hold far_future() and event times are finite, so a scan of every key
+        // of a dense part finds a present one.
+        let best = if self.dense {
+            S::argmin(&self.keys)
+        } else {
+            S::argmin_present(&self.keys, self.present)
+        };
+        self.min = Some(best);
+        Some(best)
     }
 }
 
@@ -228,9 +229,9 @@ pub(crate) struct Split<S> {
 }
 
 impl<S: Scalar> Split<S> {
-    #[inline]
+    #[inline(always)]
     fn place(&mut self, slot: usize) -> (&mut Scan<S>, usize) {
-        if (self.lo..self.hi).contains(&slot) {
+        if slot >= self.lo && slot < self.hi {
             (&mut self.hot, slot - self.lo)
         } else if slot < self.lo {
             (&mut self.cold, slot)
@@ -239,20 +240,18 @@ impl<S: Scalar> Split<S> {
         }
     }
 
-    #[inline]
-    fn global(&self, hot: bool, local: usize) -> usize {
-        if hot {
-            local + self.lo
-        } else if local < self.lo {
+    #[inline(always)]
+    fn cold_global(&self, local: usize) -> usize {
+        if local < self.lo {
             local
         } else {
             local + (self.hi - self.lo)
         }
     }
 
-    #[inline]
+    #[inline(always)]
     fn key(&self, slot: usize) -> Option<&S> {
-        if (self.lo..self.hi).contains(&slot) {
+        if slot >= self.lo && slot < self.hi {
             self.hot.key(slot - self.lo)
         } else if slot < self.lo {
             self.cold.key(slot)
@@ -261,17 +260,23 @@ impl<S: Scalar> Split<S> {
         }
     }
 
-    #[inline]
-    fn find_min(&mut self) -> Option<(bool, usize)> {
-        match (self.hot.find_min(), self.cold.find_min()) {
+    /// The least (time, global slot).
+    #[inline(always)]
+    fn find_min(&mut self) -> Option<(&S, usize)> {
+        let h = self.hot.find_min();
+        let c = self.cold.find_min();
+        match (h, c) {
             (None, None) => None,
-            (Some(h), None) => Some((true, h)),
-            (None, Some(c)) => Some((false, c)),
+            (Some(h), None) => Some((&self.hot.keys[h], h + self.lo)),
+            (None, Some(c)) => Some((&self.cold.keys[c], self.cold_global(c))),
             (Some(h), Some(c)) => {
                 let (kh, kc) = (&self.hot.keys[h], &self.cold.keys[c]);
-                let hot_first =
-                    kh < kc || (kh == kc && self.global(true, h) < self.global(false, c));
-                Some(if hot_first { (true, h) } else { (false, c) })
+                let (gh, gc) = (h + self.lo, self.cold_global(c));
+                if kh < kc || (kh == kc && gh < gc) {
+                    Some((kh, gh))
+                } else {
+                    Some((kc, gc))
+                }
             }
         }
     }
@@ -292,8 +297,8 @@ impl<S: Scalar> EventQueue<S> {
         let h = hot.end - hot.start;
         if h <= 64 && slots - h <= 64 {
             Self::Split(Split {
-                hot: Scan::new(h),
-                cold: Scan::new(slots - h),
+                hot: Scan::new(h, true),
+                cold: Scan::new(slots - h, false),
                 lo: hot.start,
                 hi: hot.end,
             })
@@ -303,7 +308,7 @@ impl<S: Scalar> EventQueue<S> {
     }
 
     /// Schedule (or reschedule) `slot` at `t`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn set(&mut self, slot: usize, t: S) {
         match self {
             Self::Split(q) => {
@@ -315,7 +320,7 @@ impl<S: Scalar> EventQueue<S> {
     }
 
     /// Cancel `slot` if scheduled.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn remove(&mut self, slot: usize) {
         match self {
             Self::Split(q) => {
@@ -327,7 +332,7 @@ impl<S: Scalar> EventQueue<S> {
     }
 
     /// The time `slot` is scheduled at, if it is.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn key(&self, slot: usize) -> Option<&S> {
         match self {
             Self::Split(q) => q.key(slot),
@@ -336,27 +341,23 @@ impl<S: Scalar> EventQueue<S> {
     }
 
     /// The earliest (time, slot).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn peek(&mut self) -> Option<(S, usize)> {
         match self {
-            Self::Split(q) => q.find_min().map(|(hot, m)| {
-                let t = if hot { &q.hot.keys[m] } else { &q.cold.keys[m] };
-                (t.clone(), q.global(hot, m))
-            }),
+            Self::Split(q) => q.find_min().map(|(t, s)| (t.clone(), s)),
             Self::Heap(q) => q.peek().map(|(t, s)| (t.clone(), s)),
         }
     }
 
     /// Remove and return the earliest slot.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
         match self {
             Self::Split(q) => {
-                let (hot, m) = q.find_min()?;
-                let part = if hot { &mut q.hot } else { &mut q.cold };
-                let t = part.keys[m].clone();
-                part.remove(m);
-                Some((t, q.global(hot, m)))
+                let (t, s) = q.find_min().map(|(t, s)| (t.clone(), s))?;
+                let (part, local) = q.place(s);
+                part.remove(local);
+                Some((t, s))
             }
             Self::Heap(q) => q.pop(),
         }

@@ -37,7 +37,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             }
         }
         // Draw tₖ₊₁ now (the agent selects it at tₖ; a self-triggered agent from φₖ and aveⁱ(tₖ)).
-        let ave = self.ave_at(i, t);
+        // aveⁱ(tₖ) decides ũₖ only on success; a jammed attempt needs it only when the
+        // protocol reads it.
+        let ave = if phi || self.times.uses_outcome() {
+            self.ave_at(i, t)
+        } else {
+            S::zero()
+        };
         let next = self.times.next_attempt(
             i,
             k + 1,

@@ -54,6 +54,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// Rebase aveⁱ at t, recompute the inside status and schedule the next crossing of ±ε.
     pub(super) fn refresh_status(&mut self, i: usize, t: &S) {
         let ave = self.ave_at(i, t);
+        self.refresh_status_at(i, ave, t);
+    }
+
+    /// [`Self::refresh_status`] with aveⁱ(t) already known (its slope mⁱ may have changed at t).
+    #[inline]
+    pub(super) fn refresh_status_at(&mut self, i: usize, ave: S, t: &S) {
         let eps = self.eps().clone();
         let m = self.agents[i].m;
         let inside = if ave.abs() < eps {
@@ -138,6 +144,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let d = self.sys.graph.degree(i) as i64;
         // Lyapunov: P = −Σ uʲ aveʲ, Q = uᵀLu.
         let ave_i = self.ave_at(i, t);
+        let ave_i_now = ave_i.clone();
         self.p = self.p.clone() - S::from_i64(delta) * ave_i;
         self.q += -2 * delta * self.agents[i].m + delta * delta * d;
         // State.
@@ -153,25 +160,17 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else if new_u == 0 {
             self.moving -= 1;
         }
-        let graph = &self.sys.graph;
-        for k in 0..graph.degree(i) {
-            let j = graph.neighbors(i)[k] as usize;
-            self.check_piece(j, t);
+        let sys = self.sys;
+        for &j in sys.graph.neighbors(i) {
+            let j = j as usize;
+            // aveʲ(t) ends agent j's piece (old slope) and starts the next (slope + Δu).
             let ave = self.ave_at(j, t);
-            let aj = &mut self.agents[j];
-            aj.ave = ave;
-            aj.ave_t = t.clone();
-            aj.m += delta;
-            self.refresh_status(j, t);
+            self.check_piece_at(j, &ave, t);
+            self.agents[j].m += delta;
+            self.refresh_status_at(j, ave, t);
         }
-        let ave = self.ave_at(i, t);
-        {
-            let a = &mut self.agents[i];
-            a.ave = ave;
-            a.ave_t = t.clone();
-            a.m -= d * delta;
-        }
-        self.refresh_status(i, t);
+        self.agents[i].m -= d * delta;
+        self.refresh_status_at(i, ave_i_now, t);
         if let Some(tr) = &mut self.trace {
             tr.states.push((t.clone(), i as u32, x, new_u));
         }

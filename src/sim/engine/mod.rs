@@ -315,12 +315,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.end_of_instant(&zero);
     }
 
-    #[inline]
+    #[inline(always)]
     fn push(&mut self, t: S, kind: EventKind, agent: usize) {
         self.queue.set(kind.slot(self.agents.len(), agent), t);
     }
 
-    #[inline]
+    #[inline(always)]
     fn cancel(&mut self, kind: EventKind, agent: usize) {
         self.queue.remove(kind.slot(self.agents.len(), agent));
     }
@@ -330,6 +330,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             return;
         }
         let n = self.agents.len();
+        let attempts = EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n);
         // The queue's head, carried from the end-of-instant test of one event to the next
         // (end_of_instant does not touch the queue).
         let mut head = self.queue.peek();
@@ -337,12 +338,14 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             if t > self.sys.horizon {
                 break;
             }
-            let (kind, i) = (EventKind::ALL[slot / n], slot % n);
             // An attempt reschedules its own slot (tₖ₊₁ replaces tₖ at the top of the queue,
             // one sift instead of a pop and a push); every other event is popped.
-            if kind != EventKind::Attempt {
+            let (kind, i) = if slot >= attempts.start && slot < attempts.end {
+                (EventKind::Attempt, slot - attempts.start)
+            } else {
                 self.queue.pop();
-            }
+                (EventKind::ALL[slot / n], slot % n)
+            };
             // A crossing that was moved or cancelled by another event of this instant is
             // stale: skip its handler, but still fall through to the end-of-instant block
             // below, which may be due for the changes made earlier at this very instant.
@@ -406,18 +409,26 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 
     /// Sign consistency at an end of a linear piece of agent i.
     fn check_piece(&mut self, i: usize, t: &S) {
-        let a = &self.agents[i];
-        if a.u == 0 {
+        if self.agents[i].u == 0 || self.agents[i].pi.is_none() {
             return;
         }
-        let Some(pi) = a.pi.clone() else {
+        let ave = self.ave_at(i, t);
+        self.check_piece_at(i, &ave, t);
+    }
+
+    /// [`Self::check_piece`] with aveⁱ(t) already known.
+    #[inline]
+    fn check_piece_at(&mut self, i: usize, ave: &S, t: &S) {
+        let a = &self.agents[i];
+        let (u, Some(pi)) = (a.u, &a.pi) else {
             return;
         };
-        let u = a.u;
-        let ave = self.ave_at(i, t);
+        if u == 0 {
+            return;
+        }
         let degree = self.sys.graph.degree(i);
         self.monitors
-            .sign_consistency(i, u, &ave, &pi, degree, &self.sys.epsilon, t);
+            .sign_consistency(i, u, ave, pi, degree, &self.sys.epsilon, t);
     }
 
     fn check_integrals(&mut self, t: &S) {
