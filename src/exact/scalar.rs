@@ -101,6 +101,17 @@ pub trait Scalar:
         }
         best
     }
+    /// `base + slope·(t − t0)`, exactly `base` when `slope` = 0: an affine function of time
+    /// (the engine's aveⁱ). `f64` computes both and selects, so the slope's sign pattern costs
+    /// no branch misprediction.
+    #[inline]
+    fn affine(base: &Self, slope: i64, t: &Self, t0: &Self) -> Self {
+        if slope == 0 {
+            base.clone()
+        } else {
+            base.clone() + Self::from_i64(slope) * (t.clone() - t0.clone())
+        }
+    }
     /// min(self, other).
     fn min_of(self, other: Self) -> Self {
         if other < self {
@@ -155,14 +166,19 @@ impl Scalar for f64 {
         f64::INFINITY
     }
     #[inline]
+    fn affine(base: &Self, slope: i64, t: &Self, t0: &Self) -> Self {
+        let moved = *base + (slope as f64) * (*t - *t0);
+        std::hint::select_unpredictable(slope == 0, *base, moved)
+    }
+    #[inline]
     fn argmin(keys: &[Self]) -> usize {
         // Strict < keeps the first of equal keys (cmov, no unpredictable branch).
         let mut best = 0;
         let mut best_key = keys[0];
         for (s, &k) in keys.iter().enumerate().skip(1) {
             let less = k < best_key;
-            best = if less { s } else { best };
-            best_key = if less { k } else { best_key };
+            best = std::hint::select_unpredictable(less, s, best);
+            best_key = std::hint::select_unpredictable(less, k, best_key);
         }
         best
     }

@@ -153,6 +153,8 @@ pub struct Monitors<S> {
     tol_time: S,
     /// Per agent, the instant of the last sign-consistency report (one per agent and instant).
     last_sign_violation: Vec<Option<S>>,
+    /// (V(0), α, V(0)/α + tol): the active-time threshold for the last V(0) and α > 0 seen.
+    g_bound: Option<(S, S, S)>,
 }
 
 impl<S: Scalar> Monitors<S> {
@@ -165,12 +167,14 @@ impl<S: Scalar> Monitors<S> {
             tol_lyap: S::zero(),
             tol_time: S::tolerance(tolerance::TIME_ABS),
             last_sign_violation: vec![None; n],
+            g_bound: None,
         }
     }
 
     /// Scale the Lyapunov tolerance to V(x(0)).
     pub fn set_v0(&mut self, v0: &S) {
         self.tol_lyap = S::tolerance(tolerance::LYAPUNOV_REL) * (S::one() + v0.clone());
+        self.g_bound = None;
     }
 
     /// KeyLemma: uⁱ may not drop from ±1 (to 0 or to ∓1) before πⁱ + Tⁱ. `old_u` → `new_u` at
@@ -251,8 +255,29 @@ impl<S: Scalar> Monitors<S> {
     }
 
     /// eq:integral-ineq V ≤ V(0) − αG and eq:epsilon-integral G ≤ V(0)/α at t.
+    #[inline]
     pub fn integrals(&mut self, v: &S, v0: &S, alpha: &S, g: &S, t: &S) {
         let rhs = v0.clone() - alpha.clone() * g.clone();
+        let v_ok = *v <= rhs.clone() + self.tol_lyap.clone();
+        if v_ok && self.g_below_bound(g, v0, alpha) {
+            return;
+        }
+        self.integrals_slow(v, v0, alpha, g, t, rhs);
+    }
+
+    /// Whether ∫Σg ≤ V(0)/α + tol by the bound cached for these V(0) and α > 0 (otherwise
+    /// `integrals_slow` does the check in full).
+    #[inline]
+    fn g_below_bound(&self, g: &S, v0: &S, alpha: &S) -> bool {
+        matches!(&self.g_bound, Some((v, a, b)) if v == v0 && a == alpha && *g <= *b)
+    }
+
+    #[cold]
+    fn integrals_slow(&mut self, v: &S, v0: &S, alpha: &S, g: &S, t: &S, rhs: S) {
+        if *alpha > S::zero() {
+            let b = v0.clone() / alpha.clone() + self.tol_lyap.clone();
+            self.g_bound = Some((v0.clone(), alpha.clone(), b));
+        }
         if *v > rhs.clone() + self.tol_lyap.clone() {
             let (v, r, g) = (v.to_f64(), rhs.to_f64(), g.to_f64());
             self.record.push(Claim::Lyapunov, t.clone(), None, || {

@@ -80,12 +80,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             (_, ut) if ut != 0 => (ut, t.clone() + hold.clone()),
             (None, _) => (0, t.clone() + hold.clone()),
             (Some((tp, utp)), _) => {
+                // Both outcomes are computed and one is selected: whether tₖ falls inside the
+                // previous hold is as random as the attempt times.
                 let until = tp.clone() + hold.clone();
-                if *t < until {
-                    (*utp, until)
-                } else {
-                    (0, t.clone() + hold.clone())
-                }
+                let own = t.clone() + hold.clone();
+                let within = *t < until;
+                let u = std::hint::select_unpredictable(within, *utp, 0);
+                (u, std::hint::select_unpredictable(within, until, own))
             }
         };
         // Fast path: a failed (or in-band) attempt that keeps uⁱ changes no piece, and leaves

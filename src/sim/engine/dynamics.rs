@@ -9,7 +9,6 @@
 use super::{Engine, EventKind};
 use crate::exact::Scalar;
 use crate::protocol::AttemptTimes;
-use std::cmp::Ordering;
 
 impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     #[inline]
@@ -25,11 +24,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     #[inline]
     pub(super) fn ave_at(&self, i: usize, t: &S) -> S {
         let a = &self.agents[i];
-        if a.m == 0 {
-            a.ave.clone()
-        } else {
-            a.ave.clone() + S::from_i64(a.m) * (t.clone() - a.ave_t.clone())
-        }
+        S::affine(&a.ave, a.m, t, &a.ave_t)
     }
 
     /// aveⁱ from the states (O(dⁱ)); before `init` completes it reads x0.
@@ -62,11 +57,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     pub(super) fn refresh_status_at(&mut self, i: usize, ave: S, t: &S) {
         let eps = self.eps().clone();
         let m = self.agents[i].m;
+        // On the boundary, inside iff the slope points inward (total_cmp's Equal is ==).
         let inside = if ave.abs() < eps {
             true
-        } else if ave.total_cmp(&eps) == Ordering::Equal {
+        } else if ave == eps {
             m < 0
-        } else if ave.total_cmp(&-eps.clone()) == Ordering::Equal {
+        } else if ave == -eps.clone() {
             m > 0
         } else {
             false

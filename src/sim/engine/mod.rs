@@ -30,7 +30,6 @@ use crate::attack::Attack;
 use crate::exact::Scalar;
 use crate::graph::Graph;
 use crate::protocol::AttemptTimes;
-use std::cmp::Ordering;
 
 /// The deterministic data of a run, in the engine's number type.
 #[derive(Debug, Clone)]
@@ -383,10 +382,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 self.cancel(EventKind::Attempt, i);
             }
             head = self.queue.peek();
-            let instant_over = head
-                .as_ref()
-                .map(|(next, _)| next.total_cmp(&t) != Ordering::Equal)
-                .unwrap_or(true);
+            let instant_over = head.as_ref().map(|(next, _)| *next != t).unwrap_or(true);
             if instant_over && !self.frozen && self.dirty {
                 self.dirty = false;
                 self.end_of_instant(&t);
