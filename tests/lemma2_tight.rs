@@ -41,7 +41,7 @@ fn irwin_hall_cdf(n: u64, x: &BigRational) -> BigRational {
     while BigRational::from_integer(k.into()) < *x && k <= n {
         let term = num_traits::pow(x - BigRational::from_integer(k.into()), n as usize)
             * BigRational::from_integer(binom(n, k));
-        if k % 2 == 0 {
+        if k.is_multiple_of(2) {
             s += term;
         } else {
             s -= term;

@@ -163,16 +163,11 @@ impl<S: Scalar> Scan<S> {
         match self.min {
             // The minimum moving earlier (or staying) is still the minimum; only a later key
             // forces a rescan.
-            Some(m) if m == slot => {
-                if t > self.keys[slot] {
-                    self.min = None;
-                }
+            Some(m) if m == slot && t > self.keys[slot] => self.min = None,
+            Some(m) if m != slot && (t < self.keys[m] || (slot < m && t == self.keys[m])) => {
+                self.min = Some(slot)
             }
-            Some(m) => {
-                if t < self.keys[m] || (slot < m && t == self.keys[m]) {
-                    self.min = Some(slot);
-                }
-            }
+            Some(_) => {}
             // An empty queue gets its only key, which is its minimum.
             None if self.present == 0 => self.min = Some(slot),
             None => {}

@@ -17,7 +17,7 @@ pub struct Bits {
 impl Bits {
     /// Append a bit.
     pub fn push(&mut self, b: bool) {
-        if self.len % 64 == 0 {
+        if self.len.is_multiple_of(64) {
             self.words.push(0);
         }
         if b {
@@ -59,7 +59,7 @@ impl Bits {
         if len < self.len {
             self.len = len;
             self.words.truncate(len.div_ceil(64));
-            if len % 64 != 0 {
+            if !len.is_multiple_of(64) {
                 if let Some(w) = self.words.last_mut() {
                     *w &= (1u64 << (len % 64)) - 1;
                 }

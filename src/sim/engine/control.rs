@@ -31,7 +31,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             let a = &mut self.agents[i];
             a.phi_acc |= phi;
             let gamma = self.sys.gammas[i];
-            if (k + 1) % gamma == 0 {
+            if (k + 1).is_multiple_of(gamma) {
                 w.push_bit(i, a.phi_acc, phi);
                 a.phi_acc = false;
             }
