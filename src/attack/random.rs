@@ -38,12 +38,9 @@ impl<S> OnOffGen<S> {
     fn exp_ticks(&mut self, mean: f64) -> i64 {
         let u = next_u53(&mut self.rng) as f64 * U53;
         let d = -mean * (1.0 - u).ln();
-        let ticks = (d * GRID).floor();
-        if ticks.is_finite() {
-            (ticks as i64).clamp(0, MAX_TICKS)
-        } else {
-            MAX_TICKS
-        }
+        // d ≥ 0 (or −0), so ⌊d·2⁴⁰⌋ is the truncation `as i64`, which saturates (∞ included) to
+        // i64::MAX before the clamp: no libm floor on baseline x86-64.
+        ((d * GRID) as i64).clamp(0, MAX_TICKS)
     }
 }
 
@@ -58,7 +55,8 @@ impl<S: Scalar> IntervalGen<S> for OnOffGen<S> {
         let mut on = self.exp_ticks(self.mean_on);
         if self.clip {
             let cap = (bucket.at(&a) / self.one_minus_rho.clone()).max_of(S::zero());
-            let mut m = (cap.to_f64() * GRID).floor().clamp(0.0, MAX_TICKS as f64) as i64;
+            // cap ≥ 0, so the floor is a truncation (NaN cannot occur: cap is finite).
+            let mut m = (cap.to_f64() * GRID).clamp(0.0, MAX_TICKS as f64) as i64;
             while m > 0 && S::from_dyadic(m, GRID_BITS) > cap {
                 m -= 1;
             }

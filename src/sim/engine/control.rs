@@ -30,10 +30,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         if let Some(w) = &mut self.windows {
             let a = &mut self.agents[i];
             a.phi_acc |= phi;
-            let gamma = self.sys.gammas[i];
-            if (k + 1).is_multiple_of(gamma) {
+            // Attempt k closes a window when γⁱ divides k + 1: a countdown, not a division.
+            a.window_left -= 1;
+            if a.window_left == 0 {
                 w.push_bit(i, a.phi_acc, phi);
                 a.phi_acc = false;
+                a.window_left = self.sys.gammas[i];
             }
         }
         // Draw tₖ₊₁ now (the agent selects it at tₖ; a self-triggered agent from φₖ and aveⁱ(tₖ)).

@@ -161,6 +161,8 @@ struct Agent<S> {
     pi: Option<S>,
     g_on: bool,
     phi_acc: bool,
+    /// Attempts left in the current Δ̂ⁱ-window (γⁱ at its start).
+    window_left: u64,
 }
 
 struct Engine<'a, S: Scalar, A> {
@@ -292,6 +294,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 pi: None,
                 g_on: false,
                 phi_acc: false,
+                window_left: self.sys.gammas[i],
             });
         }
         for i in 0..n {
