@@ -24,8 +24,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         };
         let phi = !jammed;
         if !self.frozen {
-            self.attempts[i] += 1;
-            self.successes[i] += phi as u64;
+            let a = &mut self.agents[i];
+            a.attempts += 1;
+            a.successes += phi as u64;
         }
         if let Some(w) = &mut self.windows {
             let a = &mut self.agents[i];
@@ -65,7 +66,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         if self.frozen {
             return;
         }
-        let hold = self.sys.holds[i].clone();
+        let hold = self.agents[i].hold.clone();
         let u_tilde: i8 = if phi && ave.abs() >= *self.eps() {
             if ave > S::zero() {
                 1

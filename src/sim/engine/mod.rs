@@ -140,29 +140,36 @@ impl EventKind {
     }
 }
 
+/// One agent's state. The fields a jammed attempt touches come first and share one 64-byte
+/// line (for `f64`), so that on large graphs an attempt costs one cache line of agent state.
 #[derive(Debug, Clone)]
+#[repr(C, align(64))]
 struct Agent<S> {
-    // dynamics
-    x: S,
-    xt: S,
+    // protocol (every attempt)
+    slot: u64,
+    attempts: u64,
+    successes: u64,
+    /// Attempts left in the current Δ̂ⁱ-window (γⁱ at its start).
+    window_left: u64,
+    prev: Option<(S, i8)>,
+    /// Tⁱ.
+    hold: S,
     u: i8,
+    phi_acc: bool,
+    inside: bool,
+    g_on: bool,
+    // dynamics
+    m: i64,
     ave: S,
     ave_t: S,
-    m: i64,
-    inside: bool,
-    // protocol
-    slot: u64,
-    prev: Option<(S, i8)>,
+    x: S,
+    xt: S,
     next_window: u64,
     /// The true next crossing of ±ε (the queue may hold an earlier, stale time: a crossing that
     /// moves later is not re-sifted, it is re-queued when the stale time pops).
     cross: Option<S>,
     // monitors
     pi: Option<S>,
-    g_on: bool,
-    phi_acc: bool,
-    /// Attempts left in the current Δ̂ⁱ-window (γⁱ at its start).
-    window_left: u64,
 }
 
 struct Engine<'a, S: Scalar, A> {
@@ -191,8 +198,6 @@ struct Engine<'a, S: Scalar, A> {
     dirty: bool,
     recompute_every: u64,
     monitors: Monitors<S>,
-    attempts: Vec<u64>,
-    successes: Vec<u64>,
     windows: Option<Windows<S>>,
     trace: Option<Trace<S>>,
     t_c: Option<S>,
@@ -251,8 +256,6 @@ pub fn simulate<S: Scalar, A: AttemptTimes<S>>(
         dirty: false,
         recompute_every: 4 * sys.graph.edges().len() as u64 + 64,
         monitors: Monitors::new(n, opts.max_violations_per_claim),
-        attempts: vec![0; n],
-        successes: vec![0; n],
         windows: opts
             .record_windows
             .then(|| Windows::new(sys.gammas.clone())),
@@ -295,6 +298,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 g_on: false,
                 phi_acc: false,
                 window_left: self.sys.gammas[i],
+                attempts: 0,
+                successes: 0,
+                hold: self.sys.holds[i].clone(),
             });
         }
         for i in 0..n {
@@ -530,8 +536,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             t_consensus: self.t_c,
             t_settle: self.t_settle,
             end_time: state_end,
-            attempts: self.attempts,
-            successes: self.successes,
+            attempts: self.agents.iter().map(|a| a.attempts).collect(),
+            successes: self.agents.iter().map(|a| a.successes).collect(),
             record: self.monitors.into_record(),
             windows,
             trace: self.trace,
