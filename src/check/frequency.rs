@@ -34,6 +34,7 @@ use crate::scenario::Scenario;
 use crate::sim::Bits;
 use crate::stats::EProcess;
 use num_bigint::BigUint;
+use rayon::prelude::*;
 
 /// A frequency claim checked against simulated windows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,7 +102,6 @@ pub(super) fn checks(
 ) -> Vec<Check> {
     let name = scenario.name();
     let n = scenario.n();
-    let mut checks: Vec<Check> = Vec::new();
     // The frequency claims are about the randomized protocol (Def:Communication). Against the
     // communication-aware attack the Lemma 2 family applies; against deterministic attacks
     // (Assumption:deterministic_sync) Proposition 1's. Attackers that know the attempt times
@@ -121,7 +121,12 @@ pub(super) fn checks(
         .attack()
         .bound()
         .filter(|b| randomized && b.within_assumption1());
-    for (i, bound) in (0..n).filter_map(|i| claimed.map(|b| (i, b))) {
+    // One task per agent (its e-processes and exact bounds), rows in agent order.
+    let agent_rows = |i: usize| -> Vec<Check> {
+        let mut checks: Vec<Check> = Vec::new();
+        let Some(bound) = claimed else {
+            return checks;
+        };
         let w = Window::new(bound, &scenario.deltas()[i]);
         let ordered = |pick: &dyn Fn(&AgentData) -> &Bits| -> EProcess {
             let mut e = EProcess::new();
@@ -264,7 +269,31 @@ pub(super) fn checks(
                 );
             }
         }
-    }
+        checks
+    };
+    let (per_agent, optimal) = rayon::join(
+        || {
+            (0..n)
+                .into_par_iter()
+                .flat_map_iter(agent_rows)
+                .collect::<Vec<_>>()
+        },
+        || optimal_rows(scenario, cfg, reps, randomized),
+    );
+    let mut checks = per_agent;
+    checks.extend(optimal);
+    checks
+}
+
+/// The rows of the `optimal` attacker's target on its attacked windows.
+fn optimal_rows(
+    scenario: &Scenario,
+    cfg: &CheckConfig,
+    reps: &[Replicate],
+    randomized: bool,
+) -> Vec<Check> {
+    let name = scenario.name();
+    let mut checks = Vec::new();
     if let (
         AttackSpec::Optimal {
             bound,

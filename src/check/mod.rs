@@ -279,6 +279,25 @@ fn run_batch(
         .collect()
 }
 
+/// A scenario's simulated replicates, with what its rows need; in sequential mode also the
+/// rows of the last look (the stopping rule needs them).
+struct Sweep {
+    base: u64,
+    windows: (u64, u64),
+    reps: Vec<Replicate>,
+    report: Option<ScenarioReport>,
+}
+
+impl Sweep {
+    /// The rows, undecided.
+    fn into_report(self, scenario: &Scenario, cfg: &CheckConfig) -> ScenarioReport {
+        match self.report {
+            Some(r) => r,
+            None => evaluate(scenario, cfg, self.base, &self.reps, self.windows),
+        }
+    }
+}
+
 /// Simulate `scenario` and build its rows, undecided: the statistical verdicts are decided
 /// once for the whole family of a report ([`verdict::decide_family`]).
 fn collect_scenario(
@@ -286,6 +305,12 @@ fn collect_scenario(
     cfg: &CheckConfig,
     progress: &dyn Progress,
 ) -> ScenarioReport {
+    sweep(scenario, cfg, progress).into_report(scenario, cfg)
+}
+
+/// Run the replicates of `scenario` (one progress sweep). Outside sequential mode the rows are
+/// left to [`Sweep::into_report`], so that a suite builds them while the next scenario runs.
+fn sweep(scenario: &Scenario, cfg: &CheckConfig, progress: &dyn Progress) -> Sweep {
     let base = cfg.seed.unwrap_or(scenario.seed());
     // Windows per replicate that every run completes (the horizon fixes them).
     let horizon = crate::scenario::approx(scenario.horizon());
@@ -320,8 +345,7 @@ fn collect_scenario(
     // tested by its betting e-process (anytime-valid by Ville's inequality), so stopping at
     // the first look that decides everything needs no split of α.
     let mut reps: Vec<Replicate> = Vec::new();
-    let mut report;
-    loop {
+    let report = loop {
         let done = reps.len() as u64;
         let next = if cfg.until_decided {
             (done + if done == 0 { BATCH } else { done }).min(cfg.replicates)
@@ -329,9 +353,12 @@ fn collect_scenario(
             cfg.replicates
         };
         reps.extend(run_batch(simulated, base, done..next, prefix_len, progress));
-        report = evaluate(scenario, cfg, base, &reps, (n_windows, m_successes));
-        if !cfg.until_decided || reps.len() as u64 >= cfg.replicates {
-            break;
+        if !cfg.until_decided {
+            break None;
+        }
+        let report = evaluate(scenario, cfg, base, &reps, (n_windows, m_successes));
+        if reps.len() as u64 >= cfg.replicates {
+            break Some(report);
         }
         // Decided (a stopping rule only; any rule keeps the e-processes valid): every frequency
         // row with trials is refuted, vacuous or certified, or consistent with its confidence
@@ -349,11 +376,16 @@ fn collect_scenario(
             (Some(_), Verdict::Inconclusive) => false,
         });
         if decided {
-            break;
+            break Some(report);
         }
-    }
+    };
     progress.end();
-    report
+    Sweep {
+        base,
+        windows: (n_windows, m_successes),
+        reps,
+        report,
+    }
 }
 
 /// Check one scenario: its rows are one family at `cfg.alpha`.
@@ -442,16 +474,28 @@ pub fn check_suite_with(
         builder = builder.num_threads(t);
     }
     let pool = builder.build()?;
-    let mut reports: Vec<ScenarioReport> = pool.install(|| {
-        scenarios
-            .iter()
-            .map(|s| collect_scenario(s, cfg, progress))
-            .collect()
+    // The sweeps run one after the other; each scenario's rows (exact bounds, e-processes: one
+    // task per scenario) are built while the next scenario's replicates run, so that the
+    // threads never wait for that sequential part but at the end.
+    let mut built: Vec<Option<ScenarioReport>> = scenarios.iter().map(|_| None).collect();
+    pool.install(|| {
+        rayon::scope(|s| {
+            for (slot, scenario) in built.iter_mut().zip(scenarios) {
+                let swept = sweep(scenario, cfg, progress);
+                s.spawn(move |_| *slot = Some(swept.into_report(scenario, cfg)));
+            }
+        })
     });
-    let m = decide_family(
-        reports.iter_mut().flat_map(|r| r.checks.iter_mut()),
-        cfg.alpha,
-    );
+    let mut reports: Vec<ScenarioReport> = built
+        .into_iter()
+        .map(|r| r.expect("every scenario's rows are built"))
+        .collect();
+    let m = pool.install(|| {
+        decide_family(
+            reports.iter_mut().flat_map(|r| r.checks.iter_mut()),
+            cfg.alpha,
+        )
+    });
     for r in &mut reports {
         r.family_size = m;
     }

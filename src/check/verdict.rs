@@ -45,6 +45,7 @@ use crate::stats::{
     betting_power, binomial_power, clopper_pearson, lower_tail_pvalue, trials_to_refute, EProcess,
     PValue, Power,
 };
+use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt;
 
@@ -526,18 +527,23 @@ fn path_power(runs: u64) -> Option<Power> {
 /// Decide every frequency row of `checks` as one family at level `alpha` (Holm over the
 /// p-values of every member); returns the family size m.
 pub fn decide_family<'a>(checks: impl IntoIterator<Item = &'a mut Check>, alpha: f64) -> usize {
-    let mut members: Vec<&mut Check> = Vec::new();
-    for c in checks {
-        if c.prepare() {
-            members.push(c);
-        }
-    }
+    // Each row's p-value and verdict depend on that row alone (exact tails, certified
+    // logarithms: the costly part), so they run in parallel; Holm's step-down in between sees
+    // the p-values in row order.
+    let mut rows: Vec<&mut Check> = checks.into_iter().collect();
+    let member: Vec<bool> = rows.par_iter_mut().map(|c| c.prepare()).collect();
+    let mut members: Vec<&mut Check> = rows
+        .into_iter()
+        .zip(member)
+        .filter_map(|(c, m)| m.then_some(c))
+        .collect();
     let pv: Vec<f64> = members.iter().map(|c| c.p_upper.unwrap_or(1.0)).collect();
     let holm = crate::stats::holm_reject(&pv, alpha);
     let m = members.len();
-    for (c, (rejected, level)) in members.into_iter().zip(holm) {
-        c.decide(rejected, level, alpha, m);
-    }
+    members
+        .par_iter_mut()
+        .zip(holm)
+        .for_each(|(c, (rejected, level))| c.decide(rejected, level, alpha, m));
     m
 }
 
