@@ -48,12 +48,30 @@ fn merged<S: Scalar>(intervals: &[(S, S)]) -> Vec<(S, S)> {
     out
 }
 
-/// E for the closed intervals `intervals` (any order, overlaps allowed).
-pub fn sup_excess<S: Scalar>(intervals: &[(S, S)], kappa: &S, rho: &S) -> Excess<S> {
-    sweep(&merged(intervals), kappa, rho)
+/// The merge of intervals already sorted by start: what [`merged`] returns for them, without a
+/// copy (a stable sort leaves sorted intervals as they are).
+fn merge_sorted<S: Scalar>(intervals: &[(S, S)]) -> impl Iterator<Item = (S, S)> + '_ {
+    let mut it = intervals.iter().filter(|(a, e)| a <= e).peekable();
+    std::iter::from_fn(move || {
+        let (a, e) = it.next()?;
+        let mut end = e.clone();
+        while let Some((_, e2)) = it.next_if(|(a2, _)| *a2 <= end) {
+            if *e2 > end {
+                end = e2.clone();
+            }
+        }
+        Some((a.clone(), end))
+    })
 }
 
-/// Both checks with one merge: E, and the blocked attempts outside every interval.
+/// E for the closed intervals `intervals` (any order, overlaps allowed).
+pub fn sup_excess<S: Scalar>(intervals: &[(S, S)], kappa: &S, rho: &S) -> Excess<S> {
+    sweep(merged(intervals), &[], kappa, rho, &S::zero()).0
+}
+
+/// Both checks in one pass over the merged intervals: E, and the blocked attempts outside every
+/// interval. Intervals in the order of their starts (every attacker records them so) are
+/// merged on the fly; others are sorted first.
 pub fn monitor<S: Scalar>(
     intervals: &[(S, S)],
     blocked: &[S],
@@ -61,19 +79,45 @@ pub fn monitor<S: Scalar>(
     rho: &S,
     tol: &S,
 ) -> (Excess<S>, Vec<S>) {
-    let m = merged(intervals);
-    (sweep(&m, kappa, rho), uncovered_in(blocked, &m, tol))
+    if intervals.windows(2).all(|w| w[0].0 <= w[1].0) {
+        sweep(merge_sorted(intervals), blocked, kappa, rho, tol)
+    } else {
+        sweep(merged(intervals), blocked, kappa, rho, tol)
+    }
 }
 
-fn sweep<S: Scalar>(m: &[(S, S)], kappa: &S, rho: &S) -> Excess<S> {
+/// The sweep for E over the merged intervals `m` (disjoint, in order), and with it the blocked
+/// attempts (nondecreasing) that lie in no interval, widened by `tol` on both sides: each
+/// attempt is matched with the first interval whose end + tol is not before it.
+fn sweep<S: Scalar>(
+    m: impl IntoIterator<Item = (S, S)>,
+    blocked: &[S],
+    kappa: &S,
+    rho: &S,
+    tol: &S,
+) -> (Excess<S>, Vec<S>) {
     let mut best = Excess {
         value: -kappa.clone(),
         window: (S::zero(), S::zero()),
     };
+    let mut uncovered = Vec::new();
+    let mut next_blocked = 0;
     let mut s_prev = S::zero();
     // max over i ≤ j of ρaᵢ − S_{i−1}, and its τ = aᵢ.
     let mut left: Option<(S, S)> = None;
     for (a, e) in m {
+        let reach = e.clone() + tol.clone();
+        let from = a.clone() - tol.clone();
+        while let Some(t) = blocked.get(next_blocked) {
+            if reach < *t {
+                break;
+            }
+            let inside = from <= *t;
+            if !inside {
+                uncovered.push(t.clone());
+            }
+            next_blocked += 1;
+        }
         let cand = rho.clone() * a.clone() - s_prev.clone();
         if left.as_ref().is_none_or(|(v, _)| cand > *v) {
             left = Some((cand, a.clone()));
@@ -84,13 +128,14 @@ fn sweep<S: Scalar>(m: &[(S, S)], kappa: &S, rho: &S) -> Excess<S> {
             if value > best.value {
                 best = Excess {
                     value,
-                    window: (tau.clone(), e.clone()),
+                    window: (tau.clone(), e),
                 };
             }
         }
         s_prev = s_j;
     }
-    best
+    uncovered.extend(blocked[next_blocked.min(blocked.len())..].iter().cloned());
+    (best, uncovered)
 }
 
 /// The blocked attempts a recording of `intervals` can speak for: all of them, or, when the
@@ -113,22 +158,7 @@ pub fn covered_prefix<'a, S: Scalar>(
 
 /// Blocked attempt times (nondecreasing) that lie in no recorded interval.
 pub fn uncovered_blocked<S: Scalar>(blocked: &[S], intervals: &[(S, S)], tol: &S) -> Vec<S> {
-    uncovered_in(blocked, &merged(intervals), tol)
-}
-
-fn uncovered_in<S: Scalar>(blocked: &[S], m: &[(S, S)], tol: &S) -> Vec<S> {
-    let mut out = Vec::new();
-    let mut j = 0;
-    for t in blocked {
-        while j < m.len() && m[j].1.clone() + tol.clone() < *t {
-            j += 1;
-        }
-        let inside = j < m.len() && m[j].0.clone() - tol.clone() <= *t;
-        if !inside {
-            out.push(t.clone());
-        }
-    }
-    out
+    sweep(merged(intervals), blocked, &S::zero(), &S::zero(), tol).1
 }
 
 /// An attacker wrapper that records the times of blocked attempts and keeps the inner
@@ -141,12 +171,25 @@ pub struct Recording<S: Scalar> {
 
 impl<S: Scalar> Recording<S> {
     /// Wrap `inner` and ask it to keep its intervals.
-    pub fn new(mut inner: Box<dyn Attack<S>>) -> Self {
+    pub fn new(inner: Box<dyn Attack<S>>) -> Self {
+        Self::with_buffer(inner, Vec::new())
+    }
+
+    /// [`Recording::new`], keeping the blocked times in `buffer` (cleared first): a caller
+    /// that runs many replicates hands the same buffer from one to the next
+    /// ([`Recording::into_buffer`]) instead of growing a new one each time.
+    pub fn with_buffer(mut inner: Box<dyn Attack<S>>, mut buffer: Vec<S>) -> Self {
         inner.record();
+        buffer.clear();
         Self {
             inner,
-            blocked: Vec::new(),
+            blocked: buffer,
         }
+    }
+
+    /// The buffer of the blocked times, for the next [`Recording::with_buffer`].
+    pub fn into_buffer(self) -> Vec<S> {
+        self.blocked
     }
 
     /// The intervals with start ≤ `until` (at most `cap`).

@@ -173,13 +173,21 @@ pub fn stratum_label(s: usize) -> String {
 /// The attack intervals are materialised up to this many per run.
 pub const MAX_INTERVALS: usize = 2_000_000;
 
+thread_local! {
+    /// The blocked attempt times of the last replicate run on this thread: the next one reuses
+    /// the buffer (a paper-deterministic run blocks ~10⁵ attempts; growing a fresh vector for
+    /// each replicate cost reallocations and page faults).
+    static BLOCKED: std::cell::Cell<Vec<f64>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
 fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate {
     let cfg = RunOptions {
         record_windows: true,
         continue_after_settle: true,
         ..RunOptions::default()
     };
-    let mut attack = Recording::new(scenario.build_attack::<f64>(seed));
+    let buffer = BLOCKED.take();
+    let mut attack = Recording::with_buffer(scenario.build_attack::<f64>(seed), buffer);
     let out = run_against(scenario, seed, &mut attack, &cfg);
     let a1 = match scenario.attack().bound() {
         Some(b) => {
@@ -247,6 +255,7 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
         attacked.all = (hits(&done), done.len() as u64);
         attacked.short = u64::from((first.len() as u64) < l);
     }
+    BLOCKED.set(attack.into_buffer());
     let mut violations = [0u64; 6];
     for (j, c) in Claim::ALL.iter().enumerate() {
         violations[j] = out.record.count(*c);
