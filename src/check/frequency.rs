@@ -33,7 +33,9 @@ use crate::protocol::ProtocolKind;
 use crate::scenario::Scenario;
 use crate::sim::Bits;
 use crate::stats::EProcess;
+use crate::params::DurationBound;
 use num_bigint::BigUint;
+use num_rational::BigRational;
 use rayon::prelude::*;
 
 /// A frequency claim checked against simulated windows.
@@ -92,6 +94,46 @@ fn exact_probability(
     None
 }
 
+/// The exact bounds of one Δⁱ (the rows that apply to the attack class only).
+struct AgentBounds {
+    window: Window,
+    lemma2: Option<Certified>,
+    prop3_paper: Option<Certified>,
+    prop3_binomial: Option<Certified>,
+    lemma2_tight: Option<Certified>,
+    prop1: Option<Certified>,
+    prop1_improved: Option<Certified>,
+    prop1_improved_tail: Option<Certified>,
+}
+
+impl AgentBounds {
+    fn new(
+        bound: &DurationBound,
+        delta: &BigRational,
+        (n, m): &(BigUint, u64),
+        aware_like: bool,
+        communication_aware: bool,
+        deterministic_like: bool,
+    ) -> Self {
+        let window = Window::new(bound, delta);
+        let lemma2 = aware_like.then(|| lemma2_bound(&window));
+        let prop3 = |kind| lemma2.as_ref().and_then(|l2| tail(kind, l2, n, *m).ok());
+        let prop1_improved = deterministic_like.then(|| prop1_improved(bound, &window));
+        Self {
+            prop3_paper: prop3(TailKind::Paper),
+            prop3_binomial: prop3(TailKind::Binomial),
+            lemma2_tight: (aware_like && communication_aware).then(|| lemma2_tight_bound(&window)),
+            prop1: deterministic_like.then(|| Certified::exact(prop1_bound(bound, &window))),
+            prop1_improved_tail: prop1_improved
+                .as_ref()
+                .and_then(|pp| tail(TailKind::Binomial, pp, n, *m).ok()),
+            prop1_improved,
+            lemma2,
+            window,
+        }
+    }
+}
+
 /// Every frequency row of `scenario` on the replicates, undecided (the family is decided by
 /// the report).
 pub(super) fn checks(
@@ -121,13 +163,43 @@ pub(super) fn checks(
         .attack()
         .bound()
         .filter(|b| randomized && b.within_assumption1());
-    // One task per agent (its e-processes and exact bounds), rows in agent order.
+    let nm = (BigUint::from(n_windows), m_successes);
+    // The exact bounds depend on the agent only through Δⁱ: computed once per distinct Δ (all
+    // agents share it in most scenarios), in parallel.
+    let mut distinct: Vec<&BigRational> = Vec::new();
+    let slot: Vec<usize> = scenario
+        .deltas()
+        .iter()
+        .map(|d| {
+            distinct.iter().position(|x| *x == d).unwrap_or_else(|| {
+                distinct.push(d);
+                distinct.len() - 1
+            })
+        })
+        .collect();
+    let exact: Vec<AgentBounds> = match claimed {
+        Some(bound) => distinct
+            .par_iter()
+            .map(|d| {
+                AgentBounds::new(
+                    bound,
+                    d,
+                    &nm,
+                    aware_like,
+                    class == AttackClass::CommunicationAware,
+                    deterministic_like,
+                )
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    // One task per agent (its e-processes), rows in agent order.
     let agent_rows = |i: usize| -> Vec<Check> {
         let mut checks: Vec<Check> = Vec::new();
-        let Some(bound) = claimed else {
+        let Some(b) = exact.get(slot[i]) else {
             return checks;
         };
-        let w = Window::new(bound, &scenario.deltas()[i]);
+        let w = &b.window;
         let ordered = |pick: &dyn Fn(&AgentData) -> &Bits| -> EProcess {
             let mut e = EProcess::new();
             for r in reps {
@@ -145,7 +217,6 @@ pub(super) fn checks(
                 prefix_path.push(h >= m_successes);
             }
         }
-        let nm = (BigUint::from(n_windows), m_successes);
         let event = format!("P[Σ_{{k<{n_windows}}} φ̂ₖ ≥ {m_successes}]");
         let mut push = |claim: FrequencyClaim,
                         stratum: Option<usize>,
@@ -173,7 +244,7 @@ pub(super) fn checks(
         };
         let per_run = !cfg.until_decided;
         if aware_like {
-            let l2 = lemma2_bound(&w);
+            let l2 = b.lemma2.clone().expect("computed for aware-like attacks");
             push(
                 FrequencyClaim::Lemma2,
                 None,
@@ -208,7 +279,7 @@ pub(super) fn checks(
                     );
                 }
             }
-            if let Ok(paper) = tail(TailKind::Paper, &l2, &nm.0, nm.1) {
+            if let Some(paper) = b.prop3_paper.clone() {
                 push(
                     FrequencyClaim::Prop3Paper,
                     None,
@@ -218,7 +289,7 @@ pub(super) fn checks(
                     format!("{event} (eq:LowerBoundResult)"),
                 );
             }
-            if let Ok(bin) = tail(TailKind::Binomial, &l2, &nm.0, nm.1) {
+            if let Some(bin) = b.prop3_binomial.clone() {
                 push(
                     FrequencyClaim::Prop3Binomial,
                     None,
@@ -233,7 +304,7 @@ pub(super) fn checks(
             push(
                 FrequencyClaim::Lemma2Tight,
                 None,
-                lemma2_tight_bound(&w),
+                b.lemma2_tight.clone().expect("computed for the aware class"),
                 &all,
                 false,
                 "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ c^γ/γ!, c = (γ+1)q (proofs/lemma2-tight.md), all windows"
@@ -241,11 +312,11 @@ pub(super) fn checks(
             );
         }
         if deterministic_like {
-            let pp = prop1_improved(bound, &w);
+            let pp = b.prop1_improved.clone().expect("computed for deterministic attacks");
             push(
                 FrequencyClaim::Prop1,
                 None,
-                Certified::exact(prop1_bound(bound, &w)),
+                b.prop1.clone().expect("computed for deterministic attacks"),
                 &all,
                 windows_independent,
                 "P[φ̂ₖ = 1] ≥ 1 − ρ − κ/Δ̂ (proposition:persistency_async)".into(),
@@ -258,7 +329,7 @@ pub(super) fn checks(
                 windows_independent,
                 "P[φ̂ₖ = 1] ≥ 1 − (1 − p_det)^γ (proofs/prop1-improved.md)".into(),
             );
-            if let Ok(t) = tail(TailKind::Binomial, &pp, &nm.0, nm.1) {
+            if let Some(t) = b.prop1_improved_tail.clone() {
                 push(
                     FrequencyClaim::Prop1ImprovedTail,
                     None,
