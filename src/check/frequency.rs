@@ -29,11 +29,11 @@ use crate::bounds::lemma2_tight_bound;
 use crate::bounds::prop3::{tail, TailKind};
 use crate::bounds::worst_case::WorstCase;
 use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
+use crate::params::DurationBound;
 use crate::protocol::ProtocolKind;
 use crate::scenario::Scenario;
 use crate::sim::Bits;
 use crate::stats::EProcess;
-use crate::params::DurationBound;
 use num_bigint::BigUint;
 use num_rational::BigRational;
 use rayon::prelude::*;
@@ -304,7 +304,9 @@ pub(super) fn checks(
             push(
                 FrequencyClaim::Lemma2Tight,
                 None,
-                b.lemma2_tight.clone().expect("computed for the aware class"),
+                b.lemma2_tight
+                    .clone()
+                    .expect("computed for the aware class"),
                 &all,
                 false,
                 "P[φ̂ₖ = 1 | ℋ_{k−1}] ≥ c^γ/γ!, c = (γ+1)q (proofs/lemma2-tight.md), all windows"
@@ -312,7 +314,10 @@ pub(super) fn checks(
             );
         }
         if deterministic_like {
-            let pp = b.prop1_improved.clone().expect("computed for deterministic attacks");
+            let pp = b
+                .prop1_improved
+                .clone()
+                .expect("computed for deterministic attacks");
             push(
                 FrequencyClaim::Prop1,
                 None,

@@ -5,6 +5,7 @@ use crate::progress::Bars;
 use anyhow::Context;
 use clap::Args;
 use jamcheck::reproduce::{self, Experiment, Options};
+use rayon::prelude::*;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -58,10 +59,19 @@ pub fn run(args: ReproduceArgs) -> anyhow::Result<ExitCode> {
     };
     let mut all = serde_json::Map::new();
     let start = Instant::now();
-    for exp in exps {
-        let t0 = Instant::now();
-        let out = reproduce::run(exp, &opts)?;
-        let secs = t0.elapsed().as_secs_f64();
+    // The experiments run concurrently (each also runs its replicates in parallel), so that the
+    // sequential parts of one (exact bounds, figures, its last long runs) overlap the others;
+    // their outputs are written and printed in order, as far as the first error, as before.
+    let outputs: Vec<_> = exps
+        .par_iter()
+        .map(|&exp| {
+            let t0 = Instant::now();
+            let out = reproduce::run(exp, &opts);
+            (out, t0.elapsed().as_secs_f64())
+        })
+        .collect();
+    for (exp, (out, secs)) in exps.into_iter().zip(outputs) {
+        let out = out?;
         let mut summary = out.summary.clone();
         if let Some(obj) = summary.as_object_mut() {
             obj.insert("wall_seconds".into(), secs.into());
