@@ -21,7 +21,13 @@
 //! | `pinpoint` (against the self-triggered baseline) | Remark on senejohnny_2015 | [`pinpoint`] |
 //!
 //! The engine asks [`Attack::jammed`] and [`Attack::budget`] with nondecreasing times, so
-//! lazily generated attacks keep a cursor and never look back.
+//! lazily generated attacks keep a cursor and never look back. Cost per query (audited for
+//! the issue "Simulator at the hardware limit"; `tests/allocation.rs` shows none allocates per
+//! attempt): `periodic`, `clairvoyant`, `none` O(1) by arithmetic; `schedule`, `random` a cursor
+//! over the intervals (`lazy`), each interval passed once; `aware` one scan of the pending
+//! attempts (or of the targets) per slot, i.e. O(1) per attempt since every agent attempts once
+//! per slot; `pinpoint` O(1) (the current interval only); `optimal` a cursor over the cells,
+//! each decided once. No query searches the intervals or the agents.
 pub mod aware;
 pub mod budget;
 pub mod clairvoyant;
