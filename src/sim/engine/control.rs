@@ -40,9 +40,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             }
         }
         // Draw tₖ₊₁ now (the agent selects it at tₖ; a self-triggered agent from φₖ and aveⁱ(tₖ)).
-        // aveⁱ(tₖ) decides ũₖ only on success; a jammed attempt needs it only when the
-        // protocol reads it.
-        let ave = if phi || self.times.uses_outcome() {
+        // aveⁱ(tₖ) decides ũₖ only on a success before settling (after it the state is frozen);
+        // otherwise it is needed only when the protocol reads it.
+        let ave = if (phi && !self.frozen) || self.times.uses_outcome() {
             self.ave_at(i, t)
         } else {
             S::zero()
