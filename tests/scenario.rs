@@ -4,9 +4,11 @@ mod util;
 #[allow(unused_imports)]
 use util::*;
 
+use jamcheck::protocol::ProtocolKind;
 use jamcheck::scenario::run_f64;
 use jamcheck::scenario::Scenario;
 use jamcheck::sim::{Claim, RunOptions};
+use num_rational::BigRational;
 
 #[test]
 fn schedule_breaking_assumption1_is_refused() {
@@ -71,5 +73,41 @@ fn scenario_errors_name_the_problem() {
     assert!(
         e.to_string().starts_with("initial.x: expected 6 values"),
         "{e}"
+    );
+}
+
+#[test]
+fn with_graph_lays_the_lists_over_the_new_agents_cyclically_and_rechecks_the_holds() {
+    use jamcheck::graph::Graph;
+    let s = Scenario::preset("paper-deterministic", false).unwrap();
+    let n0 = s.n();
+    let big = s.with_graph(Graph::ring(20)).unwrap();
+    assert_eq!(big.n(), 20);
+    assert_eq!(big.edges().len(), 20);
+    for i in 0..20 {
+        assert_eq!(big.x0()[i], s.x0()[i % n0], "x0[{i}]");
+        assert_eq!(big.deltas()[i], s.deltas()[i % n0], "delta[{i}]");
+        assert_eq!(big.holds()[i], s.holds()[i % n0], "hold[{i}]");
+    }
+    let small = s.with_graph(Graph::ring(4)).unwrap();
+    assert_eq!(small.x0(), &s.x0()[..4]);
+    // Tⁱ < ε/(2dⁱ) is checked with the new degrees: d = 10 breaks it for this preset's holds.
+    let e = s
+        .with_graph(Graph::regular(100, 10, 1).unwrap())
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("protocol.hold") && e.to_string().contains("d = 10"),
+        "{e}"
+    );
+    // The self-triggered protocol's Tⁱ = ε/(4dⁱ) follow the new degrees.
+    let st = s
+        .with_protocol(ProtocolKind::SelfTriggered, s.deltas().to_vec())
+        .unwrap()
+        .with_graph(Graph::grid(3, 3))
+        .unwrap();
+    assert_eq!(
+        st.holds()[4],
+        st.epsilon() / BigRational::from_integer(16.into()),
+        "the centre of a 3x3 grid has degree 4"
     );
 }

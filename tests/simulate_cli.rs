@@ -269,3 +269,61 @@ fn simulate_names_its_arithmetic_and_goes_exact_where_f64_cannot_resolve() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn graph_shorthand_overrides_the_scenario_graph() {
+    for (spec, n, edges) in [("ring:12", 12, 12), ("grid:3x5", 15, 3 * 4 + 5 * 2)] {
+        let o = jamcheck(&[
+            "simulate",
+            "--preset",
+            "paper-deterministic",
+            "--graph",
+            spec,
+            "--horizon",
+            "0.05",
+            "--json",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{spec}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        assert_eq!(v["scenario"]["n"], n, "{spec}");
+        assert_eq!(v["scenario"]["edges"].as_array().unwrap().len(), edges);
+        assert_eq!(v["runs"][0]["attempts"].as_array().unwrap().len(), n);
+    }
+    let o = jamcheck(&[
+        "simulate",
+        "--preset",
+        "nonvacuous",
+        "--graph",
+        "regular:30,3,4",
+        "--horizon",
+        "3",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("n = 30"), "{}", stdout(&o));
+}
+
+#[test]
+fn bad_graph_shorthand_is_refused_with_exit_2_naming_the_flag() {
+    for (spec, says) in [
+        ("torus:5", "expected ring:N, grid:RxC or regular:N,D,SEED"),
+        ("ring:2", "at least 3 agents"),
+        ("grid:2000x1000", "between 2 and 1000000 agents"),
+        ("regular:7,3,1", "is odd"),
+        ("regular:10,10,1", "1 ≤ D < N"),
+        ("regular:1000,10,1", "protocol.hold"),
+    ] {
+        for cmd in ["simulate", "check"] {
+            let mut args = vec![cmd, "--preset", "paper-deterministic", "--graph", spec];
+            if cmd == "check" {
+                args.extend(["--replicates", "1"]);
+            }
+            let o = jamcheck(&args);
+            assert_eq!(o.status.code(), Some(2), "{cmd} {spec}: {}", stderr(&o));
+            let err = stderr(&o);
+            assert!(
+                err.starts_with(&format!("error: --graph \"{spec}\"")) && err.contains(says),
+                "{cmd} {spec}: {err}"
+            );
+        }
+    }
+}

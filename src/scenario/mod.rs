@@ -341,6 +341,42 @@ impl Scenario {
         })
     }
 
+    /// The same scenario on another topology (the command line's `--graph`). The per-agent
+    /// lists of the scenario, of length n₀, are laid over the N agents of `graph` cyclically:
+    ///
+    /// ```text
+    /// xⁱ(0) = x0[i mod n₀],   Δⁱ = Δ[i mod n₀],   Tⁱ = T[i mod n₀]     (i 0-based)
+    /// self-triggered:  Tⁱ = ε/(4dⁱ) with the new degrees dⁱ
+    /// ```
+    /// Every hypothesis is then checked again with the new degrees (Tⁱ < min(ε/(2dⁱ), Δⁱ), the
+    /// attack's agents 1..N, …).
+    ///
+    /// # Errors
+    /// [`ScenarioError`] as the reader would give for that graph and those lists.
+    pub fn with_graph(&self, graph: Graph) -> Result<Self, ScenarioError> {
+        fn cycled(list: &[BigRational], n: usize) -> Vec<BigRational> {
+            (0..n).map(|i| list[i % list.len()].clone()).collect()
+        }
+        self.rebuilt(|p| {
+            let n = graph.n();
+            p.x0 = cycled(&p.x0, n);
+            p.deltas = cycled(&p.deltas, n);
+            p.holds = if p.protocol == ProtocolKind::SelfTriggered {
+                (0..n)
+                    .map(|i| self_triggered_hold(&p.epsilon, graph.degree(i)))
+                    .collect()
+            } else {
+                cycled(&p.holds, n)
+            };
+            p.edges = graph
+                .edges()
+                .iter()
+                .map(|&(a, b)| (a as usize + 1, b as usize + 1))
+                .collect();
+            p.graph = graph;
+        })
+    }
+
     /// The same scenario with another horizon (> 0).
     ///
     /// # Errors

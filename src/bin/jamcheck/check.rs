@@ -38,6 +38,8 @@ pub struct CheckArgs {
     /// Without --scenario/--preset the default suite runs.
     #[arg(long, value_name = "NAME", help = jamcheck::scenario::preset_help())]
     preset: Option<String>,
+    #[arg(long, value_name = "SPEC", help = crate::topology::HELP)]
+    graph: Option<String>,
     /// Replicates R per scenario (the maximum with --until-decided); at most 10^7, and the
     /// replicates kept must fit in 1 GiB.
     #[arg(long, default_value = "200")]
@@ -115,6 +117,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
             .map(|n| Scenario::preset(n, allow))
             .collect::<Result<_, _>>()?,
     };
+    let scenarios = crate::topology::apply(args.graph.as_deref(), scenarios)?;
     let replicates = count("replicates", &args.replicates, MAX_REPLICATES)?;
     if replicates == 0 {
         anyhow::bail!("replicates = 0: at least one replicate is needed");

@@ -26,6 +26,7 @@ mod out;
 mod progress;
 mod reproduce;
 mod simulate;
+mod topology;
 mod worst_case;
 
 /// Executable, checkable mathematics for randomized transmission under jamming.

@@ -28,6 +28,8 @@ pub struct SimulateArgs {
     scenario: Option<PathBuf>,
     #[arg(long, value_name = "NAME", help = jamcheck::scenario::preset_help())]
     preset: Option<String>,
+    #[arg(long, value_name = "SPEC", help = crate::topology::HELP)]
+    graph: Option<String>,
     /// First seed (default: the scenario's run.seed).
     #[arg(long)]
     seed: Option<u64>,
@@ -202,6 +204,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         }
         None => scenario,
     };
+    let scenario = crate::topology::apply(args.graph.as_deref(), vec![scenario])?
+        .pop()
+        .expect("one scenario");
     let est = scenario.expected_attempts();
     if crate::limits::exceeds(est, MAX_ATTEMPTS) {
         anyhow::bail!(
