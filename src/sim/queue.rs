@@ -452,7 +452,8 @@ impl<S: Scalar> Calendar<S> {
         }
         let b = ((t.to_f64() - self.origin) * self.inv_width).floor();
         let span = self.ring.len() as i64;
-        if !(b < (self.cur + span) as f64) {
+        // NaN (an infinite time) goes to the overflow too.
+        if b.is_nan() || b >= (self.cur + span) as f64 {
             OVERFLOW
         } else if b <= self.cur as f64 {
             FRONT
