@@ -1,0 +1,104 @@
+//! Cost per attempt of the f64 engine on large graphs (ring, grid, random regular), as a plain
+//! loop with best-of-N timing in CPU time of the thread (criterion is too slow at n = 10⁶).
+//!
+//! ```text
+//! cargo run --release --example scaling -- [ATTEMPTS] [REPEATS] [FAMILY:N ...]
+//! ```
+//! Per case: the whole run (set-up included) for ATTEMPTS total attempts (default 2·10⁶), and the
+//! marginal cost (run with 3·ATTEMPTS minus run with ATTEMPTS, over the extra attempts), which
+//! leaves out the O(n) set-up that dominates when each agent attempts only a few times.
+use jamcheck::attack::Periodic;
+use jamcheck::graph::Graph;
+use jamcheck::protocol::RandomizedAttempts;
+use jamcheck::sim::{simulate, RunOptions, System};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+
+/// This thread's time on a CPU, in seconds (`/proc/thread-self/schedstat`, ns): on a machine
+/// shared with other jobs, less noisy than wall time.
+fn cpu_seconds() -> f64 {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").expect("Linux schedstat");
+    let ns: u64 = text.split_whitespace().next().unwrap().parse().unwrap();
+    ns as f64 * 1e-9
+}
+
+fn system(graph: Graph, horizon_attempts: u64) -> System<f64> {
+    let n = graph.n();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(42);
+    let x0: Vec<f64> = (0..n)
+        .map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0)
+        .collect();
+    let delta = 0.001;
+    let d = graph.max_degree() as f64;
+    System {
+        graph,
+        x0,
+        deltas: vec![delta; n],
+        // Tⁱ < min(ε/(2dⁱ), Δⁱ) for every degree.
+        holds: vec![(delta / 1.01).min(0.02 / (2.0 * d) / 1.01); n],
+        epsilon: 0.02,
+        gammas: vec![1; n],
+        horizon: horizon_attempts as f64 * delta / n as f64,
+    }
+}
+
+/// (best seconds, attempts) over `repeats` runs.
+fn time(sys: &System<f64>, repeats: usize) -> (f64, u64) {
+    let opts = RunOptions::default();
+    let mut best = f64::INFINITY;
+    let mut attempts = 0;
+    for _ in 0..repeats {
+        let start = cpu_seconds();
+        let mut attack = Periodic::new(0.2, 0.8, 100_000.0);
+        let o = simulate(
+            sys,
+            RandomizedAttempts::new(1, sys.deltas.clone()),
+            &mut attack,
+            &opts,
+        );
+        best = best.min(cpu_seconds() - start);
+        attempts = o.attempts.iter().sum();
+        std::hint::black_box(o);
+    }
+    (best, attempts)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let total: u64 = args.first().map_or(2_000_000, |a| a.parse().unwrap());
+    let repeats: usize = args.get(1).map_or(3, |a| a.parse().unwrap());
+    let cases: Vec<String> = if args.len() > 2 {
+        args[2..].to_vec()
+    } else {
+        ["ring", "grid"]
+            .iter()
+            .flat_map(|f| [100, 1_000, 10_000, 100_000, 1_000_000].map(|n| format!("{f}:{n}")))
+            .chain(["regular:1000000".to_string()])
+            .collect()
+    };
+    println!(
+        "# per-agent generator state: {} bytes (ChaCha8Rng)",
+        std::mem::size_of::<rand_chacha::ChaCha8Rng>()
+    );
+    println!("family n attempts whole_ns_per_attempt marginal_ns_per_attempt (best of {repeats})");
+    for case in cases {
+        let (family, n) = case.split_once(':').unwrap();
+        let n: usize = n.parse().unwrap();
+        let graph = match family {
+            "ring" => Graph::ring(n),
+            "grid" => {
+                let side = (n as f64).sqrt().round() as usize;
+                Graph::grid(side, side)
+            }
+            "regular" => Graph::regular(n, 10, 1).unwrap(),
+            _ => panic!("{family}"),
+        };
+        let (t1, a1) = time(&system(graph.clone(), total), repeats);
+        let (t3, a3) = time(&system(graph.clone(), 3 * total), repeats);
+        println!(
+            "{family} {} {a1} {:.0} {:.0}",
+            graph.n(),
+            t1 * 1e9 / a1 as f64,
+            (t3 - t1) * 1e9 / (a3 - a1) as f64
+        );
+    }
+}
