@@ -5,8 +5,9 @@
 #   benches/hardware-limit.sh target/release/jamcheck [/path/to/older/jamcheck ...]
 #
 # Every figure is a wall-clock time of a whole process (best of REPS, default 3), so it includes
-# the process start. Set QUICK=1 to skip the large-graph rows. Nothing is asserted: the figures
-# are for the issue note and the README, never for tests.
+# the process start. The cost per attempt on large graphs is measured by
+# `cargo run --release --example scaling` (engine only, set-up excluded). Nothing is asserted:
+# the figures are for the issue note and the README, never for tests.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 reps=${REPS:-3}
@@ -27,11 +28,6 @@ best() {
   echo "$best"
 }
 
-# attempts of one run of a simulate invocation (JSON), summed over agents
-attempts() {
-  "$@" --json 2> /dev/null | python3 -c 'import json,sys; d=json.load(sys.stdin); print(sum(sum(r["attempts"]) for r in d["runs"]))'
-}
-
 for bin in "$@"; do
   echo "== $bin"
   runs=1000
@@ -44,13 +40,4 @@ for bin in "$@"; do
   printf '  check (default suite): %.2f s on 2 threads, %.2f s on 1, speed-up %.2fx\n' "$t2" "$t1" "$(echo "$t1 / $t2" | bc -l)"
   t=$(best "$bin" reproduce all --runs 50 --out "$scratch/repro")
   printf '  reproduce all --runs 50: %.2f s\n' "$t"
-  if [ "${QUICK:-0}" != 1 ] && "$bin" simulate --help | grep -q -- '--graph'; then
-    for g in ring:100 ring:1000000 grid:10x10 grid:1000x1000 regular:1000000,10,1; do
-      # a short horizon keeps every size at ~10^6..10^7 attempts
-      case $g in *:100|*10x10) h=2 ;; *) h=0.01 ;; esac
-      n_att=$(attempts "$bin" simulate --preset paper-deterministic --graph "$g" --horizon "$h")
-      t=$(best "$bin" simulate --preset paper-deterministic --graph "$g" --horizon "$h" --json)
-      printf '  %-22s horizon %-5s %9d attempts  %7.1f ns per attempt (whole process)\n' "$g" "$h" "$n_att" "$(echo "$t * 1e9 / $n_att" | bc -l)"
-    done
-  fi
 done

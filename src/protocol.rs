@@ -49,8 +49,9 @@ pub trait AttemptTimes<S> {
     ) -> Option<S> {
         self.attempt(agent, slot)
     }
-    /// Whether [`AttemptTimes::next_attempt`] reads the outcome's aveⁱ (when it does not, the
-    /// engine skips computing aveⁱ at jammed attempts). Default: true.
+    /// Whether [`AttemptTimes::next_attempt`] reads the outcome. When false, the engine asks
+    /// [`AttemptTimes::attempt`] for slot k + 1 instead (what the default `next_attempt` does)
+    /// and skips computing aveⁱ at jammed attempts. Default: true.
     fn uses_outcome(&self) -> bool {
         true
     }

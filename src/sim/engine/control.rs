@@ -47,17 +47,22 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else {
             S::zero()
         };
-        let next = self.times.next_attempt(
-            i,
-            k + 1,
-            &AttemptOutcome {
-                time: t,
-                success: phi,
-                ave: &ave,
-                degree: self.sys.graph.degree(i),
-                epsilon: &self.sys.epsilon,
-            },
-        );
+        let next = if self.times.uses_outcome() {
+            self.times.next_attempt(
+                i,
+                k + 1,
+                &AttemptOutcome {
+                    time: t,
+                    success: phi,
+                    ave: &ave,
+                    degree: self.sys.graph.degree(i),
+                    epsilon: &self.sys.epsilon,
+                },
+            )
+        } else {
+            // No outcome to build (on large graphs dⁱ is one more cache line per attempt).
+            self.times.attempt(i, k + 1)
+        };
         self.pending[i] = next.clone();
         self.agents[i].slot = k + 1;
         if let Some(tn) = &next {
