@@ -1,9 +1,13 @@
 //! Criterion benches of the event-driven engine (f64 hot path).
 //!
-//! - the paper's deterministic setting with the periodic attack σ = 10⁵ until settle (target
-//!   ≤ 1 ms per run on one core), plus the paper presets;
+//! - the paper's deterministic setting with the periodic attack σ = 10⁵ until settle (the
+//!   scenario of `benches/data/periodic-1e5.toml`), plus the paper presets;
 //! - scaling on rings (d = 2) and grids (d = 4) with n = 10²…10⁵ agents for a fixed number of
-//!   attempts (≈ 2·10⁵): the time per attempt should grow at most like O(d + log n).
+//!   attempts (≈ 2·10⁵). Beyond 10⁵ agents criterion is too slow: `examples/scaling.rs` measures
+//!   the cost per attempt up to 10⁶ (ring, grid, random regular).
+//!
+//! The whole-process figures of the README (`simulate`, `check`, `reproduce`) come from
+//! `benches/hardware-limit.sh`.
 //!
 //! Throughput is reported in attempts per second.
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
