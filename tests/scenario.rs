@@ -111,3 +111,24 @@ fn with_graph_lays_the_lists_over_the_new_agents_cyclically_and_rechecks_the_hol
         "the centre of a 3x3 grid has degree 4"
     );
 }
+
+#[test]
+fn repeated_list_values_are_checked_once_but_a_failing_agent_is_still_named() {
+    use jamcheck::graph::Graph;
+    // A ring of 24 agents with the preset's six holds repeated four times; agent 18 (hold
+    // T[18] = T[6] = 0.0017/1.01 ≈ 0.001683) gets degree 8 from six chords, so that
+    // T < ε/(2d) = 0.02/16 = 0.00125 fails for it alone, after agents 6 and 12 (same T and Δ,
+    // degree 3: 0.02/6 ≈ 0.0033) passed.
+    let s = Scenario::preset("paper-deterministic", false).unwrap();
+    let mut edges: Vec<(usize, usize)> = (1..=24).map(|i| (i, i % 24 + 1)).collect();
+    for j in [3, 6, 9, 12, 15, 21] {
+        edges.push((18, j));
+    }
+    let g = Graph::from_edges(&edges).unwrap();
+    assert_eq!(g.degree(17), 8);
+    let e = s.with_graph(g).unwrap_err().to_string();
+    assert!(
+        e.contains("protocol.hold") && e.contains("T[18]") && e.contains("d = 8"),
+        "{e}"
+    );
+}

@@ -252,18 +252,34 @@ impl Scenario {
                 ));
             }
         }
+        // Per-agent lists repeat few values (a `--graph` lays them over 10⁶ agents): a value
+        // (or a (T, Δ, d) triple) that passed is not checked again; a failing one is checked
+        // for every agent, so messages and the outside-hypothesis list name each agent.
+        let mut passed = Seen::default();
         for (i, d) in p.deltas.iter().enumerate() {
+            if passed.contains(&d) {
+                continue;
+            }
             let name = if n == 1 {
                 delta_key.to_string()
             } else {
                 format!("{delta_key}[{}]", i + 1)
             };
             Checker::hard(&format!("protocol.{delta_key}"), check_delta(&name, d))?;
+            passed.insert(d);
         }
         Checker::hard("protocol.epsilon", check_epsilon("epsilon", &p.epsilon))?;
+        let mut holds_passed = Seen::default();
         for (i, t) in p.holds.iter().enumerate() {
+            let key = (t, &p.deltas[i], p.graph.degree(i));
+            if holds_passed.contains(&key) {
+                continue;
+            }
             let name = format!("T[{}]", i + 1);
             let r = check_hold(&name, t, &p.epsilon, p.graph.degree(i), &p.deltas[i]);
+            if r.is_ok() {
+                holds_passed.insert(key);
+            }
             if !t.is_positive() {
                 Checker::hard("protocol.hold", r.clone())?;
             }
@@ -271,8 +287,13 @@ impl Scenario {
                 c.hypothesis("protocol.hold", r)?;
             }
         }
+        let mut states_passed = Seen::default();
         for (i, x) in p.x0.iter().enumerate() {
+            if states_passed.contains(&x) {
+                continue;
+            }
             check_state_range(&format!("initial.x[{}]", i + 1), x)?;
+            states_passed.insert(x);
         }
         if !p.horizon.is_positive() {
             return Err(ScenarioError::Param {
@@ -487,16 +508,76 @@ impl Scenario {
 
     /// γⁱ (eq:gamma-def, from [`Window`]); 1 when the attack has no (κ, ρ) with ρ ∈ (0, 1).
     pub fn gammas(&self) -> Vec<u64> {
+        // Computed once per recent distinct Δⁱ (exact rationals; 10⁶ agents share a few values).
+        let mut known: Vec<(&BigRational, u64)> = Vec::new();
         self.parts
             .deltas
             .iter()
-            .map(|d| match self.parts.attack.bound() {
-                Some(b) if b.within_assumption1() => {
-                    Window::new(b, d).gamma_u64().unwrap_or(u64::MAX)
+            .map(|d| {
+                if let Some((_, g)) = known.iter().find(|(k, _)| k.same(&d)) {
+                    return *g;
                 }
-                _ => 1,
+                let g = match self.parts.attack.bound() {
+                    Some(b) if b.within_assumption1() => {
+                        Window::new(b, d).gamma_u64().unwrap_or(u64::MAX)
+                    }
+                    _ => 1,
+                };
+                if known.len() == Seen::<&BigRational>::CAP {
+                    known.remove(0);
+                }
+                known.push((d, g));
+                g
             })
             .collect()
+    }
+}
+
+/// The last few distinct values that passed a per-agent check: per-agent lists repeat a few
+/// values over many agents (`--graph` lays them over 10⁶), and an equality test is far cheaper
+/// than the check (or a hash of a rational).
+pub(crate) struct Seen<K> {
+    recent: Vec<K>,
+}
+
+impl<K> Default for Seen<K> {
+    fn default() -> Self {
+        Self { recent: Vec::new() }
+    }
+}
+
+/// Identity of representation: rationals are kept reduced, so equal numerators and denominators
+/// mean equal values (and a miss only costs a recheck). `Ratio`'s own `==` compares by
+/// cross-multiplying.
+pub(crate) trait Same {
+    fn same(&self, other: &Self) -> bool;
+}
+
+impl Same for &BigRational {
+    fn same(&self, other: &Self) -> bool {
+        self.numer() == other.numer() && self.denom() == other.denom()
+    }
+}
+
+impl Same for (&BigRational, &BigRational, usize) {
+    fn same(&self, other: &Self) -> bool {
+        self.2 == other.2 && self.0.same(&other.0) && self.1.same(&other.1)
+    }
+}
+
+impl<K: Same> Seen<K> {
+    /// How many distinct values are remembered.
+    pub(crate) const CAP: usize = 16;
+
+    pub(crate) fn contains(&self, k: &K) -> bool {
+        self.recent.iter().any(|r| r.same(k))
+    }
+
+    pub(crate) fn insert(&mut self, k: K) {
+        if self.recent.len() == Self::CAP {
+            self.recent.remove(0);
+        }
+        self.recent.push(k);
     }
 }
 

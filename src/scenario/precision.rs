@@ -12,7 +12,7 @@
 //! ```
 //! (Found by σ = 10¹⁴ and 10¹⁵ periodic attacks on `nonvacuous`, where f64 never reaches
 //! consensus while the exact run does.)
-use super::Scenario;
+use super::{Scenario, Seen};
 use crate::attack::AttackSpec;
 use crate::exact::rational_string;
 use num_bigint::BigInt;
@@ -28,8 +28,9 @@ impl Scenario {
     pub fn float_unresolved(&self) -> Option<String> {
         let h = self.horizon().clone();
         let floor = &h / BigRational::from_integer(BigInt::one() << RESOLUTION_BITS);
+        let below = |s: &BigRational| s.is_positive() && *s < floor;
         let small = |what: &str, s: &BigRational| -> Option<String> {
-            (s.is_positive() && *s < floor).then(|| {
+            below(s).then(|| {
                 format!(
                     "{what} = {} is below H·2^-{RESOLUTION_BITS} for the horizon H = {}",
                     rational_string(s),
@@ -37,16 +38,30 @@ impl Scenario {
                 )
             })
         };
-        for (i, d) in self.deltas().iter().enumerate() {
-            if let Some(r) = small(&format!("Δ[{}]", i + 1), d) {
-                return Some(r);
-            }
+        // The first agent whose Δⁱ (then Tⁱ) is too small, comparing each distinct value once
+        // (10⁶ agents share a few) and naming only that agent.
+        fn first_below(
+            list: &[BigRational],
+            below: impl Fn(&BigRational) -> bool,
+        ) -> Option<(usize, &BigRational)> {
+            let mut fine = Seen::default();
+            list.iter().enumerate().find(|(_, v)| {
+                if fine.contains(v) {
+                    return false;
+                }
+                let b = below(v);
+                if !b {
+                    fine.insert(*v);
+                }
+                b
+            })
         }
-        for (i, t) in self.holds().iter().enumerate() {
-            // Tⁱ: the hold expiries πⁱ + Tⁱ are compared with attempt times.
-            if let Some(r) = small(&format!("T[{}]", i + 1), t) {
-                return Some(r);
-            }
+        if let Some((i, d)) = first_below(self.deltas(), below) {
+            return small(&format!("Δ[{}]", i + 1), d);
+        }
+        // Tⁱ: the hold expiries πⁱ + Tⁱ are compared with attempt times.
+        if let Some((i, t)) = first_below(self.holds(), below) {
+            return small(&format!("T[{}]", i + 1), t);
         }
         match self.attack() {
             AttackSpec::Periodic { bound, sigma } => {
