@@ -28,17 +28,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             a.attempts += 1;
             a.successes += phi as u64;
         }
-        if let Some(w) = &mut self.windows {
-            let a = &mut self.agents[i];
-            a.phi_acc |= phi;
-            // Attempt k closes a window when γⁱ divides k + 1: a countdown, not a division.
-            a.window_left -= 1;
-            if a.window_left == 0 {
-                w.push_bit(i, a.phi_acc, phi);
-                a.phi_acc = false;
-                a.window_left = self.sys.gammas[i];
-            }
-        }
+        self.window_bit(i, phi);
         // Draw tₖ₊₁ now (the agent selects it at tₖ; a self-triggered agent from φₖ and aveⁱ(tₖ)).
         // aveⁱ(tₖ) decides ũₖ only on a success before settling (after it the state is frozen);
         // otherwise it is needed only when the protocol reads it.
@@ -120,6 +110,62 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         if !fast {
             self.sync_g_end(i);
+        }
+    }
+
+    /// φₖ into φ̂ of the current Δ̂ⁱ-window (eq:phi_hat_def), when windows are recorded.
+    #[inline]
+    fn window_bit(&mut self, i: usize, phi: bool) {
+        if let Some(w) = &mut self.windows {
+            let a = &mut self.agents[i];
+            a.phi_acc |= phi;
+            // Attempt k closes a window when γⁱ divides k + 1: a countdown, not a division.
+            a.window_left -= 1;
+            if a.window_left == 0 {
+                w.push_bit(i, a.phi_acc, phi);
+                a.phi_acc = false;
+                a.window_left = self.sys.gammas[i];
+            }
+        }
+    }
+
+    /// An attempt after settling (`RunOptions::continue_after_settle`): the state is frozen, so
+    /// only the attack's answer, φ̂ and tₖ₊₁ are due (the same calls, in the same order, as
+    /// [`Self::attempt`] makes when frozen).
+    #[inline]
+    pub(super) fn frozen_attempt(&mut self, i: usize, t: &S) {
+        let k = self.agents[i].slot;
+        let jammed = {
+            let ctx = AttemptContext {
+                agent: i,
+                slot: k,
+                pending: &self.pending,
+            };
+            self.attack.jammed(t, &ctx)
+        };
+        let phi = !jammed;
+        self.window_bit(i, phi);
+        let next = if self.times.uses_outcome() {
+            let ave = self.ave_at(i, t);
+            self.times.next_attempt(
+                i,
+                k + 1,
+                &AttemptOutcome {
+                    time: t,
+                    success: phi,
+                    ave: &ave,
+                    degree: self.sys.graph.degree(i),
+                    epsilon: &self.sys.epsilon,
+                },
+            )
+        } else {
+            self.times.attempt(i, k + 1)
+        };
+        self.pending[i] = next.clone();
+        self.agents[i].slot = k + 1;
+        match next {
+            Some(tn) => self.push(tn, EventKind::Attempt, i),
+            None => self.cancel(EventKind::Attempt, i),
         }
     }
 

@@ -400,7 +400,45 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                         return;
                     }
                     self.frozen = true;
+                    self.run_frozen();
+                    return;
                 }
+            }
+        }
+    }
+
+    /// The events after settling, with the state frozen: attempts (the attack is still asked,
+    /// φ̂ recorded, tₖ₊₁ drawn) and window starts, counted as [`Self::run`] counts them; hold
+    /// expiries, ends of gⁱ and crossings still queued are popped and counted (a stale crossing
+    /// is re-queued or dropped, as in `run`) but change nothing.
+    fn run_frozen(&mut self) {
+        let n = self.agents.len();
+        let attempts = EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n);
+        while let Some((t, slot)) = self.queue.peek() {
+            if t > self.sys.horizon {
+                break;
+            }
+            if slot >= attempts.start && slot < attempts.end {
+                self.events += 1;
+                self.frozen_attempt(slot - attempts.start, &t);
+                continue;
+            }
+            self.queue.pop();
+            let (kind, i) = (EventKind::ALL[slot / n], slot % n);
+            match kind {
+                EventKind::Cross => match &self.agents[i].cross {
+                    None => {}
+                    Some(c) if *c > t => {
+                        let c = c.clone();
+                        self.queue.set(slot, c);
+                    }
+                    _ => self.events += 1,
+                },
+                EventKind::Window => {
+                    self.events += 1;
+                    self.window_start(i, &t);
+                }
+                _ => self.events += 1,
             }
         }
     }
