@@ -14,15 +14,7 @@ use crate::protocol::{AttemptOutcome, AttemptTimes};
 impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     pub(super) fn attempt(&mut self, i: usize, t: &S) {
         let k = self.agents[i].slot;
-        let jammed = {
-            let ctx = AttemptContext {
-                agent: i,
-                slot: k,
-                pending: &self.pending,
-            };
-            self.attack.jammed(t, &ctx)
-        };
-        let phi = !jammed;
+        let phi = !self.jammed(i, k, t);
         if !self.frozen {
             let a = &mut self.agents[i];
             a.attempts += 1;
@@ -37,27 +29,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else {
             S::zero()
         };
-        let next = if self.times.uses_outcome() {
-            self.times.next_attempt(
-                i,
-                k + 1,
-                &AttemptOutcome {
-                    time: t,
-                    success: phi,
-                    ave: &ave,
-                    degree: self.sys.graph.degree(i),
-                    epsilon: &self.sys.epsilon,
-                },
-            )
-        } else {
-            // No outcome to build (on large graphs dⁱ is one more cache line per attempt).
-            self.times.attempt(i, k + 1)
-        };
-        self.pending[i] = next.clone();
-        self.agents[i].slot = k + 1;
-        if let Some(tn) = &next {
-            self.push(tn.clone(), EventKind::Attempt, i);
-        }
+        let next = self.draw_next(i, k, t, phi, &ave);
         if self.frozen {
             return;
         }
@@ -114,7 +86,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     }
 
     /// φₖ into φ̂ of the current Δ̂ⁱ-window (eq:phi_hat_def), when windows are recorded.
-    #[inline]
+    #[inline(always)]
     fn window_bit(&mut self, i: usize, phi: bool) {
         if let Some(w) = &mut self.windows {
             let a = &mut self.agents[i];
@@ -135,38 +107,55 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     #[inline]
     pub(super) fn frozen_attempt(&mut self, i: usize, t: &S) {
         let k = self.agents[i].slot;
-        let jammed = {
-            let ctx = AttemptContext {
-                agent: i,
-                slot: k,
-                pending: &self.pending,
-            };
-            self.attack.jammed(t, &ctx)
-        };
-        let phi = !jammed;
+        let phi = !self.jammed(i, k, t);
         self.window_bit(i, phi);
+        let ave = if self.times.uses_outcome() {
+            self.ave_at(i, t)
+        } else {
+            S::zero()
+        };
+        if self.draw_next(i, k, t, phi, &ave).is_none() {
+            self.cancel(EventKind::Attempt, i);
+        }
+    }
+
+    /// The attack's answer for agent i's attempt k at t.
+    #[inline(always)]
+    fn jammed(&mut self, i: usize, k: u64, t: &S) -> bool {
+        let ctx = AttemptContext {
+            agent: i,
+            slot: k,
+            pending: &self.pending,
+        };
+        self.attack.jammed(t, &ctx)
+    }
+
+    /// Draw tₖ₊₁ after attempt k at t with outcome φₖ (and aveⁱ(tₖ), read only by a protocol
+    /// that uses the outcome), make it agent i's pending attempt and queue it.
+    #[inline(always)]
+    fn draw_next(&mut self, i: usize, k: u64, t: &S, phi: bool, ave: &S) -> Option<S> {
         let next = if self.times.uses_outcome() {
-            let ave = self.ave_at(i, t);
             self.times.next_attempt(
                 i,
                 k + 1,
                 &AttemptOutcome {
                     time: t,
                     success: phi,
-                    ave: &ave,
+                    ave,
                     degree: self.sys.graph.degree(i),
                     epsilon: &self.sys.epsilon,
                 },
             )
         } else {
+            // No outcome to build (on large graphs dⁱ is one more cache line per attempt).
             self.times.attempt(i, k + 1)
         };
         self.pending[i] = next.clone();
         self.agents[i].slot = k + 1;
-        match next {
-            Some(tn) => self.push(tn, EventKind::Attempt, i),
-            None => self.cancel(EventKind::Attempt, i),
+        if let Some(tn) = &next {
+            self.push(tn.clone(), EventKind::Attempt, i);
         }
+        next
     }
 
     /// gⁱ ends at πⁱ + Tⁱ. Under the hypotheses a hold expiry is scheduled at exactly that time
