@@ -29,6 +29,7 @@ use crate::bounds::lemma2_tight_bound;
 use crate::bounds::prop3::{tail, TailKind};
 use crate::bounds::worst_case::WorstCase;
 use crate::bounds::{lemma2_bound, prop1_bound, prop1_improved, Certified, Window};
+use crate::exact::same_repr;
 use crate::params::DurationBound;
 use crate::protocol::ProtocolKind;
 use crate::scenario::Scenario;
@@ -171,10 +172,13 @@ pub(super) fn checks(
         .deltas()
         .iter()
         .map(|d| {
-            distinct.iter().position(|x| *x == d).unwrap_or_else(|| {
-                distinct.push(d);
-                distinct.len() - 1
-            })
+            distinct
+                .iter()
+                .position(|x| same_repr(x, d))
+                .unwrap_or_else(|| {
+                    distinct.push(d);
+                    distinct.len() - 1
+                })
         })
         .collect();
     let exact: Vec<AgentBounds> = match claimed {

@@ -71,3 +71,10 @@ pub use parse::{
     MAX_EXPONENT, QUOTE_CHARS,
 };
 pub use scalar::Scalar;
+
+/// Equal numerators and denominators: the same rational, cheaply. Rationals are kept reduced,
+/// so this is equality of values; an unreduced operand can only compare unequal (a cache miss,
+/// never a wrong hit). `Ratio`'s own `==` cross-multiplies.
+pub fn same_repr(a: &num_rational::BigRational, b: &num_rational::BigRational) -> bool {
+    a.numer() == b.numer() && a.denom() == b.denom()
+}

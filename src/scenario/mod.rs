@@ -546,16 +546,14 @@ impl<K> Default for Seen<K> {
     }
 }
 
-/// Identity of representation: rationals are kept reduced, so equal numerators and denominators
-/// mean equal values (and a miss only costs a recheck). `Ratio`'s own `==` compares by
-/// cross-multiplying.
+/// Identity of representation ([`crate::exact::same_repr`]): a miss only costs a recheck.
 pub(crate) trait Same {
     fn same(&self, other: &Self) -> bool;
 }
 
 impl Same for &BigRational {
     fn same(&self, other: &Self) -> bool {
-        self.numer() == other.numer() && self.denom() == other.denom()
+        crate::exact::same_repr(self, other)
     }
 }
 

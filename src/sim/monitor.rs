@@ -361,6 +361,34 @@ mod tests {
         );
     }
 
+    /// The `active_time` check (eq:epsilon-integral, ∫Σg ≤ V(0)/α) through its cached bound:
+    /// quiet below V(0)/α, firing above it on a later call (the cached path), and following a
+    /// new (V(0), α) instead of the cached one; the `lyapunov` check (eq:integral-ineq) beside it.
+    #[test]
+    fn active_time_monitor_fires_through_its_cached_bound() {
+        let mut m = Monitors::<BigRational>::new(1, 10);
+        let (v0, alpha) = (r(1, 1), r(1, 10));
+        m.set_v0(&v0);
+        // V(0)/α = 10 (and V = 0 ≤ V(0) − αG while G ≤ 10).
+        m.integrals(&r(0, 1), &v0, &alpha, &r(9, 1), &r(1, 1));
+        m.integrals(&r(0, 1), &v0, &alpha, &r(10, 1), &r(2, 1));
+        assert_eq!(m.clone().into_record().total(), 0);
+        m.integrals(&r(0, 1), &v0, &alpha, &r(11, 1), &r(3, 1));
+        assert_eq!(m.clone().into_record().count(Claim::ActiveTime), 1);
+        // α = 1/20 gives V(0)/α = 20: g = 11 is fine, g = 21 is not.
+        let alpha2 = r(1, 20);
+        m.integrals(&r(0, 1), &v0, &alpha2, &r(11, 1), &r(4, 1));
+        assert_eq!(m.clone().into_record().count(Claim::ActiveTime), 1);
+        m.integrals(&r(0, 1), &v0, &alpha2, &r(21, 1), &r(5, 1));
+        assert_eq!(m.clone().into_record().count(Claim::ActiveTime), 2);
+        // V = 1 > V(0) − αG = 1 − 1/20 breaks eq:integral-ineq alone (G = 1 < 20); so did
+        // V = 0 > V(0) − αG < 0 at G = 11 (α = 1/10) and G = 21 (α = 1/20).
+        m.integrals(&r(1, 1), &v0, &alpha2, &r(1, 1), &r(6, 1));
+        let rec = m.into_record();
+        assert_eq!(rec.count(Claim::Lyapunov), 3);
+        assert_eq!(rec.count(Claim::ActiveTime), 2);
+    }
+
     /// The float tolerance keeps a rounding-size excess quiet in f64 but not a real one.
     #[test]
     fn consensus_monitor_tolerance_in_f64() {
