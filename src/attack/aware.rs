@@ -89,6 +89,23 @@ impl<S: Scalar> Aware<S> {
     }
 }
 
+/// The running maximum of `from` and the `pending` times before `next`, in their order: a
+/// pending p replaces the current t̄ when p < next and p > t̄. The choice is a select, not a
+/// branch (which p is latest is as random as the attempt times), and only the result is cloned.
+#[inline]
+fn latest_before<'a, S: Scalar + 'a>(
+    from: &'a S,
+    pending: impl Iterator<Item = &'a S>,
+    next: &S,
+) -> S {
+    let mut t_bar = from;
+    for p in pending {
+        let take = (p < next) & (p > t_bar);
+        t_bar = std::hint::select_unpredictable(take, p, t_bar);
+    }
+    t_bar.clone()
+}
+
 impl<S: Scalar> Attack<S> for Aware<S> {
     fn kind(&self) -> &'static str {
         "aware"
@@ -103,24 +120,11 @@ impl<S: Scalar> Attack<S> for Aware<S> {
             }
             let next = start.clone() + self.delta.clone();
             let t_bar = match &self.targets {
-                None => {
-                    let mut t_bar = t.clone();
-                    for p in ctx.pending.iter().flatten() {
-                        if *p < next && *p > t_bar {
-                            t_bar = p.clone();
-                        }
-                    }
-                    t_bar
-                }
+                None => latest_before(t, ctx.pending.iter().flatten(), &next),
                 Some(targets) => {
                     // The targets' attempts of this slot (the attempting agent's entry is t).
-                    let mut t_bar = start.clone();
-                    for p in targets.iter().filter_map(|&j| ctx.pending.get(j)).flatten() {
-                        if *p < next && *p > t_bar {
-                            t_bar = p.clone();
-                        }
-                    }
-                    t_bar
+                    let pending = targets.iter().filter_map(|&j| ctx.pending.get(j)).flatten();
+                    latest_before(&start, pending, &next)
                 }
             };
             let (a, e) = self.slot_interval(ctx.slot, &t_bar);

@@ -75,7 +75,16 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
         }
     }
 
+    #[inline]
     pub(crate) fn jammed(&mut self, t: &S) -> bool {
+        // Most queries fall before the end of the current interval, where `advance` would
+        // return at once (t ≤ e is "not passed" for the total orders of f64 and ℚ): answer
+        // them without the call.
+        if let Some((a, e, _)) = &self.current {
+            if t <= e {
+                return a <= t;
+            }
+        }
         self.advance(t, false);
         matches!(&self.current, Some((a, e, _)) if a <= t && t <= e)
     }

@@ -57,8 +57,14 @@ impl<S: Scalar> IntervalGen<S> for OnOffGen<S> {
             let cap = (bucket.at(&a) / self.one_minus_rho.clone()).max_of(S::zero());
             // cap ≥ 0, so the floor is a truncation (NaN cannot occur: cap is finite).
             let mut m = (cap.to_f64() * GRID).clamp(0.0, MAX_TICKS as f64) as i64;
-            while m > 0 && S::from_dyadic(m, GRID_BITS) > cap {
+            // The nearest f64 of an exact cap can overshoot ⌊cap·2⁴⁰⌋ by a step (never for an
+            // f64 cap). The first test stands alone: as a plain `while`, LLVM vectorizes the
+            // early-exit loop and evaluates 16 candidates per interval to take the first.
+            if m > 0 && S::from_dyadic(m, GRID_BITS) > cap {
                 m -= 1;
+                while m > 0 && S::from_dyadic(m, GRID_BITS) > cap {
+                    m -= 1;
+                }
             }
             on = on.min(m);
         }
