@@ -14,6 +14,7 @@ pub mod check;
 pub mod exact;
 pub mod output;
 pub mod params;
+pub(crate) mod prefetch;
 
 pub mod attack;
 pub mod graph;

@@ -60,6 +60,13 @@ pub trait AttemptTimes<S> {
     fn holds_until_next_attempt(&self) -> bool {
         false
     }
+    /// A hint that `agent` is about to attempt: request the cache lines of its state (the
+    /// engine calls it on large systems; see `crate::prefetch`). It must change nothing.
+    /// Default: nothing.
+    #[inline]
+    fn prefetch(&self, agent: usize) {
+        let _ = agent;
+    }
 }
 
 /// Def:Communication with slot lengths Δⁱ, one independent stream per agent.
@@ -88,6 +95,13 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     #[inline]
     fn uses_outcome(&self) -> bool {
         false
+    }
+    #[inline(always)]
+    fn prefetch(&self, agent: usize) {
+        if let (Some(rng), Some(delta)) = (self.rngs.get(agent), self.deltas.get(agent)) {
+            crate::prefetch::prefetch(rng);
+            crate::prefetch::prefetch(delta);
+        }
     }
 }
 

@@ -2,7 +2,7 @@
 //! strictly below it in the chain, so every dependency points down.
 //!
 //! ```text
-//! exact, output → params, graph, rng → bounds, stats, attack, protocol → sim → scenario
+//! exact, output, prefetch → params, graph, rng → bounds, stats, attack, protocol → sim → scenario
 //!   → check, reproduce, export → src/bin/jamcheck/ (CLI only, through the public API)
 //! ```
 use std::collections::BTreeMap;
@@ -12,6 +12,7 @@ use std::path::Path;
 const LAYERS: &[(&str, u32)] = &[
     ("exact", 0),
     ("output", 0),
+    ("prefetch", 0),
     ("params", 1),
     ("graph", 1),
     ("rng", 1),

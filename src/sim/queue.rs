@@ -3,8 +3,12 @@
 //! so comparing (time, slot) orders same-time events by kind, then agent: the engine's
 //! deterministic tie-break. For small systems (such as the paper's 6 agents) the queue is two
 //! flat arrays scanned for their minimum (attempts, rescheduled at every event, apart from the
-//! rest), which beats a heap at that size; beyond 64 slots per part, an indexed binary heap
-//! (O(log n) per operation).
+//! rest), which beats a heap at that size. Beyond 64 slots per part the hot slots go to a
+//! 4-ary heap without a position index ([`RootHeap`]: the engine only ever reschedules an
+//! attempt while it is the head, so no slot has to be found in the heap, and a sift moves
+//! entries without a scattered index write per level), the rest to an indexed binary heap
+//! (O(log n) per operation). Every layout pops the same sequence: (time, slot) is a strict
+//! total order, so the head is unique.
 use crate::exact::Scalar;
 
 const NONE: u32 = u32::MAX;
@@ -131,6 +135,184 @@ impl<S: Scalar> Heap<S> {
         };
         self.pos[top.1 as usize] = NONE;
         Some((top.0, top.1 as usize))
+    }
+}
+
+/// A 4-ary min-heap of (time, slot) without a position index, for slots that are rescheduled or
+/// removed while they are the head (the engine's attempts: tₖ₊₁ replaces tₖ at the top). Other
+/// updates stay correct but cost a linear search; a bit set records which slots are present,
+/// so that a first insertion needs no search. Four children share one 64-byte line for f64
+/// keys, so a sift down touches one line per level, over half the levels of a binary heap.
+#[derive(Debug, Clone)]
+pub(crate) struct RootHeap<S> {
+    heap: Vec<(S, u32)>,
+    /// Bit `slot` (local) set when the slot is in the heap.
+    present: Vec<u64>,
+    /// Whether a sift requests the next level's lines ahead: only for heaps larger than a
+    /// core's caches, where it pays for its instructions.
+    prefetch: bool,
+}
+
+/// Hot slots from which [`RootHeap`] and the engine prefetch (2¹⁶ · 16 B = 1 MiB of keys).
+pub(crate) const PREFETCH_FROM: usize = 1 << 16;
+
+impl<S: Scalar> RootHeap<S> {
+    pub(crate) fn new(slots: usize) -> Self {
+        Self {
+            heap: Vec::with_capacity(slots),
+            present: vec![0; slots.div_ceil(64)],
+            prefetch: slots >= PREFETCH_FROM,
+        }
+    }
+
+    #[inline(always)]
+    fn is_present(&self, slot: usize) -> bool {
+        self.present[slot / 64] >> (slot % 64) & 1 == 1
+    }
+
+    #[inline(always)]
+    fn mark(&mut self, slot: usize, on: bool) {
+        let bit = 1u64 << (slot % 64);
+        if on {
+            self.present[slot / 64] |= bit;
+        } else {
+            self.present[slot / 64] &= !bit;
+        }
+    }
+
+    fn sift_up(&mut self, mut i: usize) {
+        while i > 0 {
+            let parent = (i - 1) / 4;
+            if !less(&self.heap[i], &self.heap[parent]) {
+                break;
+            }
+            self.heap.swap(i, parent);
+            i = parent;
+        }
+    }
+
+    #[inline]
+    fn sift_down(&mut self, mut i: usize) {
+        let len = self.heap.len();
+        loop {
+            let first = 4 * i + 1;
+            if first >= len {
+                break;
+            }
+            // The grandchildren (16 entries from 4·first + 1) are the next level's candidates:
+            // request their lines while this level is compared.
+            if self.prefetch {
+                let g = &self.heap[(4 * first + 1).min(len)..(4 * first + 17).min(len)];
+                // Every fourth entry, and the last: each 64-byte line the 16 entries touch.
+                for e in g.iter().step_by(4).chain(g.last()) {
+                    crate::prefetch::prefetch(e);
+                }
+            }
+            let mut c = first;
+            for k in first + 1..(first + 4).min(len) {
+                if less(&self.heap[k], &self.heap[c]) {
+                    c = k;
+                }
+            }
+            if !less(&self.heap[c], &self.heap[i]) {
+                break;
+            }
+            self.heap.swap(i, c);
+            i = c;
+        }
+    }
+
+    fn position(&self, slot: usize) -> Option<usize> {
+        if !self.is_present(slot) {
+            return None;
+        }
+        match self.heap.first() {
+            Some(head) if head.1 as usize == slot => Some(0),
+            _ => self.heap.iter().position(|e| e.1 as usize == slot),
+        }
+    }
+
+    /// Schedule (or reschedule) `slot` at `t`.
+    #[inline]
+    pub(crate) fn set(&mut self, slot: usize, t: S) {
+        match self.position(slot) {
+            None => {
+                self.heap.push((t, slot as u32));
+                self.mark(slot, true);
+                let i = self.heap.len() - 1;
+                self.sift_up(i);
+            }
+            Some(p) => {
+                let up = t < self.heap[p].0;
+                self.heap[p].0 = t;
+                if up {
+                    self.sift_up(p);
+                } else {
+                    self.sift_down(p);
+                }
+            }
+        }
+    }
+
+    /// Cancel `slot` if scheduled.
+    #[inline]
+    pub(crate) fn remove(&mut self, slot: usize) {
+        let Some(p) = self.position(slot) else {
+            return;
+        };
+        self.mark(slot, false);
+        let last = self.heap.pop().expect("non-empty");
+        if p < self.heap.len() {
+            self.heap[p] = last;
+            if p > 0 && less(&self.heap[p], &self.heap[(p - 1) / 4]) {
+                self.sift_up(p);
+            } else {
+                self.sift_down(p);
+            }
+        }
+    }
+
+    /// The earliest (time, slot).
+    #[inline(always)]
+    pub(crate) fn peek(&self) -> Option<(&S, usize)> {
+        self.heap.first().map(|(t, s)| (t, *s as usize))
+    }
+
+    /// The time `slot` is scheduled at, if it is.
+    pub(crate) fn key(&self, slot: usize) -> Option<&S> {
+        self.position(slot).map(|p| &self.heap[p].0)
+    }
+
+    /// Remove and return the earliest slot.
+    #[inline]
+    pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
+        let last = self.heap.pop()?;
+        let top = if self.heap.is_empty() {
+            last
+        } else {
+            let top = std::mem::replace(&mut self.heap[0], last);
+            self.sift_down(0);
+            top
+        };
+        self.mark(top.1 as usize, false);
+        Some((top.0, top.1 as usize))
+    }
+
+    /// The least child of the head: the next head once the head is rescheduled later than it
+    /// or popped (the usual case for attempts, whose next time lies a slot ahead).
+    #[inline(always)]
+    pub(crate) fn next_head(&self) -> Option<usize> {
+        if !self.prefetch {
+            return None;
+        }
+        let children = self.heap.get(1..self.heap.len().min(5))?;
+        let mut best = children.first()?;
+        for c in &children[1..] {
+            if less(c, best) {
+                best = c;
+            }
+        }
+        Some(best.1 as usize)
     }
 }
 
@@ -277,13 +459,101 @@ impl<S: Scalar> Split<S> {
     }
 }
 
+/// Any number of slots: the hot ones (attempts) in a [`RootHeap`], the others in an indexed
+/// [`Heap`] (numbered globally).
+#[derive(Debug, Clone)]
+pub(crate) struct Large<S> {
+    hot: RootHeap<S>,
+    cold: Heap<S>,
+    lo: usize,
+    hi: usize,
+}
+
+impl<S: Scalar> Large<S> {
+    pub(crate) fn new(slots: usize, hot: std::ops::Range<usize>) -> Self {
+        Self {
+            hot: RootHeap::new(hot.end - hot.start),
+            cold: Heap::new(slots),
+            lo: hot.start,
+            hi: hot.end,
+        }
+    }
+
+    #[inline(always)]
+    fn is_hot(&self, slot: usize) -> bool {
+        slot >= self.lo && slot < self.hi
+    }
+
+    // The large queue's operations stay out of line: at its sizes a call is nothing next to
+    // the cache misses, and inlined they would crowd the small-system path of every caller.
+    #[cold]
+    #[inline(never)]
+    fn set(&mut self, slot: usize, t: S) {
+        if self.is_hot(slot) {
+            self.hot.set(slot - self.lo, t)
+        } else {
+            self.cold.set(slot, t)
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn remove(&mut self, slot: usize) {
+        if self.is_hot(slot) {
+            self.hot.remove(slot - self.lo)
+        } else {
+            self.cold.remove(slot)
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn key(&self, slot: usize) -> Option<&S> {
+        if self.is_hot(slot) {
+            self.hot.key(slot - self.lo)
+        } else {
+            self.cold.key(slot)
+        }
+    }
+
+    /// The least (time, global slot), and whether it is in the hot part.
+    #[cold]
+    #[inline(never)]
+    fn head(&self) -> Option<(&S, usize, bool)> {
+        match (self.hot.peek(), self.cold.peek()) {
+            (None, None) => None,
+            (Some((t, h)), None) => Some((t, h + self.lo, true)),
+            (None, Some((t, c))) => Some((t, c, false)),
+            (Some((th, h)), Some((tc, c))) => {
+                let h = h + self.lo;
+                if th < tc || (th == tc && h < c) {
+                    Some((th, h, true))
+                } else {
+                    Some((tc, c, false))
+                }
+            }
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn pop(&mut self) -> Option<(S, usize)> {
+        let (_, _, hot) = self.head()?;
+        if hot {
+            self.hot.pop().map(|(t, s)| (t, s + self.lo))
+        } else {
+            self.cold.pop()
+        }
+    }
+}
+
 /// The engine's event queue.
 #[derive(Debug, Clone)]
 pub(crate) enum EventQueue<S> {
     /// At most 64 slots in each part.
     Split(Split<S>),
-    /// Any number of slots.
-    Heap(Heap<S>),
+    /// Any number of slots (boxed: the small path keeps its layout).
+    Large(Box<Large<S>>),
 }
 
 impl<S: Scalar> EventQueue<S> {
@@ -298,7 +568,7 @@ impl<S: Scalar> EventQueue<S> {
                 hi: hot.end,
             })
         } else {
-            Self::Heap(Heap::new(slots))
+            Self::Large(Box::new(Large::new(slots, hot)))
         }
     }
 
@@ -310,7 +580,17 @@ impl<S: Scalar> EventQueue<S> {
                 let (part, local) = q.place(slot);
                 part.set(local, t)
             }
-            Self::Heap(q) => q.set(slot, t),
+            Self::Large(q) => q.set(slot, t),
+        }
+    }
+
+    /// For large systems, the hot slots that may hold the event after the head (the children
+    /// of the hot heap's head); none for the flat queue, whose data is in cache anyway.
+    #[inline(always)]
+    pub(crate) fn next_candidates(&self) -> Option<usize> {
+        match self {
+            Self::Split(_) => None,
+            Self::Large(q) => q.hot.next_head().map(|s| s + q.lo),
         }
     }
 
@@ -322,7 +602,7 @@ impl<S: Scalar> EventQueue<S> {
                 let (part, local) = q.place(slot);
                 part.remove(local)
             }
-            Self::Heap(q) => q.remove(slot),
+            Self::Large(q) => q.remove(slot),
         }
     }
 
@@ -331,7 +611,7 @@ impl<S: Scalar> EventQueue<S> {
     pub(crate) fn key(&self, slot: usize) -> Option<&S> {
         match self {
             Self::Split(q) => q.key(slot),
-            Self::Heap(q) => q.key(slot),
+            Self::Large(q) => q.key(slot),
         }
     }
 
@@ -340,7 +620,7 @@ impl<S: Scalar> EventQueue<S> {
     pub(crate) fn peek(&mut self) -> Option<(S, usize)> {
         match self {
             Self::Split(q) => q.find_min().map(|(t, s)| (t.clone(), s)),
-            Self::Heap(q) => q.peek().map(|(t, s)| (t.clone(), s)),
+            Self::Large(q) => q.head().map(|(t, s, _)| (t.clone(), s)),
         }
     }
 
@@ -354,7 +634,7 @@ impl<S: Scalar> EventQueue<S> {
                 part.remove(local);
                 Some((t, s))
             }
-            Self::Heap(q) => q.pop(),
+            Self::Large(q) => q.pop(),
         }
     }
 }
@@ -368,9 +648,60 @@ mod tests {
         for mut q in [
             EventQueue::<f64>::new(8, 1..4),
             EventQueue::<f64>::new(8, 0..0),
-            EventQueue::<f64>::Heap(Heap::new(8)),
+            EventQueue::<f64>::Large(Box::new(Large::new(8, 1..4))),
+            EventQueue::<f64>::Large(Box::new(Large::new(8, 0..8))),
+            EventQueue::<f64>::Large(Box::new(Large::new(8, 0..0))),
         ] {
             check(&mut q);
+        }
+    }
+
+    /// The large queue (a [`RootHeap`] for the hot slots, prefetching or not) against the
+    /// indexed binary heap alone, under random operations on every slot, ties included: the
+    /// same keys, heads and pops at every step.
+    #[test]
+    fn large_queue_agrees_with_the_indexed_heap() {
+        use rand::{Rng, SeedableRng};
+        for (slots, hot, steps) in [
+            (40, 8..32, 20_000),
+            (12, 0..12, 5_000),
+            (5 * PREFETCH_FROM, PREFETCH_FROM..2 * PREFETCH_FROM, 300_000),
+        ] {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(slots as u64);
+            let mut large = Large::<f64>::new(slots, hot.clone());
+            let mut heap = Heap::<f64>::new(slots);
+            for step in 0..steps {
+                // Mostly the engine's pattern (reschedule the head later), then anything.
+                let head = heap.peek().map(|(t, s)| (*t, s));
+                let op = rng.random_range(0..10);
+                match (op, head) {
+                    (0..=4, Some((t, s))) => {
+                        let later = t + rng.random_range(0..4) as f64 * 0.25;
+                        large.set(s, later);
+                        heap.set(s, later);
+                    }
+                    (5, Some(_)) => assert_eq!(large.pop(), heap.pop(), "step {step}"),
+                    (6, _) => {
+                        let s = rng.random_range(0..slots);
+                        large.remove(s);
+                        heap.remove(s);
+                    }
+                    _ => {
+                        let s = rng.random_range(0..slots);
+                        let t = rng.random_range(0..64) as f64 * 0.5;
+                        large.set(s, t);
+                        heap.set(s, t);
+                    }
+                }
+                let probe = rng.random_range(0..slots);
+                assert_eq!(large.key(probe), heap.key(probe), "step {step}");
+                let lh = large.head().map(|(t, s, _)| (*t, s));
+                assert_eq!(lh, heap.peek().map(|(t, s)| (*t, s)), "step {step}");
+            }
+            while let Some(p) = heap.pop() {
+                assert_eq!(large.pop(), Some(p));
+            }
+            assert_eq!(large.pop(), None);
         }
     }
 

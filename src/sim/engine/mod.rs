@@ -333,6 +333,20 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.queue.remove(kind.slot(self.agents.len(), agent));
     }
 
+    /// On the heap (large systems), request the state of the agents whose attempts may come
+    /// right after the head's event ([`crate::prefetch`]; no effect on any value).
+    #[inline(always)]
+    fn prefetch_next(&self, attempts: &std::ops::Range<usize>) {
+        if let Some(slot) = self.queue.next_candidates() {
+            if slot >= attempts.start && slot < attempts.end {
+                let j = slot - attempts.start;
+                crate::prefetch::prefetch(&self.agents[j]);
+                crate::prefetch::prefetch(&self.pending[j]);
+                self.times.prefetch(j);
+            }
+        }
+    }
+
     fn run(&mut self) {
         if self.t_settle.is_some() && !self.opts.continue_after_settle {
             return;
@@ -346,6 +360,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             if t > self.sys.horizon {
                 break;
             }
+            self.prefetch_next(&attempts);
             // An attempt reschedules its own slot (tₖ₊₁ replaces tₖ at the top of the queue,
             // one sift instead of a pop and a push); every other event is popped.
             let (kind, i) = if slot >= attempts.start && slot < attempts.end {
@@ -418,6 +433,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             if t > self.sys.horizon {
                 break;
             }
+            self.prefetch_next(&attempts);
             if slot >= attempts.start && slot < attempts.end {
                 self.events += 1;
                 self.frozen_attempt(slot - attempts.start, &t);
