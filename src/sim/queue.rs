@@ -153,6 +153,9 @@ pub(crate) struct RootHeap<S> {
     prefetch: bool,
 }
 
+/// Children per node of [`RootHeap`].
+const ARITY: usize = 4;
+
 /// Hot slots from which [`RootHeap`] and the engine prefetch (2¹⁶ · 16 B = 1 MiB of keys).
 pub(crate) const PREFETCH_FROM: usize = 1 << 16;
 
@@ -182,7 +185,7 @@ impl<S: Scalar> RootHeap<S> {
 
     fn sift_up(&mut self, mut i: usize) {
         while i > 0 {
-            let parent = (i - 1) / 4;
+            let parent = (i - 1) / ARITY;
             if !less(&self.heap[i], &self.heap[parent]) {
                 break;
             }
@@ -195,21 +198,22 @@ impl<S: Scalar> RootHeap<S> {
     fn sift_down(&mut self, mut i: usize) {
         let len = self.heap.len();
         loop {
-            let first = 4 * i + 1;
+            let first = ARITY * i + 1;
             if first >= len {
                 break;
             }
             // The grandchildren (16 entries from 4·first + 1) are the next level's candidates:
             // request their lines while this level is compared.
             if self.prefetch {
-                let g = &self.heap[(4 * first + 1).min(len)..(4 * first + 17).min(len)];
+                let g = &self.heap
+                    [(ARITY * first + 1).min(len)..(ARITY * (first + ARITY) + 1).min(len)];
                 // Every fourth entry, and the last: each 64-byte line the 16 entries touch.
                 for e in g.iter().step_by(4).chain(g.last()) {
                     crate::prefetch::prefetch(e);
                 }
             }
             let mut c = first;
-            for k in first + 1..(first + 4).min(len) {
+            for k in first + 1..(first + ARITY).min(len) {
                 if less(&self.heap[k], &self.heap[c]) {
                     c = k;
                 }
@@ -264,7 +268,7 @@ impl<S: Scalar> RootHeap<S> {
         let last = self.heap.pop().expect("non-empty");
         if p < self.heap.len() {
             self.heap[p] = last;
-            if p > 0 && less(&self.heap[p], &self.heap[(p - 1) / 4]) {
+            if p > 0 && less(&self.heap[p], &self.heap[(p - 1) / ARITY]) {
                 self.sift_up(p);
             } else {
                 self.sift_down(p);
@@ -305,7 +309,7 @@ impl<S: Scalar> RootHeap<S> {
         if !self.prefetch {
             return None;
         }
-        let children = self.heap.get(1..self.heap.len().min(5))?;
+        let children = self.heap.get(1..self.heap.len().min(ARITY + 1))?;
         let mut best = children.first()?;
         for c in &children[1..] {
             if less(c, best) {
@@ -465,6 +469,10 @@ impl<S: Scalar> Split<S> {
 pub(crate) struct Large<S> {
     hot: RootHeap<S>,
     cold: Heap<S>,
+    /// Bit `slot` set when a cold slot is queued: 1 bit against the heap's 4-byte position, so
+    /// that the frequent "cancel if queued" and "when is it queued" of an absent slot (a hold
+    /// expiry that was never scheduled) usually stay in cache at n = 10⁶.
+    cold_present: Vec<u64>,
     lo: usize,
     hi: usize,
 }
@@ -474,6 +482,7 @@ impl<S: Scalar> Large<S> {
         Self {
             hot: RootHeap::new(hot.end - hot.start),
             cold: Heap::new(slots),
+            cold_present: vec![0; slots.div_ceil(64)],
             lo: hot.start,
             hi: hot.end,
         }
@@ -484,6 +493,21 @@ impl<S: Scalar> Large<S> {
         slot >= self.lo && slot < self.hi
     }
 
+    #[inline(always)]
+    fn cold_queued(&self, slot: usize) -> bool {
+        self.cold_present[slot / 64] >> (slot % 64) & 1 == 1
+    }
+
+    #[inline(always)]
+    fn mark_cold(&mut self, slot: usize, on: bool) {
+        let bit = 1u64 << (slot % 64);
+        if on {
+            self.cold_present[slot / 64] |= bit;
+        } else {
+            self.cold_present[slot / 64] &= !bit;
+        }
+    }
+
     // The large queue's operations stay out of line: at its sizes a call is nothing next to
     // the cache misses, and inlined they would crowd the small-system path of every caller.
     #[cold]
@@ -492,6 +516,7 @@ impl<S: Scalar> Large<S> {
         if self.is_hot(slot) {
             self.hot.set(slot - self.lo, t)
         } else {
+            self.mark_cold(slot, true);
             self.cold.set(slot, t)
         }
     }
@@ -501,7 +526,8 @@ impl<S: Scalar> Large<S> {
     fn remove(&mut self, slot: usize) {
         if self.is_hot(slot) {
             self.hot.remove(slot - self.lo)
-        } else {
+        } else if self.cold_queued(slot) {
+            self.mark_cold(slot, false);
             self.cold.remove(slot)
         }
     }
@@ -511,8 +537,10 @@ impl<S: Scalar> Large<S> {
     fn key(&self, slot: usize) -> Option<&S> {
         if self.is_hot(slot) {
             self.hot.key(slot - self.lo)
-        } else {
+        } else if self.cold_queued(slot) {
             self.cold.key(slot)
+        } else {
+            None
         }
     }
 
@@ -542,7 +570,11 @@ impl<S: Scalar> Large<S> {
         if hot {
             self.hot.pop().map(|(t, s)| (t, s + self.lo))
         } else {
-            self.cold.pop()
+            let popped = self.cold.pop();
+            if let Some((_, s)) = popped {
+                self.mark_cold(s, false);
+            }
+            popped
         }
     }
 }
