@@ -1,14 +1,19 @@
 //! The event queue: one slot per (kind, agent), so rescheduling an event (a new crossing time, a
 //! cancelled hold expiry) is a key update, not a stale entry. Slots are numbered kind · n + agent,
 //! so comparing (time, slot) orders same-time events by kind, then agent: the engine's
-//! deterministic tie-break. For small systems (such as the paper's 6 agents) the queue is two
-//! flat arrays scanned for their minimum (attempts, rescheduled at every event, apart from the
-//! rest), which beats a heap at that size. Beyond 64 slots per part the hot slots go to a
-//! 4-ary heap without a position index ([`RootHeap`]: the engine only ever reschedules an
-//! attempt while it is the head, so no slot has to be found in the heap, and a sift moves
-//! entries without a scattered index write per level), the rest to an indexed binary heap
-//! (O(log n) per operation). Every layout pops the same sequence: (time, slot) is a strict
-//! total order, so the head is unique.
+//! deterministic tie-break. Three layouts, by size:
+//! - at most 64 slots per part (such as the paper's 6 agents): two flat arrays scanned for their
+//!   minimum (attempts, rescheduled at every event, apart from the rest), which beats a heap at
+//!   that size;
+//! - beyond that, an indexed binary heap (O(log n) per operation);
+//! - from [`PREFETCH_FROM`] attempt slots, where the heap no longer fits a core's caches, the
+//!   attempts go to a 4-ary heap without a position index ([`RootHeap`]: the engine only ever
+//!   reschedules an attempt while it is the head, so no slot has to be found, and a sift moves
+//!   entries without a scattered index write per level; it prefetches the next level), the rest
+//!   to the indexed heap.
+//!
+//! Every layout pops the same sequence: (time, slot) is a strict total order, so the head is
+//! unique (`large_queue_agrees_with_the_indexed_heap` checks it under random operations).
 use crate::exact::Scalar;
 
 const NONE: u32 = u32::MAX;
@@ -18,6 +23,17 @@ pub(crate) struct Heap<S> {
     /// (time, slot), a binary min-heap; keys inline so that sifting touches contiguous memory.
     heap: Vec<(S, u32)>,
     pos: Vec<u32>,
+}
+
+/// [`less`] without short-circuits for floats (three compares, no branch); exact numbers keep
+/// the short-circuit, whose comparisons are the expensive part.
+#[inline(always)]
+fn less_hot<S: Scalar>(a: &(S, u32), b: &(S, u32)) -> bool {
+    if S::EXACT {
+        less(a, b)
+    } else {
+        (a.0 < b.0) | ((a.0 == b.0) & (a.1 < b.1))
+    }
 }
 
 #[inline]
@@ -212,17 +228,33 @@ impl<S: Scalar> RootHeap<S> {
                     crate::prefetch::prefetch(e);
                 }
             }
+            let c = self.least_child(first, len);
+            if !less(&self.heap[c], &self.heap[i]) {
+                break;
+            }
+            self.heap.swap(i, c);
+            i = c;
+        }
+    }
+
+    /// The least of the children `first..` (a full group of four: a tree of three selects,
+    /// since which child is least is as random as the keys; the order is strict, so the
+    /// shape of the comparisons does not matter).
+    #[inline(always)]
+    fn least_child(&self, first: usize, len: usize) -> usize {
+        if ARITY == 4 && first + 4 <= len {
+            let q = &self.heap[first..first + 4];
+            let lo = std::hint::select_unpredictable(less_hot(&q[1], &q[0]), 1, 0);
+            let hi = std::hint::select_unpredictable(less_hot(&q[3], &q[2]), 3, 2);
+            first + std::hint::select_unpredictable(less_hot(&q[hi], &q[lo]), hi, lo)
+        } else {
             let mut c = first;
             for k in first + 1..(first + ARITY).min(len) {
                 if less(&self.heap[k], &self.heap[c]) {
                     c = k;
                 }
             }
-            if !less(&self.heap[c], &self.heap[i]) {
-                break;
-            }
-            self.heap.swap(i, c);
-            i = c;
+            c
         }
     }
 
@@ -584,7 +616,9 @@ impl<S: Scalar> Large<S> {
 pub(crate) enum EventQueue<S> {
     /// At most 64 slots in each part.
     Split(Split<S>),
-    /// Any number of slots (boxed: the small path keeps its layout).
+    /// Any number of slots.
+    Heap(Heap<S>),
+    /// From [`PREFETCH_FROM`] hot slots (boxed: the smaller paths keep their layout).
     Large(Box<Large<S>>),
 }
 
@@ -599,8 +633,10 @@ impl<S: Scalar> EventQueue<S> {
                 lo: hot.start,
                 hi: hot.end,
             })
-        } else {
+        } else if h >= PREFETCH_FROM {
             Self::Large(Box::new(Large::new(slots, hot)))
+        } else {
+            Self::Heap(Heap::new(slots))
         }
     }
 
@@ -612,16 +648,24 @@ impl<S: Scalar> EventQueue<S> {
                 let (part, local) = q.place(slot);
                 part.set(local, t)
             }
+            Self::Heap(q) => q.set(slot, t),
             Self::Large(q) => q.set(slot, t),
         }
     }
 
-    /// For large systems, the hot slots that may hold the event after the head (the children
-    /// of the hot heap's head); none for the flat queue, whose data is in cache anyway.
+    /// Whether the queue is large enough for the engine to prefetch (from [`PREFETCH_FROM`]
+    /// hot slots; the smaller queues' data is in cache anyway).
+    #[inline(always)]
+    pub(crate) fn prefetches(&self) -> bool {
+        matches!(self, Self::Large(q) if q.hot.prefetch)
+    }
+
+    /// When [`Self::prefetches`], the hot slot most likely to hold the event after the head
+    /// (the least child of the hot heap's head).
     #[inline(always)]
     pub(crate) fn next_candidates(&self) -> Option<usize> {
         match self {
-            Self::Split(_) => None,
+            Self::Split(_) | Self::Heap(_) => None,
             Self::Large(q) => q.hot.next_head().map(|s| s + q.lo),
         }
     }
@@ -634,6 +678,7 @@ impl<S: Scalar> EventQueue<S> {
                 let (part, local) = q.place(slot);
                 part.remove(local)
             }
+            Self::Heap(q) => q.remove(slot),
             Self::Large(q) => q.remove(slot),
         }
     }
@@ -643,6 +688,7 @@ impl<S: Scalar> EventQueue<S> {
     pub(crate) fn key(&self, slot: usize) -> Option<&S> {
         match self {
             Self::Split(q) => q.key(slot),
+            Self::Heap(q) => q.key(slot),
             Self::Large(q) => q.key(slot),
         }
     }
@@ -652,6 +698,7 @@ impl<S: Scalar> EventQueue<S> {
     pub(crate) fn peek(&mut self) -> Option<(S, usize)> {
         match self {
             Self::Split(q) => q.find_min().map(|(t, s)| (t.clone(), s)),
+            Self::Heap(q) => q.peek().map(|(t, s)| (t.clone(), s)),
             Self::Large(q) => q.head().map(|(t, s, _)| (t.clone(), s)),
         }
     }
@@ -666,6 +713,7 @@ impl<S: Scalar> EventQueue<S> {
                 part.remove(local);
                 Some((t, s))
             }
+            Self::Heap(q) => q.pop(),
             Self::Large(q) => q.pop(),
         }
     }
@@ -680,6 +728,7 @@ mod tests {
         for mut q in [
             EventQueue::<f64>::new(8, 1..4),
             EventQueue::<f64>::new(8, 0..0),
+            EventQueue::<f64>::Heap(Heap::new(8)),
             EventQueue::<f64>::Large(Box::new(Large::new(8, 1..4))),
             EventQueue::<f64>::Large(Box::new(Large::new(8, 0..8))),
             EventQueue::<f64>::Large(Box::new(Large::new(8, 0..0))),

@@ -355,12 +355,15 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let attempts = EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n);
         // The queue's head, carried from the end-of-instant test of one event to the next
         // (end_of_instant does not touch the queue).
+        let prefetching = self.queue.prefetches();
         let mut head = self.queue.peek();
         while let Some((t, slot)) = head {
             if t > self.sys.horizon {
                 break;
             }
-            self.prefetch_next(&attempts);
+            if prefetching {
+                self.prefetch_next(&attempts);
+            }
             // An attempt reschedules its own slot (tₖ₊₁ replaces tₖ at the top of the queue,
             // one sift instead of a pop and a push); every other event is popped.
             let (kind, i) = if slot >= attempts.start && slot < attempts.end {
@@ -429,11 +432,14 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     fn run_frozen(&mut self) {
         let n = self.agents.len();
         let attempts = EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n);
+        let prefetching = self.queue.prefetches();
         while let Some((t, slot)) = self.queue.peek() {
             if t > self.sys.horizon {
                 break;
             }
-            self.prefetch_next(&attempts);
+            if prefetching {
+                self.prefetch_next(&attempts);
+            }
             if slot >= attempts.start && slot < attempts.end {
                 self.events += 1;
                 self.frozen_attempt(slot - attempts.start, &t);
