@@ -333,8 +333,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.queue.remove(kind.slot(self.agents.len(), agent));
     }
 
-    /// On the heap (large systems), request the state of the agents whose attempts may come
-    /// right after the head's event ([`crate::prefetch`]; no effect on any value).
+    /// On a large queue (from `queue::PREFETCH_FROM` attempt slots), request the state of the
+    /// agent whose attempt most likely comes right after the head's event
+    /// ([`crate::prefetch`]; no effect on any value).
     #[inline(always)]
     fn prefetch_next(&self, attempts: &std::ops::Range<usize>) {
         if let Some(slot) = self.queue.next_candidates() {
