@@ -2,13 +2,12 @@
 //!
 //! At n = 10⁶ every attempt belongs to an agent whose state (its `Agent` record, pending
 //! attempt, generator and Δⁱ) was last touched about n events ago, so each of those reads is a
-//! miss to memory, and they used to be taken one after the other; so were the levels of the
-//! event heap that a rescheduled attempt sinks through. Two hints overlap them with work:
-//! - the engine requests the state of the agent whose attempt is next (the least child of the
-//!   attempt heap's head: the head itself is rescheduled a slot later), while this event runs;
-//! - a sift down of that heap requests the next level's lines while it compares this level.
+//! miss to memory, and they used to be taken one after the other. The engine requests the state
+//! of the agent whose attempt is next (the least child of the calendar's front heap: the head
+//! itself is rescheduled a slot later) while this event runs; the calendar requests the end of
+//! the bucket an attempt is appended to, and its overflow heap the next level of a sift.
 //!
-//! Both only from 2¹⁶ attempt slots on (`sim::queue`), where the data is beyond a core's
+//! All only from 2¹⁶ attempt slots on (`sim::queue`), where the data is beyond a core's
 //! caches. A prefetch changes no value, so no output depends on it.
 
 /// Request the cache lines of `*value` (all of them, for a value larger than one line).

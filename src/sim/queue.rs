@@ -7,10 +7,11 @@
 //!   that size;
 //! - beyond that, an indexed binary heap (O(log n) per operation);
 //! - from [`PREFETCH_FROM`] attempt slots, where the heap no longer fits a core's caches, the
-//!   attempts go to a 4-ary heap without a position index ([`RootHeap`]: the engine only ever
-//!   reschedules an attempt while it is the head, so no slot has to be found, and a sift moves
-//!   entries without a scattered index write per level; it prefetches the next level), the rest
-//!   to the indexed heap.
+//!   attempts go to a calendar queue ([`Calendar`]: days of ≈ 1024 entries; the current day in
+//!   a small 4-ary heap without a position index, [`RootHeap`], the next days in unsorted
+//!   buckets, later times in an overflow heap), so that an attempt rescheduled a slot ahead is
+//!   an append, not a sift through ≈ 10 levels of a 10⁶-entry heap; the rest go to the indexed
+//!   heap.
 //!
 //! Every layout pops the same sequence: (time, slot) is a strict total order, so the head is
 //! unique (`large_queue_agrees_with_the_indexed_heap` checks it under random operations).
@@ -177,10 +178,15 @@ pub(crate) const PREFETCH_FROM: usize = 1 << 16;
 
 impl<S: Scalar> RootHeap<S> {
     pub(crate) fn new(slots: usize) -> Self {
+        Self::with_prefetch(slots, slots >= PREFETCH_FROM)
+    }
+
+    /// A heap for `slots` slots that prefetches in its sifts or not.
+    pub(crate) fn with_prefetch(slots: usize, prefetch: bool) -> Self {
         Self {
             heap: Vec::with_capacity(slots),
             present: vec![0; slots.div_ceil(64)],
-            prefetch: slots >= PREFETCH_FROM,
+            prefetch,
         }
     }
 
@@ -314,11 +320,6 @@ impl<S: Scalar> RootHeap<S> {
         self.heap.first().map(|(t, s)| (t, *s as usize))
     }
 
-    /// The time `slot` is scheduled at, if it is.
-    pub(crate) fn key(&self, slot: usize) -> Option<&S> {
-        self.position(slot).map(|p| &self.heap[p].0)
-    }
-
     /// Remove and return the earliest slot.
     #[inline]
     pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
@@ -334,13 +335,38 @@ impl<S: Scalar> RootHeap<S> {
         Some((top.0, top.1 as usize))
     }
 
+    /// Whether the heap is empty.
+    #[inline(always)]
+    pub(crate) fn is_empty(&self) -> bool {
+        self.heap.is_empty()
+    }
+
+    /// Queue an absent `slot` at `t` (present slots: [`Self::set`]).
+    #[inline(always)]
+    pub(crate) fn push_entry(&mut self, t: S, slot: u32) {
+        self.set(slot as usize, t);
+    }
+
+    /// [`Self::pop`], for symmetry with [`Self::push_entry`].
+    #[inline(always)]
+    pub(crate) fn pop_entry(&mut self) -> Option<(S, usize)> {
+        self.pop()
+    }
+
+    /// The position of `slot` in the heap, if queued.
+    pub(crate) fn position_of(&self, slot: usize) -> Option<usize> {
+        self.position(slot)
+    }
+
+    /// The entry at position p.
+    pub(crate) fn entry(&self, p: usize) -> Option<&(S, u32)> {
+        self.heap.get(p)
+    }
+
     /// The least child of the head: the next head once the head is rescheduled later than it
     /// or popped (the usual case for attempts, whose next time lies a slot ahead).
     #[inline(always)]
     pub(crate) fn next_head(&self) -> Option<usize> {
-        if !self.prefetch {
-            return None;
-        }
         let children = self.heap.get(1..self.heap.len().min(ARITY + 1))?;
         let mut best = children.first()?;
         for c in &children[1..] {
@@ -495,11 +521,296 @@ impl<S: Scalar> Split<S> {
     }
 }
 
-/// Any number of slots: the hot ones (attempts) in a [`RootHeap`], the others in an indexed
+/// Entries per day that [`Calendar`] aims at (its front heap stays in a core's caches).
+const PER_DAY: f64 = 1024.0;
+
+/// Days of buckets ahead of the current one.
+const DAYS: usize = 4096;
+
+/// A calendar queue for the hot slots of a large system: time is cut into days of equal width
+/// (≈ [`PER_DAY`] entries each, fixed at the first look from the keys present); the current
+/// day's entries are in a small 4-ary heap (`front`), each of the next [`DAYS`] days' in an
+/// unsorted bucket that a new attempt is appended to, and later ones in an overflow heap. The
+/// day of a time is monotone in it, so every entry of an earlier day precedes every entry of a
+/// later one and the head is the front heap's: the (time, slot) order, and so the pops, are the
+/// indexed heap's. A rescheduled attempt (a slot ahead) is one append instead of a sift through
+/// ≈ 10 levels of a 10⁶-entry heap; only the front heap and the bucket ends are touched.
+#[derive(Debug, Clone)]
+pub(crate) struct Calendar<S> {
+    front: RootHeap<S>,
+    buckets: Vec<Vec<(S, u32)>>,
+    /// Entries in `buckets`.
+    in_buckets: usize,
+    overflow: RootHeap<S>,
+    /// Keys pushed before the first look (the width is not known yet).
+    waiting: Vec<(S, u32)>,
+    /// 1 / day width, once known.
+    per_unit: Option<f64>,
+    /// The current day.
+    day: i64,
+    /// Bit `slot` set when queued.
+    present: Vec<u64>,
+    prefetch: bool,
+}
+
+impl<S: Scalar> Calendar<S> {
+    pub(crate) fn new(slots: usize) -> Self {
+        Self {
+            front: RootHeap::with_prefetch(slots, false),
+            buckets: vec![Vec::new(); DAYS],
+            in_buckets: 0,
+            overflow: RootHeap::new(slots),
+            waiting: Vec::with_capacity(slots),
+            per_unit: None,
+            day: 0,
+            present: vec![0; slots.div_ceil(64)],
+            prefetch: slots >= PREFETCH_FROM,
+        }
+    }
+
+    #[inline(always)]
+    fn is_present(&self, slot: usize) -> bool {
+        self.present[slot / 64] >> (slot % 64) & 1 == 1
+    }
+
+    #[inline(always)]
+    fn mark(&mut self, slot: usize, on: bool) {
+        let bit = 1u64 << (slot % 64);
+        if on {
+            self.present[slot / 64] |= bit;
+        } else {
+            self.present[slot / 64] &= !bit;
+        }
+    }
+
+    /// The day of `t` (monotone in t: a product by a positive constant and a floor, both
+    /// monotone; saturating for huge or infinite times).
+    #[inline(always)]
+    fn day_of(per_unit: f64, t: &S) -> i64 {
+        let x = t.to_f64() * per_unit;
+        if x >= 0.0 {
+            x as i64
+        } else {
+            x.floor() as i64
+        }
+    }
+
+    /// File an entry by its day (the width known).
+    #[inline(always)]
+    fn file(&mut self, per_unit: f64, t: S, slot: u32) {
+        let d = Self::day_of(per_unit, &t);
+        if d <= self.day {
+            self.front.push_entry(t, slot);
+        } else if d - self.day <= DAYS as i64 {
+            let b = d.rem_euclid(DAYS as i64) as usize;
+            if self.prefetch {
+                if let Some(e) = self.buckets[b].last() {
+                    crate::prefetch::prefetch(e);
+                }
+            }
+            self.buckets[b].push((t, slot));
+            self.in_buckets += 1;
+        } else {
+            self.overflow.push_entry(t, slot);
+        }
+    }
+
+    /// Fix the width from the waiting keys and file them.
+    fn calibrate(&mut self) {
+        let waiting = std::mem::take(&mut self.waiting);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (t, _) in &waiting {
+            let x = t.to_f64();
+            if x.is_finite() {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+        let span = hi - lo;
+        let per_unit = if span.is_finite() && span > 0.0 {
+            waiting.len() as f64 / span / PER_DAY
+        } else {
+            1.0
+        };
+        let per_unit = if per_unit.is_finite() && per_unit > 0.0 {
+            per_unit
+        } else {
+            1.0
+        };
+        self.per_unit = Some(per_unit);
+        self.day = if lo.is_finite() {
+            Self::day_of(per_unit, &S::from_f64_exact(lo))
+        } else {
+            0
+        };
+        for (t, slot) in waiting {
+            self.file(per_unit, t, slot);
+        }
+    }
+
+    /// Make the front heap hold the head (if any entry is queued).
+    #[inline]
+    fn settle_front(&mut self) {
+        if self.per_unit.is_none() {
+            if self.waiting.is_empty() {
+                return;
+            }
+            self.calibrate();
+        }
+        let per_unit = self.per_unit.unwrap_or(1.0);
+        while self.front.is_empty() {
+            if self.in_buckets == 0 {
+                // Jump to the overflow's first day, if any.
+                let Some((t, _)) = self.overflow.peek() else {
+                    return;
+                };
+                self.day = Self::day_of(per_unit, t) - 1;
+            }
+            self.day += 1;
+            let b = self.day.rem_euclid(DAYS as i64) as usize;
+            let mut bucket = std::mem::take(&mut self.buckets[b]);
+            self.in_buckets -= bucket.len();
+            for (t, slot) in bucket.drain(..) {
+                self.front.push_entry(t, slot);
+            }
+            self.buckets[b] = bucket;
+            // Overflow entries whose day is now within reach go to their buckets.
+            while let Some((t, _)) = self.overflow.peek() {
+                if Self::day_of(per_unit, t) - self.day > DAYS as i64 {
+                    break;
+                }
+                let Some((t, slot)) = self.overflow.pop_entry() else {
+                    break;
+                };
+                self.file(per_unit, t, slot as u32);
+            }
+        }
+    }
+
+    /// Where `slot` is: (0 front, 1 bucket b, 2 overflow, 3 waiting) and its index.
+    fn locate(&self, slot: usize) -> Option<(u8, usize, usize)> {
+        if !self.is_present(slot) {
+            return None;
+        }
+        if let Some(p) = self.front.position_of(slot) {
+            return Some((0, 0, p));
+        }
+        for (b, v) in self.buckets.iter().enumerate() {
+            if let Some(p) = v.iter().position(|e| e.1 as usize == slot) {
+                return Some((1, b, p));
+            }
+        }
+        if let Some(p) = self.overflow.position_of(slot) {
+            return Some((2, 0, p));
+        }
+        self.waiting
+            .iter()
+            .position(|e| e.1 as usize == slot)
+            .map(|p| (3, 0, p))
+    }
+
+    /// Take `slot` out wherever it is.
+    fn take(&mut self, slot: usize) -> bool {
+        match self.locate(slot) {
+            None => false,
+            Some((0, _, _)) => {
+                self.front.remove(slot);
+                true
+            }
+            Some((1, b, p)) => {
+                self.buckets[b].swap_remove(p);
+                self.in_buckets -= 1;
+                true
+            }
+            Some((2, _, _)) => {
+                self.overflow.remove(slot);
+                true
+            }
+            Some((_, _, p)) => {
+                self.waiting.swap_remove(p);
+                true
+            }
+        }
+    }
+
+    /// Schedule (or reschedule) `slot` at `t`.
+    #[inline]
+    pub(crate) fn set(&mut self, slot: usize, t: S) {
+        if self.is_present(slot) {
+            // The usual case, the head rescheduled: out of the front heap in one pop.
+            match self.front.peek() {
+                Some((_, h)) if h == slot => {
+                    self.front.pop();
+                }
+                _ => {
+                    self.take(slot);
+                }
+            }
+        }
+        self.mark(slot, true);
+        match self.per_unit {
+            None => self.waiting.push((t, slot as u32)),
+            Some(per_unit) => self.file(per_unit, t, slot as u32),
+        }
+    }
+
+    /// Cancel `slot` if scheduled.
+    pub(crate) fn remove(&mut self, slot: usize) {
+        if self.is_present(slot) {
+            match self.front.peek() {
+                Some((_, h)) if h == slot => {
+                    self.front.pop();
+                }
+                _ => {
+                    self.take(slot);
+                }
+            }
+            self.mark(slot, false);
+        }
+    }
+
+    /// The time `slot` is scheduled at, if it is.
+    pub(crate) fn key(&self, slot: usize) -> Option<&S> {
+        match self.locate(slot)? {
+            (0, _, p) => self.front.entry(p).map(|e| &e.0),
+            (1, b, p) => self.buckets[b].get(p).map(|e| &e.0),
+            (2, _, p) => self.overflow.entry(p).map(|e| &e.0),
+            (_, _, p) => self.waiting.get(p).map(|e| &e.0),
+        }
+    }
+
+    /// The earliest (time, slot).
+    #[inline]
+    pub(crate) fn peek(&mut self) -> Option<(&S, usize)> {
+        self.settle_front();
+        self.front.peek()
+    }
+
+    /// Remove and return the earliest slot.
+    #[inline]
+    pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
+        self.settle_front();
+        let (t, slot) = self.front.pop()?;
+        self.mark(slot, false);
+        Some((t, slot))
+    }
+
+    /// The front heap's guess at the next head ([`RootHeap::next_head`]), when prefetching.
+    #[inline(always)]
+    pub(crate) fn next_head(&self) -> Option<usize> {
+        if self.prefetch {
+            self.front.next_head()
+        } else {
+            None
+        }
+    }
+}
+
+/// Any number of slots: the hot ones (attempts) in a [`Calendar`], the others in an indexed
 /// [`Heap`] (numbered globally).
 #[derive(Debug, Clone)]
 pub(crate) struct Large<S> {
-    hot: RootHeap<S>,
+    hot: Calendar<S>,
     cold: Heap<S>,
     /// Bit `slot` set when a cold slot is queued: 1 bit against the heap's 4-byte position, so
     /// that the frequent "cancel if queued" and "when is it queued" of an absent slot (a hold
@@ -512,7 +823,7 @@ pub(crate) struct Large<S> {
 impl<S: Scalar> Large<S> {
     pub(crate) fn new(slots: usize, hot: std::ops::Range<usize>) -> Self {
         Self {
-            hot: RootHeap::new(hot.end - hot.start),
+            hot: Calendar::new(hot.end - hot.start),
             cold: Heap::new(slots),
             cold_present: vec![0; slots.div_ceil(64)],
             lo: hot.start,
@@ -579,13 +890,16 @@ impl<S: Scalar> Large<S> {
     /// The least (time, global slot), and whether it is in the hot part.
     #[cold]
     #[inline(never)]
-    fn head(&self) -> Option<(&S, usize, bool)> {
-        match (self.hot.peek(), self.cold.peek()) {
+    fn head(&mut self) -> Option<(&S, usize, bool)> {
+        let lo = self.lo;
+        let hot = self.hot.peek();
+        let cold = self.cold.peek();
+        match (hot, cold) {
             (None, None) => None,
-            (Some((t, h)), None) => Some((t, h + self.lo, true)),
+            (Some((t, h)), None) => Some((t, h + lo, true)),
             (None, Some((t, c))) => Some((t, c, false)),
             (Some((th, h)), Some((tc, c))) => {
-                let h = h + self.lo;
+                let h = h + lo;
                 if th < tc || (th == tc && h < c) {
                     Some((th, h, true))
                 } else {
@@ -784,6 +1098,60 @@ mod tests {
             }
             assert_eq!(large.pop(), None);
         }
+    }
+
+    /// The calendar's width is fixed from a dense first burst; later keys far beyond its days
+    /// go to the overflow heap, empty stretches are jumped, and keys before the current day go
+    /// to the front: still the indexed heap's order.
+    #[test]
+    fn calendar_overflow_and_jumps_keep_the_order() {
+        use rand::{Rng, SeedableRng};
+        let (slots, hot) = (3 * PREFETCH_FROM, PREFETCH_FROM..2 * PREFETCH_FROM);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut large = Large::<f64>::new(slots, hot.clone());
+        let mut heap = Heap::<f64>::new(slots);
+        for s in hot.clone().step_by(7) {
+            let t = rng.random_range(0..1000) as f64 * 1e-6;
+            large.set(s, t);
+            heap.set(s, t);
+        }
+        for step in 0..200_000 {
+            let head = heap.peek().map(|(t, s)| (*t, s));
+            match (rng.random_range(0..10), head) {
+                (0..=5, Some((t, s))) => {
+                    // Mostly a slot ahead, sometimes far beyond the calendar's days.
+                    let later = if rng.random_range(0..50) == 0 {
+                        t + rng.random_range(1..100) as f64
+                    } else {
+                        t + rng.random_range(0..2000) as f64 * 1e-6
+                    };
+                    large.set(s, later);
+                    heap.set(s, later);
+                }
+                (6, Some(_)) => assert_eq!(large.pop(), heap.pop(), "step {step}"),
+                (7, _) => {
+                    let s = rng.random_range(hot.clone());
+                    large.remove(s);
+                    heap.remove(s);
+                }
+                _ => {
+                    let s = rng.random_range(0..slots);
+                    let t = rng.random_range(0..100_000) as f64 * 1e-3;
+                    large.set(s, t);
+                    heap.set(s, t);
+                }
+            }
+            if step % 64 == 0 {
+                let probe = rng.random_range(0..slots);
+                assert_eq!(large.key(probe), heap.key(probe), "step {step}");
+            }
+            let lh = large.head().map(|(t, s, _)| (*t, s));
+            assert_eq!(lh, heap.peek().map(|(t, s)| (*t, s)), "step {step}");
+        }
+        while let Some(p) = heap.pop() {
+            assert_eq!(large.pop(), Some(p));
+        }
+        assert_eq!(large.pop(), None);
     }
 
     fn check(q: &mut EventQueue<f64>) {
