@@ -155,6 +155,32 @@ impl<S: Scalar> Heap<S> {
     }
 }
 
+/// One bit per slot: which slots are queued (1 bit where a position index takes 4 bytes, so
+/// that "is it queued?" usually stays in cache at n = 10⁶).
+#[derive(Debug, Clone)]
+struct Presence(Vec<u64>);
+
+impl Presence {
+    fn new(slots: usize) -> Self {
+        Self(vec![0; slots.div_ceil(64)])
+    }
+
+    #[inline(always)]
+    fn get(&self, slot: usize) -> bool {
+        self.0[slot / 64] >> (slot % 64) & 1 == 1
+    }
+
+    #[inline(always)]
+    fn set(&mut self, slot: usize, on: bool) {
+        let bit = 1u64 << (slot % 64);
+        if on {
+            self.0[slot / 64] |= bit;
+        } else {
+            self.0[slot / 64] &= !bit;
+        }
+    }
+}
+
 /// A 4-ary min-heap of (time, slot) without a position index, for slots that are rescheduled or
 /// removed while they are the head (the engine's attempts: tₖ₊₁ replaces tₖ at the top). Other
 /// updates stay correct but cost a linear search; a bit set records which slots are present,
@@ -164,7 +190,7 @@ impl<S: Scalar> Heap<S> {
 pub(crate) struct RootHeap<S> {
     heap: Vec<(S, u32)>,
     /// Bit `slot` (local) set when the slot is in the heap.
-    present: Vec<u64>,
+    present: Presence,
     /// Whether a sift requests the next level's lines ahead: only for heaps larger than a
     /// core's caches, where it pays for its instructions.
     prefetch: bool,
@@ -185,23 +211,8 @@ impl<S: Scalar> RootHeap<S> {
     pub(crate) fn with_prefetch(slots: usize, prefetch: bool) -> Self {
         Self {
             heap: Vec::with_capacity(slots),
-            present: vec![0; slots.div_ceil(64)],
+            present: Presence::new(slots),
             prefetch,
-        }
-    }
-
-    #[inline(always)]
-    fn is_present(&self, slot: usize) -> bool {
-        self.present[slot / 64] >> (slot % 64) & 1 == 1
-    }
-
-    #[inline(always)]
-    fn mark(&mut self, slot: usize, on: bool) {
-        let bit = 1u64 << (slot % 64);
-        if on {
-            self.present[slot / 64] |= bit;
-        } else {
-            self.present[slot / 64] &= !bit;
         }
     }
 
@@ -265,7 +276,7 @@ impl<S: Scalar> RootHeap<S> {
     }
 
     fn position(&self, slot: usize) -> Option<usize> {
-        if !self.is_present(slot) {
+        if !self.present.get(slot) {
             return None;
         }
         match self.heap.first() {
@@ -280,7 +291,7 @@ impl<S: Scalar> RootHeap<S> {
         match self.position(slot) {
             None => {
                 self.heap.push((t, slot as u32));
-                self.mark(slot, true);
+                self.present.set(slot, true);
                 let i = self.heap.len() - 1;
                 self.sift_up(i);
             }
@@ -302,7 +313,7 @@ impl<S: Scalar> RootHeap<S> {
         let Some(p) = self.position(slot) else {
             return;
         };
-        self.mark(slot, false);
+        self.present.set(slot, false);
         let last = self.heap.pop().expect("non-empty");
         if p < self.heap.len() {
             self.heap[p] = last;
@@ -331,7 +342,7 @@ impl<S: Scalar> RootHeap<S> {
             self.sift_down(0);
             top
         };
-        self.mark(top.1 as usize, false);
+        self.present.set(top.1 as usize, false);
         Some((top.0, top.1 as usize))
     }
 
@@ -549,7 +560,7 @@ pub(crate) struct Calendar<S> {
     /// The current day.
     day: i64,
     /// Bit `slot` set when queued.
-    present: Vec<u64>,
+    present: Presence,
     prefetch: bool,
 }
 
@@ -563,23 +574,8 @@ impl<S: Scalar> Calendar<S> {
             waiting: Vec::with_capacity(slots),
             per_unit: None,
             day: 0,
-            present: vec![0; slots.div_ceil(64)],
+            present: Presence::new(slots),
             prefetch: slots >= PREFETCH_FROM,
-        }
-    }
-
-    #[inline(always)]
-    fn is_present(&self, slot: usize) -> bool {
-        self.present[slot / 64] >> (slot % 64) & 1 == 1
-    }
-
-    #[inline(always)]
-    fn mark(&mut self, slot: usize, on: bool) {
-        let bit = 1u64 << (slot % 64);
-        if on {
-            self.present[slot / 64] |= bit;
-        } else {
-            self.present[slot / 64] &= !bit;
         }
     }
 
@@ -689,7 +685,7 @@ impl<S: Scalar> Calendar<S> {
 
     /// Where `slot` is: (0 front, 1 bucket b, 2 overflow, 3 waiting) and its index.
     fn locate(&self, slot: usize) -> Option<(u8, usize, usize)> {
-        if !self.is_present(slot) {
+        if !self.present.get(slot) {
             return None;
         }
         if let Some(p) = self.front.position_of(slot) {
@@ -736,7 +732,7 @@ impl<S: Scalar> Calendar<S> {
     /// Schedule (or reschedule) `slot` at `t`.
     #[inline]
     pub(crate) fn set(&mut self, slot: usize, t: S) {
-        if self.is_present(slot) {
+        if self.present.get(slot) {
             // The usual case, the head rescheduled: out of the front heap in one pop.
             match self.front.peek() {
                 Some((_, h)) if h == slot => {
@@ -747,7 +743,7 @@ impl<S: Scalar> Calendar<S> {
                 }
             }
         }
-        self.mark(slot, true);
+        self.present.set(slot, true);
         match self.per_unit {
             None => self.waiting.push((t, slot as u32)),
             Some(per_unit) => self.file(per_unit, t, slot as u32),
@@ -756,7 +752,7 @@ impl<S: Scalar> Calendar<S> {
 
     /// Cancel `slot` if scheduled.
     pub(crate) fn remove(&mut self, slot: usize) {
-        if self.is_present(slot) {
+        if self.present.get(slot) {
             match self.front.peek() {
                 Some((_, h)) if h == slot => {
                     self.front.pop();
@@ -765,7 +761,7 @@ impl<S: Scalar> Calendar<S> {
                     self.take(slot);
                 }
             }
-            self.mark(slot, false);
+            self.present.set(slot, false);
         }
     }
 
@@ -791,7 +787,7 @@ impl<S: Scalar> Calendar<S> {
     pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
         self.settle_front();
         let (t, slot) = self.front.pop()?;
-        self.mark(slot, false);
+        self.present.set(slot, false);
         Some((t, slot))
     }
 
@@ -815,7 +811,7 @@ pub(crate) struct Large<S> {
     /// Bit `slot` set when a cold slot is queued: 1 bit against the heap's 4-byte position, so
     /// that the frequent "cancel if queued" and "when is it queued" of an absent slot (a hold
     /// expiry that was never scheduled) usually stay in cache at n = 10⁶.
-    cold_present: Vec<u64>,
+    cold_present: Presence,
     lo: usize,
     hi: usize,
 }
@@ -825,7 +821,7 @@ impl<S: Scalar> Large<S> {
         Self {
             hot: Calendar::new(hot.end - hot.start),
             cold: Heap::new(slots),
-            cold_present: vec![0; slots.div_ceil(64)],
+            cold_present: Presence::new(slots),
             lo: hot.start,
             hi: hot.end,
         }
@@ -836,21 +832,6 @@ impl<S: Scalar> Large<S> {
         slot >= self.lo && slot < self.hi
     }
 
-    #[inline(always)]
-    fn cold_queued(&self, slot: usize) -> bool {
-        self.cold_present[slot / 64] >> (slot % 64) & 1 == 1
-    }
-
-    #[inline(always)]
-    fn mark_cold(&mut self, slot: usize, on: bool) {
-        let bit = 1u64 << (slot % 64);
-        if on {
-            self.cold_present[slot / 64] |= bit;
-        } else {
-            self.cold_present[slot / 64] &= !bit;
-        }
-    }
-
     // The large queue's operations stay out of line: at its sizes a call is nothing next to
     // the cache misses, and inlined they would crowd the small-system path of every caller.
     #[cold]
@@ -859,7 +840,7 @@ impl<S: Scalar> Large<S> {
         if self.is_hot(slot) {
             self.hot.set(slot - self.lo, t)
         } else {
-            self.mark_cold(slot, true);
+            self.cold_present.set(slot, true);
             self.cold.set(slot, t)
         }
     }
@@ -869,8 +850,8 @@ impl<S: Scalar> Large<S> {
     fn remove(&mut self, slot: usize) {
         if self.is_hot(slot) {
             self.hot.remove(slot - self.lo)
-        } else if self.cold_queued(slot) {
-            self.mark_cold(slot, false);
+        } else if self.cold_present.get(slot) {
+            self.cold_present.set(slot, false);
             self.cold.remove(slot)
         }
     }
@@ -880,7 +861,7 @@ impl<S: Scalar> Large<S> {
     fn key(&self, slot: usize) -> Option<&S> {
         if self.is_hot(slot) {
             self.hot.key(slot - self.lo)
-        } else if self.cold_queued(slot) {
+        } else if self.cold_present.get(slot) {
             self.cold.key(slot)
         } else {
             None
@@ -918,7 +899,7 @@ impl<S: Scalar> Large<S> {
         } else {
             let popped = self.cold.pop();
             if let Some((_, s)) = popped {
-                self.mark_cold(s, false);
+                self.cold_present.set(s, false);
             }
             popped
         }
