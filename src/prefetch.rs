@@ -4,10 +4,9 @@
 //! attempt, generator and Δⁱ) was last touched about n events ago, so each of those reads is a
 //! miss to memory, and they used to be taken one after the other. The engine requests the state
 //! of the agent whose attempt is next (the least child of the calendar's front heap: the head
-//! itself is rescheduled a slot later) while this event runs; the calendar requests the end of
-//! the bucket an attempt is appended to, and its overflow heap the next level of a sift.
+//! itself is rescheduled a slot later) while this event runs.
 //!
-//! All only from 2¹⁶ attempt slots on (`sim::queue`), where the data is beyond a core's
+//! Only from 2¹⁶ attempt slots on (`sim::queue`), where the data is beyond a core's
 //! caches. A prefetch changes no value, so no output depends on it.
 
 /// Request the cache lines of `*value` (all of them, for a value larger than one line).

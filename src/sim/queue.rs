@@ -191,28 +191,20 @@ pub(crate) struct RootHeap<S> {
     heap: Vec<(S, u32)>,
     /// Bit `slot` (local) set when the slot is in the heap.
     present: Presence,
-    /// Whether a sift requests the next level's lines ahead: only for heaps larger than a
-    /// core's caches, where it pays for its instructions.
-    prefetch: bool,
 }
 
 /// Children per node of [`RootHeap`].
 const ARITY: usize = 4;
 
-/// Hot slots from which [`RootHeap`] and the engine prefetch (2¹⁶ · 16 B = 1 MiB of keys).
+/// Attempt slots from which the queue is [`Large`] (attempts in a [`Calendar`]) and the engine
+/// prefetches (2¹⁶ · 16 B = 1 MiB of keys: a heap of them no longer fits a core's caches).
 pub(crate) const PREFETCH_FROM: usize = 1 << 16;
 
 impl<S: Scalar> RootHeap<S> {
     pub(crate) fn new(slots: usize) -> Self {
-        Self::with_prefetch(slots, slots >= PREFETCH_FROM)
-    }
-
-    /// A heap for `slots` slots that prefetches in its sifts or not.
-    pub(crate) fn with_prefetch(slots: usize, prefetch: bool) -> Self {
         Self {
             heap: Vec::with_capacity(slots),
             present: Presence::new(slots),
-            prefetch,
         }
     }
 
@@ -234,16 +226,6 @@ impl<S: Scalar> RootHeap<S> {
             let first = ARITY * i + 1;
             if first >= len {
                 break;
-            }
-            // The grandchildren (16 entries from 4·first + 1) are the next level's candidates:
-            // request their lines while this level is compared.
-            if self.prefetch {
-                let g = &self.heap
-                    [(ARITY * first + 1).min(len)..(ARITY * (first + ARITY) + 1).min(len)];
-                // Every fourth entry, and the last: each 64-byte line the 16 entries touch.
-                for e in g.iter().step_by(4).chain(g.last()) {
-                    crate::prefetch::prefetch(e);
-                }
             }
             let c = self.least_child(first, len);
             if !less(&self.heap[c], &self.heap[i]) {
@@ -275,7 +257,8 @@ impl<S: Scalar> RootHeap<S> {
         }
     }
 
-    fn position(&self, slot: usize) -> Option<usize> {
+    /// The position of `slot` in the heap, if queued (the head at once, others by a search).
+    pub(crate) fn position(&self, slot: usize) -> Option<usize> {
         if !self.present.get(slot) {
             return None;
         }
@@ -350,23 +333,6 @@ impl<S: Scalar> RootHeap<S> {
     #[inline(always)]
     pub(crate) fn is_empty(&self) -> bool {
         self.heap.is_empty()
-    }
-
-    /// Queue an absent `slot` at `t` (present slots: [`Self::set`]).
-    #[inline(always)]
-    pub(crate) fn push_entry(&mut self, t: S, slot: u32) {
-        self.set(slot as usize, t);
-    }
-
-    /// [`Self::pop`], for symmetry with [`Self::push_entry`].
-    #[inline(always)]
-    pub(crate) fn pop_entry(&mut self) -> Option<(S, usize)> {
-        self.pop()
-    }
-
-    /// The position of `slot` in the heap, if queued.
-    pub(crate) fn position_of(&self, slot: usize) -> Option<usize> {
-        self.position(slot)
     }
 
     /// The entry at position p.
@@ -532,6 +498,16 @@ impl<S: Scalar> Split<S> {
     }
 }
 
+/// Where a [`Calendar`] holds a slot: the front heap, bucket b, the overflow heap (positions)
+/// or the keys waiting for the first look (index).
+#[derive(Debug, Clone, Copy)]
+enum Place {
+    Front(usize),
+    Bucket(usize, usize),
+    Overflow(usize),
+    Waiting(usize),
+}
+
 /// Entries per day that [`Calendar`] aims at (its front heap stays in a core's caches).
 const PER_DAY: f64 = 1024.0;
 
@@ -567,7 +543,7 @@ pub(crate) struct Calendar<S> {
 impl<S: Scalar> Calendar<S> {
     pub(crate) fn new(slots: usize) -> Self {
         Self {
-            front: RootHeap::with_prefetch(slots, false),
+            front: RootHeap::new(slots),
             buckets: vec![Vec::new(); DAYS],
             in_buckets: 0,
             overflow: RootHeap::new(slots),
@@ -596,18 +572,13 @@ impl<S: Scalar> Calendar<S> {
     fn file(&mut self, per_unit: f64, t: S, slot: u32) {
         let d = Self::day_of(per_unit, &t);
         if d <= self.day {
-            self.front.push_entry(t, slot);
+            self.front.set(slot as usize, t);
         } else if d - self.day <= DAYS as i64 {
             let b = d.rem_euclid(DAYS as i64) as usize;
-            if self.prefetch {
-                if let Some(e) = self.buckets[b].last() {
-                    crate::prefetch::prefetch(e);
-                }
-            }
             self.buckets[b].push((t, slot));
             self.in_buckets += 1;
         } else {
-            self.overflow.push_entry(t, slot);
+            self.overflow.set(slot as usize, t);
         }
     }
 
@@ -667,7 +638,7 @@ impl<S: Scalar> Calendar<S> {
             let mut bucket = std::mem::take(&mut self.buckets[b]);
             self.in_buckets -= bucket.len();
             for (t, slot) in bucket.drain(..) {
-                self.front.push_entry(t, slot);
+                self.front.set(slot as usize, t);
             }
             self.buckets[b] = bucket;
             // Overflow entries whose day is now within reach go to their buckets.
@@ -675,7 +646,7 @@ impl<S: Scalar> Calendar<S> {
                 if Self::day_of(per_unit, t) - self.day > DAYS as i64 {
                     break;
                 }
-                let Some((t, slot)) = self.overflow.pop_entry() else {
+                let Some((t, slot)) = self.overflow.pop() else {
                     break;
                 };
                 self.file(per_unit, t, slot as u32);
@@ -683,48 +654,41 @@ impl<S: Scalar> Calendar<S> {
         }
     }
 
-    /// Where `slot` is: (0 front, 1 bucket b, 2 overflow, 3 waiting) and its index.
-    fn locate(&self, slot: usize) -> Option<(u8, usize, usize)> {
+    /// Where `slot` is queued.
+    fn locate(&self, slot: usize) -> Option<Place> {
         if !self.present.get(slot) {
             return None;
         }
-        if let Some(p) = self.front.position_of(slot) {
-            return Some((0, 0, p));
+        if let Some(p) = self.front.position(slot) {
+            return Some(Place::Front(p));
         }
         for (b, v) in self.buckets.iter().enumerate() {
             if let Some(p) = v.iter().position(|e| e.1 as usize == slot) {
-                return Some((1, b, p));
+                return Some(Place::Bucket(b, p));
             }
         }
-        if let Some(p) = self.overflow.position_of(slot) {
-            return Some((2, 0, p));
+        if let Some(p) = self.overflow.position(slot) {
+            return Some(Place::Overflow(p));
         }
         self.waiting
             .iter()
             .position(|e| e.1 as usize == slot)
-            .map(|p| (3, 0, p))
+            .map(Place::Waiting)
     }
 
-    /// Take `slot` out wherever it is.
-    fn take(&mut self, slot: usize) -> bool {
+    /// Take a queued `slot` out wherever it is (the usual case, the head of the front heap, is
+    /// found at once: [`RootHeap::position`] tries the head first).
+    fn take(&mut self, slot: usize) {
         match self.locate(slot) {
-            None => false,
-            Some((0, _, _)) => {
-                self.front.remove(slot);
-                true
-            }
-            Some((1, b, p)) => {
+            None => {}
+            Some(Place::Front(_)) => self.front.remove(slot),
+            Some(Place::Bucket(b, p)) => {
                 self.buckets[b].swap_remove(p);
                 self.in_buckets -= 1;
-                true
             }
-            Some((2, _, _)) => {
-                self.overflow.remove(slot);
-                true
-            }
-            Some((_, _, p)) => {
+            Some(Place::Overflow(_)) => self.overflow.remove(slot),
+            Some(Place::Waiting(p)) => {
                 self.waiting.swap_remove(p);
-                true
             }
         }
     }
@@ -732,17 +696,7 @@ impl<S: Scalar> Calendar<S> {
     /// Schedule (or reschedule) `slot` at `t`.
     #[inline]
     pub(crate) fn set(&mut self, slot: usize, t: S) {
-        if self.present.get(slot) {
-            // The usual case, the head rescheduled: out of the front heap in one pop.
-            match self.front.peek() {
-                Some((_, h)) if h == slot => {
-                    self.front.pop();
-                }
-                _ => {
-                    self.take(slot);
-                }
-            }
-        }
+        self.take(slot);
         self.present.set(slot, true);
         match self.per_unit {
             None => self.waiting.push((t, slot as u32)),
@@ -752,27 +706,19 @@ impl<S: Scalar> Calendar<S> {
 
     /// Cancel `slot` if scheduled.
     pub(crate) fn remove(&mut self, slot: usize) {
-        if self.present.get(slot) {
-            match self.front.peek() {
-                Some((_, h)) if h == slot => {
-                    self.front.pop();
-                }
-                _ => {
-                    self.take(slot);
-                }
-            }
-            self.present.set(slot, false);
-        }
+        self.take(slot);
+        self.present.set(slot, false);
     }
 
     /// The time `slot` is scheduled at, if it is.
     pub(crate) fn key(&self, slot: usize) -> Option<&S> {
-        match self.locate(slot)? {
-            (0, _, p) => self.front.entry(p).map(|e| &e.0),
-            (1, b, p) => self.buckets[b].get(p).map(|e| &e.0),
-            (2, _, p) => self.overflow.entry(p).map(|e| &e.0),
-            (_, _, p) => self.waiting.get(p).map(|e| &e.0),
-        }
+        let entry = match self.locate(slot)? {
+            Place::Front(p) => self.front.entry(p),
+            Place::Bucket(b, p) => self.buckets[b].get(p),
+            Place::Overflow(p) => self.overflow.entry(p),
+            Place::Waiting(p) => self.waiting.get(p),
+        };
+        entry.map(|e| &e.0)
     }
 
     /// The earliest (time, slot).
@@ -1032,7 +978,7 @@ mod tests {
         }
     }
 
-    /// The large queue (a [`RootHeap`] for the hot slots, prefetching or not) against the
+    /// The large queue (a [`Calendar`] for the hot slots, prefetching or not) against the
     /// indexed binary heap alone, under random operations on every slot, ties included: the
     /// same keys, heads and pops at every step.
     #[test]
