@@ -60,6 +60,12 @@ pub trait AttemptTimes<S> {
     fn holds_until_next_attempt(&self) -> bool {
         false
     }
+    /// Whether each agent's times come from a state of its own (agent i's answers do not
+    /// depend on the other agents' calls), so that the engine may ask agent by agent after the
+    /// run settles instead of in time order. Default: false.
+    fn streams_per_agent(&self) -> bool {
+        false
+    }
     /// A hint that `agent` is about to attempt: request the cache lines of its state (the
     /// engine calls it on large systems; see `crate::prefetch`). It must change nothing.
     /// Default: nothing.
@@ -95,6 +101,10 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     #[inline]
     fn uses_outcome(&self) -> bool {
         false
+    }
+    fn streams_per_agent(&self) -> bool {
+        // One ChaCha8 stream per agent (`rngs[i]`).
+        true
     }
     #[inline(always)]
     fn prefetch(&self, agent: usize) {
@@ -165,6 +175,10 @@ impl<S: Scalar> AttemptTimes<S> for SelfTriggered<S> {
     fn holds_until_next_attempt(&self) -> bool {
         true
     }
+    fn streams_per_agent(&self) -> bool {
+        // tₖ₊₁ⁱ from tₖⁱ, the outcome and retry[i] alone.
+        true
+    }
 }
 
 /// The hold Tⁱ = ε/(4dⁱ) that the self-triggered protocol is given when a scenario names none:
@@ -192,6 +206,9 @@ impl<S> ExplicitAttempts<S> {
 impl<S: Clone> AttemptTimes<S> for ExplicitAttempts<S> {
     fn attempt(&mut self, agent: usize, slot: u64) -> Option<S> {
         self.times[agent].get(slot as usize).cloned()
+    }
+    fn streams_per_agent(&self) -> bool {
+        true
     }
 }
 

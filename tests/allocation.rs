@@ -78,8 +78,10 @@ fn ratio(p: i64, q: i64) -> BigRational {
 }
 
 /// (allocations, events) of one run of `scenario` to `horizon`, after a warm-up run (lazy
-/// statics, the first use of a thread-local).
-fn run_cost(scenario: &Scenario, horizon: BigRational, trace: bool) -> (u64, u64) {
+/// statics, the first use of a thread-local). Both runs of [`scaled`] must settle, or neither:
+/// the phase after settling has a set-up of its own (the agent-by-agent loop's buffers, once
+/// per run), which a run that never settles does not make.
+fn run_cost(scenario: &Scenario, horizon: BigRational, trace: bool) -> (u64, u64, bool) {
     let s = scenario.with_horizon(horizon).expect("horizon");
     let opts = RunOptions {
         continue_after_settle: true,
@@ -88,13 +90,19 @@ fn run_cost(scenario: &Scenario, horizon: BigRational, trace: bool) -> (u64, u64
     };
     run_f64(&s, 1, &opts);
     let (n, out) = allocations(|| run_f64(&s, 1, &opts));
-    (n, out.events)
+    (n, out.events, out.t_settle.is_some())
 }
 
 /// Runs to H and 10H: the allocation counts (H, 10H) and the events (H, 10H).
 fn scaled(scenario: &Scenario, h: BigRational, trace: bool) -> ((u64, u64), (u64, u64)) {
-    let (a1, e1) = run_cost(scenario, h.clone(), trace);
-    let (a10, e10) = run_cost(scenario, h * BigRational::from_integer(10.into()), trace);
+    let (a1, e1, settled1) = run_cost(scenario, h.clone(), trace);
+    let (a10, e10, settled10) = run_cost(scenario, h * BigRational::from_integer(10.into()), trace);
+    assert_eq!(
+        settled1,
+        settled10,
+        "{}: only one of the runs settles",
+        scenario.name()
+    );
     assert!(
         e10 >= 5 * e1 && e1 >= 1000,
         "{}: events {e1} → {e10} do not grow with the horizon",
@@ -125,7 +133,8 @@ fn periodic_attack_allocates_nothing_per_event() {
 
 #[test]
 fn random_attack_allocates_nothing_per_event() {
-    assert_flat(&preset("paper-deterministic"), ratio(1, 1));
+    // Seed 1 settles at t ≈ 4.44: both runs continue after settling.
+    assert_flat(&preset("paper-deterministic"), ratio(5, 1));
 }
 
 #[test]
@@ -267,7 +276,7 @@ fn the_counter_fires_on_allocations_that_grow_with_the_events() {
     );
     for (name, h) in [
         ("nonvacuous", ratio(2000, 1)),
-        ("paper-deterministic", ratio(1, 1)),
+        ("paper-deterministic", ratio(5, 1)),
     ] {
         let ((a1, a10), (e1, e10)) = scaled(&preset(name), h, true);
         assert!(

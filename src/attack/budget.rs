@@ -42,8 +42,26 @@ impl<S: Scalar> Bucket<S> {
     /// b(t) for t after the last interval, with no jamming in between.
     #[inline]
     pub fn at(&self, t: &S) -> S {
-        (self.b_end.clone() + self.rho.clone() * (t.clone() - self.last_end.clone()))
+        self.refill(&self.last_end, &self.b_end, t)
+    }
+
+    /// b(t) for t after an interval that ended at `last_end` with b = `b_end`, with no jamming
+    /// in between: min(κ, b_end + ρ(t − last_end)). [`Bucket::at`] is this with the bucket's
+    /// own last interval (one formula, so a [`Step`] answers exactly as the bucket did).
+    #[inline]
+    pub fn refill(&self, last_end: &S, b_end: &S, t: &S) -> S {
+        (b_end.clone() + self.rho.clone() * (t.clone() - last_end.clone()))
             .min_of(self.kappa.clone())
+    }
+
+    /// The end of the last recorded interval (0 before any).
+    pub fn last_end(&self) -> &S {
+        &self.last_end
+    }
+
+    /// b at [`Bucket::last_end`] (κ before any interval).
+    pub fn b_end(&self) -> &S {
+        &self.b_end
     }
 
     /// b at `t` inside an interval that started at `a` with b(a) = `b_a`.
@@ -60,6 +78,46 @@ impl<S: Scalar> Bucket<S> {
         self.last_end = end.clone();
         self.b_end = b.clone();
         b
+    }
+}
+
+/// One attack interval [a, end] as a lazily generated attacker passes it, with the bucket
+/// around it: b(a) and the bucket's state before a (the previous interval's end and b there).
+/// A run of steps answers "jammed at t?" and b(t) for any t by the first step with end ≥ t
+/// ([`Step::jammed`], [`Step::budget`]) with the formulas of the attacker's own cursor, so
+/// that the frozen phase of the engine can ask them agent by agent instead of in time order
+/// (`crate::attack::FrozenAnswers::Steps`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step<S> {
+    /// aₖ (`Scalar::far_future` for the end marker after the last interval).
+    pub a: S,
+    /// aₖ + τₖ.
+    pub end: S,
+    /// b(aₖ).
+    pub b_a: S,
+    /// The end of interval k − 1 (0 before the first).
+    pub last_end: S,
+    /// b at `last_end`.
+    pub b_end: S,
+}
+
+impl<S: Scalar> Step<S> {
+    /// Whether t (with this the first step whose end is ≥ t) is jammed: a ≤ t (≤ end).
+    #[inline]
+    pub fn jammed(&self, t: &S) -> bool {
+        self.a <= *t
+    }
+
+    /// b(t), with this the first step whose end is ≥ t: inside the interval it drains from
+    /// b(a), before it the bucket refills from the previous end ([`Bucket::during`],
+    /// [`Bucket::refill`]; only κ and ρ of `bucket` are read).
+    #[inline]
+    pub fn budget(&self, bucket: &Bucket<S>, t: &S) -> S {
+        if self.a <= *t {
+            bucket.during(&self.b_a, &self.a, t)
+        } else {
+            bucket.refill(&self.last_end, &self.b_end, t)
+        }
     }
 }
 

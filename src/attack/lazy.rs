@@ -1,5 +1,5 @@
 //! A cursor over lazily generated attack intervals, shared by `schedule` and `random`.
-use super::{recorded_until, Bucket, BudgetViolation};
+use super::{recorded_until, Bucket, BudgetViolation, Step};
 use crate::exact::{tolerance, Scalar};
 
 /// Produces the next interval [a, end] (a > previous end) given the budget so far.
@@ -35,44 +35,96 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
         }
     }
 
+    /// Generate the next interval into `current` if there is none; false when the generator
+    /// is exhausted.
+    #[inline]
+    fn ensure_current(&mut self) -> bool {
+        if self.current.is_some() {
+            return true;
+        }
+        if self.exhausted {
+            return false;
+        }
+        match self.gen.next(&self.bucket) {
+            None => {
+                self.exhausted = true;
+                false
+            }
+            Some((a, e)) => {
+                let b_a = self.bucket.at(&a);
+                if self.recording {
+                    self.recorded.push((a.clone(), e.clone()));
+                }
+                self.current = Some((a, e, b_a));
+                true
+            }
+        }
+    }
+
+    /// Pass the current interval [a, e]: the bucket drains over it and Assumption 1 is checked
+    /// at its end.
+    #[inline]
+    fn pass_current(&mut self, a: S, e: S) {
+        let b = self.bucket.jam(&a, &e);
+        if b < -self.tol.clone() {
+            self.violations.push(BudgetViolation {
+                time: e,
+                budget: b,
+                interval: self.k,
+            });
+        }
+        self.k += 1;
+        self.current = None;
+    }
+
     /// Pass every interval that ends before `t` (or at `t` when `inclusive`).
     fn advance(&mut self, t: &S, inclusive: bool) {
-        loop {
-            if self.current.is_none() {
-                if self.exhausted {
-                    return;
-                }
-                match self.gen.next(&self.bucket) {
-                    None => {
-                        self.exhausted = true;
-                        return;
-                    }
-                    Some((a, e)) => {
-                        let b_a = self.bucket.at(&a);
-                        if self.recording {
-                            self.recorded.push((a.clone(), e.clone()));
-                        }
-                        self.current = Some((a, e, b_a));
-                    }
-                }
-            }
+        while self.ensure_current() {
             let (a, e, _) = self.current.as_ref().expect("current interval");
             let passed = if inclusive { e <= t } else { e < t };
             if !passed {
                 return;
             }
             let (a, e) = (a.clone(), e.clone());
-            let b = self.bucket.jam(&a, &e);
-            if b < -self.tol.clone() {
-                self.violations.push(BudgetViolation {
-                    time: e,
-                    budget: b,
-                    interval: self.k,
-                });
-            }
-            self.k += 1;
-            self.current = None;
+            self.pass_current(a, e);
         }
+    }
+
+    /// The frozen phase's chunk ([`super::StepSource::next_steps`]): push the next intervals
+    /// as [`Step`]s, at most `max`, passing each that ends by `until` exactly as
+    /// [`Self::advance`] does; true when the last step pushed covers every time up to `until`
+    /// (it ends after `until`, or it is the end marker pushed once the generator is exhausted).
+    pub(crate) fn next_steps(&mut self, until: &S, max: usize, out: &mut Vec<Step<S>>) -> bool {
+        while out.len() < max {
+            if !self.ensure_current() {
+                out.push(Step {
+                    a: S::far_future(),
+                    end: S::far_future(),
+                    b_a: self.bucket.kappa().clone(),
+                    last_end: self.bucket.last_end().clone(),
+                    b_end: self.bucket.b_end().clone(),
+                });
+                return true;
+            }
+            let (a, e, b_a) = self.current.clone().expect("current interval");
+            out.push(Step {
+                a: a.clone(),
+                end: e.clone(),
+                b_a,
+                last_end: self.bucket.last_end().clone(),
+                b_end: self.bucket.b_end().clone(),
+            });
+            if e > *until {
+                return true;
+            }
+            self.pass_current(a, e);
+        }
+        false
+    }
+
+    /// The bucket (κ and ρ for [`Step::budget`]).
+    pub(crate) fn bucket(&self) -> &Bucket<S> {
+        &self.bucket
     }
 
     #[inline]

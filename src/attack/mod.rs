@@ -21,7 +21,10 @@
 //! | `pinpoint` (against the self-triggered baseline) | Remark on senejohnny_2015 | [`pinpoint`] |
 //!
 //! The engine asks [`Attack::jammed`] and [`Attack::budget`] with nondecreasing times, so
-//! lazily generated attacks keep a cursor and never look back. Cost per query (audited for
+//! lazily generated attacks keep a cursor and never look back. After a run settles, an attacker
+//! whose answers depend on the time alone may hand them over instead ([`FrozenAnswers`]: the
+//! closed forms of `periodic` and `none`, the intervals of `random` and `schedule` as
+//! [`Step`]s), and the engine then visits the remaining attempts agent by agent. Cost per query (audited for
 //! the issue "Simulator at the hardware limit"; `tests/allocation.rs` shows none allocates per
 //! attempt): `periodic`, `clairvoyant`, `none` O(1) by arithmetic; `schedule`, `random` a cursor
 //! over the intervals (`lazy`), each interval passed once; `aware` one scan of the pending
@@ -40,7 +43,7 @@ pub mod random;
 pub mod schedule;
 
 pub use aware::Aware;
-pub use budget::{first_budget_violation, Bucket};
+pub use budget::{first_budget_violation, Bucket, Step};
 pub use clairvoyant::Clairvoyant;
 pub use none::NoAttack;
 pub use optimal::{JamTable, JamTableError, Optimal, TableShape};
@@ -89,6 +92,40 @@ pub struct BudgetViolation<S> {
     pub interval: u64,
 }
 
+/// How an attacker's answers may be asked once a run has settled (the engine's frozen phase,
+/// `RunOptions::continue_after_settle`), where only the attempts, φ̂ and the window budgets
+/// remain: when the answers depend on the query time alone, the engine visits the attempts
+/// agent by agent instead of through its event queue.
+pub enum FrozenAnswers<'a, S> {
+    /// Ask [`Attack::jammed`] and [`Attack::budget`] in time order (the default; every attacker
+    /// that sees the attempts or keeps order-dependent state).
+    InOrder,
+    /// "Jammed at t?" and b(t) are functions of t alone, asked in any order (closed forms).
+    Pure(&'a dyn PureAnswers<S>),
+    /// Lazily generated intervals, handed over in chunks of [`Step`]s.
+    Steps(&'a mut dyn StepSource<S>),
+}
+
+/// An attacker whose answers are closed-form functions of the query time
+/// ([`FrozenAnswers::Pure`]).
+pub trait PureAnswers<S> {
+    /// Whether an attempt at t falls in an attack interval (what [`Attack::jammed`] answers).
+    fn jammed_at(&self, t: &S) -> bool;
+    /// b(t) (what [`Attack::budget`] answers).
+    fn budget_at(&self, t: &S) -> S;
+}
+
+/// A lazily generated attack that hands its intervals over in chunks ([`FrozenAnswers::Steps`]).
+pub trait StepSource<S: Scalar> {
+    /// Push the next intervals as [`Step`]s (at most `max`) onto `out`, leaving the attacker as
+    /// time-ordered queries up to each step's end and [`Attack::finish`]`(until)` would (the
+    /// same intervals generated and recorded, the same violations); true when the last step
+    /// pushed covers every time up to `until`, false when there may be more.
+    fn next_steps(&mut self, until: &S, max: usize, out: &mut Vec<Step<S>>) -> bool;
+    /// The bucket (κ and ρ for [`Step::budget`]).
+    fn bucket(&self) -> &Bucket<S>;
+}
+
 /// A jamming attacker.
 pub trait Attack<S: Scalar>: Send {
     /// The scenario name of the kind (`periodic`, …).
@@ -115,6 +152,21 @@ pub trait Attack<S: Scalar>: Send {
     /// attacker started its policy from a full bucket ([`optimal`]); empty for the others.
     fn attacked_windows(&self) -> &[u64] {
         &[]
+    }
+    /// How the answers may be asked after the run settles ([`FrozenAnswers`]). Default:
+    /// [`FrozenAnswers::InOrder`], always correct.
+    fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
+        FrozenAnswers::InOrder
+    }
+    /// Whether [`Attack::frozen_blocked`] is wanted: the engine then collects the times of the
+    /// jammed attempts it answers from [`FrozenAnswers`] (without calling [`Attack::jammed`]).
+    fn wants_blocked(&self) -> bool {
+        false
+    }
+    /// The jammed attempt times answered from [`FrozenAnswers`], nondecreasing, in chunks
+    /// following each other in time (what [`Attack::jammed`] would have seen as `true`).
+    fn frozen_blocked(&mut self, times: &[S]) {
+        let _ = times;
     }
 }
 

@@ -1,5 +1,5 @@
 //! No jamming: every attempt succeeds; the budget stays at κ.
-use super::{Attack, AttemptContext, BudgetViolation};
+use super::{Attack, AttemptContext, BudgetViolation, FrozenAnswers, PureAnswers};
 use crate::exact::Scalar;
 
 /// The attacker that never jams.
@@ -32,5 +32,17 @@ impl<S: Scalar> Attack<S> for NoAttack<S> {
     fn record(&mut self) {}
     fn intervals(&mut self, _: &S, _: usize) -> Vec<(S, S)> {
         Vec::new()
+    }
+    fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
+        FrozenAnswers::Pure(self)
+    }
+}
+
+impl<S: Scalar> PureAnswers<S> for NoAttack<S> {
+    fn jammed_at(&self, _: &S) -> bool {
+        false
+    }
+    fn budget_at(&self, _: &S) -> S {
+        self.kappa.clone()
     }
 }

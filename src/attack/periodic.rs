@@ -12,7 +12,7 @@
 //! restores exactly that, so the budget is periodic and Assumption 1 holds iff
 //! κ ≥ ρ(1 − ρ)/σ ([`Periodic::minimal_kappa`]). With ρ ≥ 1 the attack jams all the time and
 //! the bucket never drains (b = κ).
-use super::{Attack, AttemptContext, BudgetViolation};
+use super::{Attack, AttemptContext, BudgetViolation, FrozenAnswers, PureAnswers};
 use crate::exact::{tolerance, Scalar};
 use num_rational::BigRational;
 use num_traits::One;
@@ -72,10 +72,47 @@ impl<S: Scalar> Attack<S> for Periodic<S> {
     }
     #[inline]
     fn jammed(&mut self, t: &S, _: &AttemptContext<'_, S>) -> bool {
+        self.jammed_at(t)
+    }
+    fn budget(&mut self, t: &S) -> S {
+        self.budget_at(t)
+    }
+    fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+        std::mem::take(&mut self.violations)
+    }
+    fn finish(&mut self, until: &S) {
+        // The violation (if any) is at 1/σ; drop it when the run ends before that.
+        let first_end = S::one() / self.sigma.clone();
+        if *until < first_end {
+            self.violations.clear();
+        }
+    }
+    fn record(&mut self) {}
+    fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
+        FrozenAnswers::Pure(self)
+    }
+    fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        let mut v = Vec::new();
+        let mut k = 0i64;
+        while v.len() < cap {
+            let a = (S::from_i64(k) + self.off.clone()) / self.sigma.clone();
+            if a > *until {
+                break;
+            }
+            v.push((a, S::from_i64(k + 1) / self.sigma.clone()));
+            k += 1;
+        }
+        v
+    }
+}
+
+impl<S: Scalar> PureAnswers<S> for Periodic<S> {
+    #[inline]
+    fn jammed_at(&self, t: &S) -> bool {
         let (k, f) = self.phase(t);
         f >= self.off || (f.is_zero_value() && k >= 1)
     }
-    fn budget(&mut self, t: &S) -> S {
+    fn budget_at(&self, t: &S) -> S {
         if self.rho >= S::one() {
             return self.kappa.clone();
         }
@@ -92,30 +129,6 @@ impl<S: Scalar> Attack<S> for Periodic<S> {
         } else {
             self.kappa.clone()
         }
-    }
-    fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
-        std::mem::take(&mut self.violations)
-    }
-    fn finish(&mut self, until: &S) {
-        // The violation (if any) is at 1/σ; drop it when the run ends before that.
-        let first_end = S::one() / self.sigma.clone();
-        if *until < first_end {
-            self.violations.clear();
-        }
-    }
-    fn record(&mut self) {}
-    fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
-        let mut v = Vec::new();
-        let mut k = 0i64;
-        while v.len() < cap {
-            let a = (S::from_i64(k) + self.off.clone()) / self.sigma.clone();
-            if a > *until {
-                break;
-            }
-            v.push((a, S::from_i64(k + 1) / self.sigma.clone()));
-            k += 1;
-        }
-        v
     }
 }
 

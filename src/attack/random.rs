@@ -13,7 +13,7 @@
 //! `ChaCha8Rng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15)`, stream 0; an exponential is
 //! −mean · ln(1 − U) with U a 53-bit dyadic.
 use super::lazy::{IntervalGen, Lazy};
-use super::{Attack, AttemptContext, Bucket, BudgetViolation};
+use super::{Attack, AttemptContext, Bucket, BudgetViolation, FrozenAnswers, Step, StepSource};
 use crate::exact::Scalar;
 use crate::rng::{attacker_rng, next_u53, StreamRng};
 
@@ -122,6 +122,18 @@ impl<S: Scalar> Attack<S> for RandomOnOff<S> {
     }
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
         self.lazy.intervals(until, cap)
+    }
+    fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
+        FrozenAnswers::Steps(self)
+    }
+}
+
+impl<S: Scalar> StepSource<S> for RandomOnOff<S> {
+    fn next_steps(&mut self, until: &S, max: usize, out: &mut Vec<Step<S>>) -> bool {
+        self.lazy.next_steps(until, max, out)
+    }
+    fn bucket(&self) -> &Bucket<S> {
+        self.lazy.bucket()
     }
 }
 

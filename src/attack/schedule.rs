@@ -6,7 +6,7 @@
 //!
 //! [`first_budget_violation`]: super::first_budget_violation
 use super::lazy::{IntervalGen, Lazy};
-use super::{Attack, AttemptContext, BudgetViolation};
+use super::{Attack, AttemptContext, Bucket, BudgetViolation, FrozenAnswers, Step, StepSource};
 use crate::exact::Scalar;
 use crate::exact::{parse_rational, rational_string};
 use num_rational::BigRational;
@@ -167,6 +167,18 @@ impl<S: Scalar> Attack<S> for Schedule<S> {
     }
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
         self.lazy.intervals(until, cap)
+    }
+    fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
+        FrozenAnswers::Steps(self)
+    }
+}
+
+impl<S: Scalar> StepSource<S> for Schedule<S> {
+    fn next_steps(&mut self, until: &S, max: usize, out: &mut Vec<Step<S>>) -> bool {
+        self.lazy.next_steps(until, max, out)
+    }
+    fn bucket(&self) -> &Bucket<S> {
+        self.lazy.bucket()
     }
 }
 

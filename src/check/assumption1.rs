@@ -19,7 +19,7 @@
 //! The intervals themselves are the attacker's record, so the monitor also checks that every
 //! blocked attempt lies in a recorded interval ([`uncovered_blocked`]): a recorded schedule
 //! that understates the attack cannot make the sweep pass.
-use crate::attack::{Attack, AttemptContext, BudgetViolation};
+use crate::attack::{Attack, AttemptContext, BudgetViolation, FrozenAnswers};
 use crate::exact::Scalar;
 
 /// The maximiser of the sweep.
@@ -229,6 +229,18 @@ impl<S: Scalar> Attack<S> for Recording<S> {
     }
     fn attacked_windows(&self) -> &[u64] {
         self.inner.attacked_windows()
+    }
+    fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
+        self.inner.frozen_answers()
+    }
+    fn wants_blocked(&self) -> bool {
+        true
+    }
+    fn frozen_blocked(&mut self, times: &[S]) {
+        self.blocked.extend_from_slice(times);
+        if self.inner.wants_blocked() {
+            self.inner.frozen_blocked(times);
+        }
     }
 }
 

@@ -6,10 +6,11 @@
 //! ûₖ = ũₖ if ũₖ ≠ 0;  ũₖ₋₁ if ũₖ = 0, tₖ < tₖ₋₁ + T;  0 otherwise   (eq:uhat-def)
 //! t̃ₖ = tₖ + T if ũₖ ≠ 0;  tₖ₋₁ + T if ũₖ = 0, tₖ < tₖ₋₁ + T;  tₖ + T otherwise (eq:ttilde-def)
 //! ```
-use super::{Engine, EventKind};
+use super::{Agent, Engine, EventKind, System};
 use crate::attack::AttemptContext;
 use crate::exact::Scalar;
 use crate::protocol::{AttemptOutcome, AttemptTimes};
+use crate::sim::window::Windows;
 
 impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     pub(super) fn attempt(&mut self, i: usize, t: &S) {
@@ -89,15 +90,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     #[inline(always)]
     fn window_bit(&mut self, i: usize, phi: bool) {
         if let Some(w) = &mut self.windows {
-            let a = &mut self.agents[i];
-            a.phi_acc |= phi;
-            // Attempt k closes a window when γⁱ divides k + 1: a countdown, not a division.
-            a.window_left -= 1;
-            if a.window_left == 0 {
-                w.push_bit(i, a.phi_acc, phi);
-                a.phi_acc = false;
-                a.window_left = self.sys.gammas[i];
-            }
+            push_window_bit(&mut self.agents[i], w, self.sys.gammas[i], i, phi);
         }
     }
 
@@ -219,7 +212,32 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         if let Some(win) = &mut self.windows {
             win.push_budget(i, b);
         }
-        let next = S::from_i64(((w + 1) * self.sys.gammas[i]) as i64) * self.sys.deltas[i].clone();
+        let next = window_time(self.sys, i, w + 1);
         self.push(next, EventKind::Window, i);
     }
+}
+
+/// φₖ of agent i (γⁱ = `gamma`) into φ̂ of its current Δ̂ⁱ-window (eq:phi_hat_def).
+#[inline(always)]
+pub(super) fn push_window_bit<S>(
+    a: &mut Agent<S>,
+    w: &mut Windows<S>,
+    gamma: u64,
+    i: usize,
+    phi: bool,
+) {
+    a.phi_acc |= phi;
+    // Attempt k closes a window when γⁱ divides k + 1: a countdown, not a division.
+    a.window_left -= 1;
+    if a.window_left == 0 {
+        w.push_bit(i, a.phi_acc, phi);
+        a.phi_acc = false;
+        a.window_left = gamma;
+    }
+}
+
+/// The start of agent i's window w, wΔ̂ⁱ = (wγⁱ)Δⁱ (eq:Delta-hat-def).
+#[inline]
+pub(super) fn window_time<S: Scalar>(sys: &System<S>, i: usize, w: u64) -> S {
+    S::from_i64((w * sys.gammas[i]) as i64) * sys.deltas[i].clone()
 }

@@ -21,6 +21,7 @@
 //! first instant with every agent inside and every uⁱ = 0: an absorbing state.
 mod control;
 mod dynamics;
+mod frozen;
 
 use super::monitor::{Monitors, Record};
 use super::queue::EventQueue;
@@ -203,6 +204,9 @@ struct Engine<'a, S: Scalar, A> {
     t_c: Option<S>,
     t_settle: Option<S>,
     events: u64,
+    /// May the frozen phase run agent by agent (`frozen`)? Only the tests that compare it with
+    /// the in-order loop turn it off.
+    frozen_by_agent: bool,
 }
 
 /// Run the engine once.
@@ -214,6 +218,17 @@ pub fn simulate<S: Scalar, A: AttemptTimes<S>>(
     times: A,
     attack: &mut dyn Attack<S>,
     opts: &RunOptions,
+) -> Outcome<S> {
+    simulate_with(sys, times, attack, opts, true)
+}
+
+/// [`simulate`], with the agent-by-agent frozen phase allowed or not.
+fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
+    sys: &System<S>,
+    times: A,
+    attack: &mut dyn Attack<S>,
+    opts: &RunOptions,
+    frozen_by_agent: bool,
 ) -> Outcome<S> {
     let n = sys.graph.n();
     assert_eq!(sys.x0.len(), n, "x0 has one entry per agent");
@@ -266,6 +281,7 @@ pub fn simulate<S: Scalar, A: AttemptTimes<S>>(
         t_c: None,
         t_settle: None,
         events: 0,
+        frozen_by_agent,
     };
     e.init();
     e.run();
@@ -426,11 +442,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
     }
 
-    /// The events after settling, with the state frozen: attempts (the attack is still asked,
-    /// φ̂ recorded, tₖ₊₁ drawn) and window starts, counted as [`Self::run`] counts them; hold
-    /// expiries, ends of gⁱ and crossings still queued are popped and counted (a stale crossing
-    /// is re-queued or dropped, as in `run`) but change nothing.
-    fn run_frozen(&mut self) {
+    /// The events after settling, with the state frozen, in time order through the queue:
+    /// attempts (the attack is still asked, φ̂ recorded, tₖ₊₁ drawn) and window starts, counted
+    /// as [`Self::run`] counts them; hold expiries, ends of gⁱ and crossings still queued are
+    /// popped and counted (a stale crossing is re-queued or dropped, as in `run`) but change
+    /// nothing. (`frozen::run_frozen` takes the agent-by-agent path when it may.)
+    fn run_frozen_in_order(&mut self) {
         let n = self.agents.len();
         let attempts = EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n);
         let prefetching = self.queue.prefetches();

@@ -1,0 +1,614 @@
+//! The frozen phase: after the run settles (`RunOptions::continue_after_settle`) the state no
+//! longer changes, and only the attempts (the attack's answer, φₖ into φ̂ of eq:phi_hat_def,
+//! tₖ₊₁ drawn), the window starts (b(wΔ̂ⁱ) recorded) and the count of the events still queued
+//! remain.
+//!
+//! When the attack's answers are functions of the query time alone
+//! ([`FrozenAnswers::Pure`], [`FrozenAnswers::Steps`]: the attempt-independent attacks of
+//! Assumption:deterministic_sync) and every agent draws its times from a stream of its own
+//! ([`AttemptTimes::streams_per_agent`]), the phase runs **agent by agent** instead of through
+//! the event queue:
+//!
+//! ```text
+//! for each chunk of attack intervals [a, e] (lazy attacks: ≤ 1024 of them; closed forms: one),
+//!   cut into spans of 128·maxᵢ Δⁱ:
+//!     for each agent i: its attempts t ≤ span end, in order:
+//!         φ = 0 iff a ≤ t for the first interval with e ≥ t      (a cursor, no search)
+//!         φ into φ̂ⁱ, tₖ₊₁ⁱ drawn from agent i's stream
+//!       then its window starts wΔ̂ⁱ ≤ span end: b(wΔ̂ⁱ) from the same intervals
+//!     the span's jammed times, merged into time order, to the attack (`Attack::frozen_blocked`)
+//! ```
+//!
+//! The outcome is the in-order loop's ([`Engine::run_frozen_in_order`]): each agent's draws come
+//! in the same order from its own stream, the answers are the same functions of t computed by
+//! the same formulas ([`crate::attack::Step`]), φ̂ⁱ and the budgets are per-agent lists, and
+//! the event count adds the same events. `frozen_by_agent_equals_in_order` in this module's
+//! tests runs both on every attack kind and compares the outcomes.
+use super::control::{push_window_bit, window_time};
+use super::{Engine, EventKind};
+use crate::attack::{Bucket, FrozenAnswers, PureAnswers, Step};
+use crate::exact::Scalar;
+use crate::protocol::{AttemptOutcome, AttemptTimes};
+
+/// At most this many attack intervals per chunk (or n, when larger).
+const CHUNK_STEPS: usize = 1024;
+/// A span covers this many Δⁱ of the slowest agent.
+const SPAN_SLOTS: i64 = 128;
+
+/// The answers of one chunk.
+enum Oracle<'s, S: Scalar> {
+    Steps {
+        steps: &'s [Step<S>],
+        /// The steps' ends, then [`LOOKAHEAD`] copies of the last one.
+        ends: &'s [S],
+        /// The steps' starts (the cursor's lines, apart from the budgets' steps).
+        starts: &'s [S],
+        bucket: &'s Bucket<S>,
+    },
+    Pure(&'s dyn PureAnswers<S>),
+}
+
+/// The cursor passes up to this many steps per look.
+const LOOKAHEAD: usize = 8;
+
+impl<S: Scalar> Oracle<'_, S> {
+    /// Whether t is jammed; `c` is the caller's cursor over the steps (nondecreasing t).
+    #[inline(always)]
+    fn jammed(&self, c: &mut usize, t: &S) -> bool {
+        match self {
+            Self::Steps { ends, starts, .. } => {
+                // The first step with end ≥ t (the chunk's last step ends at or after every t
+                // asked, or is the end marker). An agent passes a few steps between attempts,
+                // as randomly as its attempt times: they are counted over a window of the
+                // sorted ends rather than branched on one by one.
+                loop {
+                    // The ends are sorted: the passed ones are the low bits of the mask.
+                    let mask = ends[*c..*c + LOOKAHEAD]
+                        .iter()
+                        .enumerate()
+                        .fold(0u32, |m, (k, e)| m | u32::from(*e < *t) << k);
+                    let passed = (!mask).trailing_zeros() as usize;
+                    *c += passed;
+                    if passed < LOOKAHEAD {
+                        break;
+                    }
+                }
+                // Step::jammed on the starts' copy.
+                starts[*c] <= *t
+            }
+            Self::Pure(p) => p.jammed_at(t),
+        }
+    }
+
+    /// b(t), with its own cursor `c`.
+    #[inline]
+    fn budget(&self, c: &mut usize, t: &S) -> S {
+        match self {
+            Self::Steps { steps, bucket, .. } => {
+                while steps[*c].end < *t {
+                    *c += 1;
+                }
+                steps[*c].budget(bucket, t)
+            }
+            Self::Pure(p) => p.budget_at(t),
+        }
+    }
+}
+
+/// Merge the nondecreasing runs `data[bounds[r]..bounds[r + 1]]` into one nondecreasing
+/// sequence, left in `data` (`scratch` and `next` are reused buffers).
+fn merge_runs<S: PartialOrd + Clone>(
+    data: &mut Vec<S>,
+    scratch: &mut Vec<S>,
+    bounds: &mut Vec<usize>,
+    next: &mut Vec<usize>,
+) {
+    while bounds.len() > 2 {
+        // Every element is written once per pass: size the output, then fill it by index.
+        scratch.clear();
+        if let Some(first) = data.first() {
+            scratch.resize(data.len(), first.clone());
+        }
+        next.clear();
+        next.push(0);
+        let mut o = 0;
+        let mut r = 0;
+        while r + 1 < bounds.len() {
+            let (lo, mid) = (bounds[r], bounds[r + 1]);
+            let hi = if r + 2 < bounds.len() {
+                bounds[r + 2]
+            } else {
+                mid
+            };
+            let (mut i, mut j) = (lo, mid);
+            while i < mid && j < hi {
+                // Ties from the left run first (equal times are equal values anyway); which run
+                // gives the next element is as random as the attempt times, so it is selected,
+                // not branched on.
+                let right = data[j] < data[i];
+                let pick = std::hint::select_unpredictable(right, j, i);
+                scratch[o] = data[pick].clone();
+                o += 1;
+                j += usize::from(right);
+                i += usize::from(!right);
+            }
+            for src in [i..mid, j..hi] {
+                let len = src.len();
+                scratch[o..o + len].clone_from_slice(&data[src]);
+                o += len;
+            }
+            next.push(o);
+            r += 2;
+        }
+        std::mem::swap(data, scratch);
+        std::mem::swap(bounds, next);
+    }
+}
+
+impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+    /// The events after settling: agent by agent when the attack and the attempt times allow
+    /// it, otherwise in time order ([`Self::run_frozen_in_order`]).
+    pub(super) fn run_frozen(&mut self) {
+        let by_agent = self.frozen_by_agent
+            && self.times.streams_per_agent()
+            && !matches!(self.attack.frozen_answers(), FrozenAnswers::InOrder);
+        if by_agent {
+            self.run_frozen_by_agent();
+        } else {
+            self.run_frozen_in_order();
+        }
+    }
+
+    /// The events other than attempts and window starts still queued, counted as the in-order
+    /// loop counts them: a hold expiry or an end of gⁱ at t ≤ horizon once; a crossing whose
+    /// agent has none pending not at all; a stale one (moved later, to c) once if c ≤ horizon.
+    fn count_queued_frozen_events(&mut self) {
+        let n = self.agents.len();
+        let horizon = &self.sys.horizon;
+        for i in 0..n {
+            for kind in [EventKind::Expiry, EventKind::GEnd, EventKind::Cross] {
+                let Some(t) = self.queue.key(kind.slot(n, i)) else {
+                    continue;
+                };
+                if t > horizon {
+                    continue;
+                }
+                let counted = match (kind, &self.agents[i].cross) {
+                    (EventKind::Cross, None) => false,
+                    (EventKind::Cross, Some(c)) if c > t => c <= horizon,
+                    _ => true,
+                };
+                self.events += u64::from(counted);
+            }
+        }
+    }
+
+    /// The frozen phase agent by agent (see the module docs).
+    fn run_frozen_by_agent(&mut self) {
+        self.count_queued_frozen_events();
+        let n = self.agents.len();
+        let horizon = self.sys.horizon.clone();
+        let mut t_lo = self.t_settle.clone().unwrap_or_else(S::zero);
+        let slowest = self
+            .sys
+            .deltas
+            .iter()
+            .cloned()
+            .reduce(|a, b| a.max_of(b))
+            .unwrap_or_else(S::one);
+        let span = S::from_i64(SPAN_SLOTS) * slowest;
+        let windows_queued: Vec<Option<S>> = (0..n)
+            .map(|i| self.queue.key(EventKind::Window.slot(n, i)).cloned())
+            .collect();
+        let mut next_window = windows_queued;
+        let want_blocked = self.attack.wants_blocked();
+        let max_steps = CHUNK_STEPS.max(n);
+        let mut steps: Vec<Step<S>> = Vec::with_capacity(max_steps + 1);
+        let mut ends: Vec<S> = Vec::with_capacity(max_steps + 1 + LOOKAHEAD);
+        let mut starts: Vec<S> = Vec::with_capacity(max_steps + 1);
+        let mut cursors = vec![0usize; n];
+        let mut window_cursors = vec![0usize; n];
+        let (mut blocked, mut scratch) = (Vec::new(), Vec::new());
+        let (mut bounds, mut next_bounds) = (Vec::new(), Vec::new());
+        let mut bucket: Option<Bucket<S>> = None;
+        loop {
+            // The next chunk of intervals; it covers every t ≤ cover.
+            steps.clear();
+            let done = match self.attack.frozen_answers() {
+                FrozenAnswers::Steps(src) => {
+                    if bucket.is_none() {
+                        bucket = Some(src.bucket().clone());
+                    }
+                    src.next_steps(&horizon, max_steps, &mut steps)
+                }
+                FrozenAnswers::Pure(_) => true,
+                FrozenAnswers::InOrder => unreachable!("checked by run_frozen"),
+            };
+            let cover = match (done, steps.last()) {
+                (false, Some(last)) => last.end.clone(),
+                _ => horizon.clone(),
+            };
+            ends.clear();
+            ends.extend(steps.iter().map(|s| s.end.clone()));
+            starts.clear();
+            starts.extend(steps.iter().map(|s| s.a.clone()));
+            if let Some(last) = steps.last() {
+                ends.extend(std::iter::repeat_n(last.end.clone(), LOOKAHEAD));
+            }
+            cursors.fill(0);
+            window_cursors.fill(0);
+            loop {
+                let limit = t_lo.clone() + span.clone();
+                let end = if limit > t_lo && limit < cover {
+                    limit
+                } else {
+                    cover.clone()
+                };
+                blocked.clear();
+                bounds.clear();
+                bounds.push(0);
+                self.frozen_span(
+                    &end,
+                    &steps,
+                    &ends,
+                    &starts,
+                    bucket.as_ref(),
+                    &mut cursors,
+                    &mut window_cursors,
+                    &mut next_window,
+                    want_blocked.then_some((&mut blocked, &mut bounds)),
+                );
+                if want_blocked {
+                    merge_runs(&mut blocked, &mut scratch, &mut bounds, &mut next_bounds);
+                    if !blocked.is_empty() {
+                        self.attack.frozen_blocked(&blocked);
+                    }
+                }
+                if end >= cover {
+                    break;
+                }
+                t_lo = end;
+            }
+            if done {
+                return;
+            }
+            t_lo = cover;
+        }
+    }
+
+    /// Every agent's attempts and window starts at times ≤ `end` (and after the previous
+    /// span), answered from `steps` (or the attack's closed forms); jammed times appended to
+    /// `blocked`, one run per agent.
+    #[allow(clippy::too_many_arguments)]
+    fn frozen_span(
+        &mut self,
+        end: &S,
+        steps: &[Step<S>],
+        ends: &[S],
+        starts: &[S],
+        bucket: Option<&Bucket<S>>,
+        cursors: &mut [usize],
+        window_cursors: &mut [usize],
+        next_window: &mut [Option<S>],
+        mut blocked: Option<(&mut Vec<S>, &mut Vec<usize>)>,
+    ) {
+        let Engine {
+            sys,
+            times,
+            attack,
+            agents,
+            pending,
+            windows,
+            events,
+            ..
+        } = self;
+        let oracle = match (attack.frozen_answers(), bucket) {
+            (FrozenAnswers::Pure(p), _) => Oracle::Pure(p),
+            (FrozenAnswers::Steps(_), Some(bucket)) => Oracle::Steps {
+                steps,
+                ends,
+                starts,
+                bucket,
+            },
+            _ => unreachable!("checked by run_frozen"),
+        };
+        let uses_outcome = times.uses_outcome();
+        let mut used = 0;
+        for i in 0..agents.len() {
+            let a = &mut agents[i];
+            let c = &mut cursors[i];
+            let mut next = pending[i].clone();
+            while let Some(t) = next.take_if(|t| *t <= *end) {
+                *events += 1;
+                let k = a.slot;
+                let phi = !oracle.jammed(c, &t);
+                if let Some((b, _)) = &mut blocked {
+                    // Written always, kept when jammed: whether an attempt is jammed is as
+                    // random as its time, so the append is not a branch on it.
+                    if used == b.len() {
+                        b.resize(used + 64, t.clone());
+                    }
+                    b[used] = t.clone();
+                    used += usize::from(!phi);
+                }
+                if let Some(w) = windows.as_mut() {
+                    push_window_bit(a, w, sys.gammas[i], i, phi);
+                }
+                next = if uses_outcome {
+                    let ave = S::affine(&a.ave, a.m, &t, &a.ave_t);
+                    times.next_attempt(
+                        i,
+                        k + 1,
+                        &AttemptOutcome {
+                            time: &t,
+                            success: phi,
+                            ave: &ave,
+                            degree: sys.graph.degree(i),
+                            epsilon: &sys.epsilon,
+                        },
+                    )
+                } else {
+                    times.attempt(i, k + 1)
+                };
+                a.slot = k + 1;
+                pending[i] = next.clone();
+            }
+            if let Some((_, bounds)) = &mut blocked {
+                bounds.push(used);
+            }
+            let wc = &mut window_cursors[i];
+            while let Some(tw) = next_window[i].take_if(|t| *t <= *end) {
+                *events += 1;
+                let w = a.next_window;
+                a.next_window = w + 1;
+                let b = oracle.budget(wc, &tw);
+                if let Some(win) = windows.as_mut() {
+                    win.push_budget(i, b);
+                }
+                next_window[i] = Some(window_time(sys, i, w + 1));
+            }
+        }
+        if let Some((b, _)) = blocked {
+            b.truncate(used);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::merge_runs;
+    use crate::attack::{
+        Attack, AttemptContext, Aware, BudgetViolation, FrozenAnswers, NoAttack, Periodic,
+        RandomOnOff, Schedule,
+    };
+    use crate::graph::Graph;
+    use crate::protocol::{AttemptTimes, ExplicitAttempts, RandomizedAttempts, SelfTriggered};
+    use crate::sim::engine::{simulate_with, Outcome, RunOptions, System};
+    use num_rational::BigRational;
+
+    /// A fresh attacker for each run.
+    type MakeAttack = dyn Fn() -> Box<dyn Attack<f64>>;
+
+    /// Forwards everything to `inner` and keeps the jammed times it sees, in either phase (the
+    /// frozen phase's by [`Attack::frozen_blocked`]).
+    struct Blocked<'a, S: crate::exact::Scalar> {
+        inner: &'a mut dyn Attack<S>,
+        times: Vec<S>,
+    }
+
+    impl<S: crate::exact::Scalar> Attack<S> for Blocked<'_, S> {
+        fn kind(&self) -> &'static str {
+            self.inner.kind()
+        }
+        fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
+            let j = self.inner.jammed(t, ctx);
+            if j {
+                self.times.push(t.clone());
+            }
+            j
+        }
+        fn budget(&mut self, t: &S) -> S {
+            self.inner.budget(t)
+        }
+        fn take_violations(&mut self) -> Vec<BudgetViolation<S>> {
+            self.inner.take_violations()
+        }
+        fn finish(&mut self, until: &S) {
+            self.inner.finish(until)
+        }
+        fn record(&mut self) {
+            self.inner.record()
+        }
+        fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+            self.inner.intervals(until, cap)
+        }
+        fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
+            self.inner.frozen_answers()
+        }
+        fn wants_blocked(&self) -> bool {
+            true
+        }
+        fn frozen_blocked(&mut self, times: &[S]) {
+            self.times.extend_from_slice(times);
+        }
+    }
+
+    /// The paper's six-agent example graph (fig. of the numerical section), with Δⁱ spread so
+    /// that the agents' windows differ.
+    fn system(horizon: f64) -> System<f64> {
+        let graph =
+            Graph::from_edges(&[(1, 2), (2, 3), (3, 4), (4, 5), (5, 6), (6, 1), (1, 4)]).unwrap();
+        let deltas: Vec<f64> = (1..=6).map(|i| 0.001 + 0.0001 * (i + 1) as f64).collect();
+        System {
+            graph,
+            x0: vec![0.9, -0.4, 0.6, -0.8, 0.3, -0.1],
+            holds: deltas.iter().map(|d| d / 1.01).collect(),
+            gammas: vec![7, 5, 9, 3, 4, 6],
+            deltas,
+            epsilon: 0.02,
+            horizon,
+        }
+    }
+
+    /// Everything a run reports, and the jammed times the attack saw: by agent and in order.
+    fn both<S: crate::exact::Scalar, A: AttemptTimes<S> + Clone>(
+        sys: &System<S>,
+        times: A,
+        make: &dyn Fn() -> Box<dyn Attack<S>>,
+        opts: &RunOptions,
+    ) -> [(String, Vec<S>); 2] {
+        [true, false].map(|by_agent| {
+            let mut inner = make();
+            let mut attack = Blocked {
+                inner: inner.as_mut(),
+                times: Vec::new(),
+            };
+            let out: Outcome<S> = simulate_with(sys, times.clone(), &mut attack, opts, by_agent);
+            (format!("{out:?}"), attack.times)
+        })
+    }
+
+    fn assert_same<S: crate::exact::Scalar>(what: &str, runs: [(String, Vec<S>); 2]) {
+        let [(by_agent, blocked_a), (in_order, blocked_o)] = runs;
+        assert!(by_agent == in_order, "{what}: outcomes differ");
+        assert!(blocked_a == blocked_o, "{what}: blocked times differ");
+    }
+
+    fn windows_to_horizon(trace: bool) -> RunOptions {
+        RunOptions {
+            record_windows: true,
+            continue_after_settle: true,
+            trace,
+            ..RunOptions::default()
+        }
+    }
+
+    /// The agent-by-agent frozen phase gives the in-order loop's outcome (windows, budgets,
+    /// counts, events, violations, traces) and the same jammed times in the same order, for
+    /// every attack kind (the attempt-independent ones take the new path, the others fall back
+    /// to the queue) and every kind of attempt times.
+    #[test]
+    fn frozen_by_agent_equals_in_order() {
+        let sys = system(30.0);
+        let deltas = sys.deltas.clone();
+        let (kappa, rho) = (0.2, 0.8);
+        // A schedule whose intervals run out before the horizon (the end marker), one of them
+        // breaking the budget (a violation after settling).
+        let schedule: Vec<(f64, f64)> = (0..4000)
+            .map(|k| (0.004 * k as f64, 0.004 * k as f64 + 0.003))
+            .chain([(20.0, 20.5)])
+            .collect();
+        let attacks: Vec<(&str, Box<MakeAttack>)> = vec![
+            (
+                "random",
+                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 1587.0, 0.8, 7))),
+            ),
+            (
+                "random, low frequency",
+                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 3.0, 0.5, 8))),
+            ),
+            (
+                "schedule",
+                Box::new(move || Box::new(Schedule::new(kappa, rho, schedule.clone()))),
+            ),
+            (
+                "periodic",
+                Box::new(move || Box::new(Periodic::new(kappa, rho, 100_000.0))),
+            ),
+            ("none", Box::new(move || Box::new(NoAttack::new(kappa)))),
+            (
+                "aware (in order)",
+                Box::new(move || Box::new(Aware::new(kappa, rho, 0.0012))),
+            ),
+        ];
+        // Holds longer than the slots (outside KeyLemma's Tⁱ < Δⁱ; the engine allows it): ends
+        // of gⁱ and crossings can still be queued when the run settles.
+        let mut long_holds = system(30.0);
+        long_holds.holds = long_holds.deltas.iter().map(|d| 3.0 * d).collect();
+        for (name, make) in &attacks {
+            for seed in 1..=4 {
+                let times = RandomizedAttempts::new(seed, deltas.clone());
+                let runs = both(
+                    &long_holds,
+                    times,
+                    make.as_ref(),
+                    &windows_to_horizon(false),
+                );
+                assert_same(&format!("{name}, seed {seed}, Tⁱ = 3Δⁱ"), runs);
+            }
+            for trace in [false, true] {
+                for seed in [1, 2] {
+                    let times = RandomizedAttempts::new(seed, deltas.clone());
+                    let runs = both(&sys, times, make.as_ref(), &windows_to_horizon(trace));
+                    assert!(runs[0].0.contains("t_settle: Some"), "{name} settles");
+                    assert_same(&format!("{name}, seed {seed}, trace {trace}"), runs);
+                }
+            }
+            let explicit = ExplicitAttempts::new(
+                (0..6)
+                    .map(|i| {
+                        (0..9000 + 700 * i)
+                            .map(|k| 0.0031 * k as f64 + 0.0001 * i as f64)
+                            .collect()
+                    })
+                    .collect(),
+            );
+            let runs = both(&sys, explicit, make.as_ref(), &windows_to_horizon(false));
+            assert_same(&format!("{name}, explicit attempts that run out"), runs);
+            let self_triggered = SelfTriggered::new(vec![0.0011; 6]);
+            let runs = both(
+                &sys,
+                self_triggered,
+                make.as_ref(),
+                &windows_to_horizon(false),
+            );
+            assert_same(&format!("{name}, self-triggered"), runs);
+        }
+    }
+
+    /// The same in exact rationals (a schedule, so that the intervals are exact).
+    #[test]
+    fn frozen_by_agent_equals_in_order_exactly() {
+        let r = |p: i64, q: i64| BigRational::new(p.into(), q.into());
+        let f = system(4.0);
+        let sys = System {
+            graph: f.graph.clone(),
+            x0: [9, -4, 6, -8, 3, -1].map(|p| r(p, 10)).to_vec(),
+            deltas: (1..=6).map(|i| r(11 + i, 10_000)).collect(),
+            holds: (1..=6).map(|i| r(11 + i, 10_100)).collect(),
+            epsilon: r(1, 50),
+            gammas: f.gammas.clone(),
+            horizon: r(4, 1),
+        };
+        let schedule: Vec<(BigRational, BigRational)> = (0..700)
+            .map(|k| (r(5 * k, 1000), r(5 * k + 3, 1000)))
+            .collect();
+        let make = move || -> Box<dyn Attack<BigRational>> {
+            Box::new(Schedule::new(r(1, 5), r(4, 5), schedule.clone()))
+        };
+        let times = RandomizedAttempts::new(3, sys.deltas.clone());
+        let runs = both(&sys, times, &make, &windows_to_horizon(false));
+        assert!(
+            runs[0].0.contains("t_settle: Some"),
+            "the exact run settles"
+        );
+        assert_same("exact schedule", runs);
+    }
+
+    #[test]
+    fn merging_runs_sorts_them() {
+        let runs: [&[i32]; 5] = [&[1, 4, 9], &[], &[2, 2, 10, 11], &[0], &[3, 4, 4]];
+        let mut data = Vec::new();
+        let mut bounds = vec![0];
+        for r in runs {
+            data.extend_from_slice(r);
+            bounds.push(data.len());
+        }
+        let mut want = data.clone();
+        want.sort();
+        let (mut scratch, mut next) = (Vec::new(), Vec::new());
+        merge_runs(&mut data, &mut scratch, &mut bounds, &mut next);
+        assert_eq!(data, want);
+        assert_eq!(bounds, vec![0, want.len()]);
+    }
+}
