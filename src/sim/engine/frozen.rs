@@ -30,8 +30,11 @@ use crate::attack::{Bucket, FrozenAnswers, PureAnswers, Step};
 use crate::exact::Scalar;
 use crate::protocol::{AttemptOutcome, AttemptTimes};
 
-/// At most this many attack intervals per chunk (or n, when larger).
+/// At most this many attack intervals per chunk (or n, when larger, up to [`MAX_CHUNK_STEPS`]:
+/// a chunk's set-up visits every agent).
 const CHUNK_STEPS: usize = 1024;
+/// The most attack intervals per chunk (2.6 MB of f64 steps).
+const MAX_CHUNK_STEPS: usize = 1 << 16;
 /// A span covers this many Δⁱ of the slowest agent.
 const SPAN_SLOTS: i64 = 128;
 
@@ -202,7 +205,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             .collect();
         let mut next_window = windows_queued;
         let want_blocked = self.attack.wants_blocked();
-        let max_steps = CHUNK_STEPS.max(n);
+        let max_steps = CHUNK_STEPS.max(n).min(MAX_CHUNK_STEPS);
         let mut steps: Vec<Step<S>> = Vec::with_capacity(max_steps + 1);
         let mut ends: Vec<S> = Vec::with_capacity(max_steps + 1 + LOOKAHEAD);
         let mut starts: Vec<S> = Vec::with_capacity(max_steps + 1);
