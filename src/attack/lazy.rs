@@ -35,30 +35,23 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
         }
     }
 
-    /// Generate the next interval into `current` if there is none; false when the generator
-    /// is exhausted.
+    /// Generate the next interval into `current` if there is none; the current interval
+    /// (a, e, b(a)), or `None` when the generator is exhausted.
     #[inline]
-    fn ensure_current(&mut self) -> bool {
-        if self.current.is_some() {
-            return true;
-        }
-        if self.exhausted {
-            return false;
-        }
-        match self.gen.next(&self.bucket) {
-            None => {
-                self.exhausted = true;
-                false
-            }
-            Some((a, e)) => {
-                let b_a = self.bucket.at(&a);
-                if self.recording {
-                    self.recorded.push((a.clone(), e.clone()));
+    fn ensure_current(&mut self) -> Option<&(S, S, S)> {
+        if self.current.is_none() && !self.exhausted {
+            match self.gen.next(&self.bucket) {
+                None => self.exhausted = true,
+                Some((a, e)) => {
+                    let b_a = self.bucket.at(&a);
+                    if self.recording {
+                        self.recorded.push((a.clone(), e.clone()));
+                    }
+                    self.current = Some((a, e, b_a));
                 }
-                self.current = Some((a, e, b_a));
-                true
             }
         }
+        self.current.as_ref()
     }
 
     /// Pass the current interval [a, e]: the bucket drains over it and Assumption 1 is checked
@@ -79,8 +72,7 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
 
     /// Pass every interval that ends before `t` (or at `t` when `inclusive`).
     fn advance(&mut self, t: &S, inclusive: bool) {
-        while self.ensure_current() {
-            let (a, e, _) = self.current.as_ref().expect("current interval");
+        while let Some((a, e, _)) = self.ensure_current() {
             let passed = if inclusive { e <= t } else { e < t };
             if !passed {
                 return;
@@ -96,7 +88,7 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
     /// (it ends after `until`, or it is the end marker pushed once the generator is exhausted).
     pub(crate) fn next_steps(&mut self, until: &S, max: usize, out: &mut Vec<Step<S>>) -> bool {
         while out.len() < max {
-            if !self.ensure_current() {
+            let Some((a, e, b_a)) = self.ensure_current().cloned() else {
                 out.push(Step {
                     a: S::far_future(),
                     end: S::far_future(),
@@ -105,8 +97,7 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
                     b_end: self.bucket.b_end().clone(),
                 });
                 return true;
-            }
-            let (a, e, b_a) = self.current.clone().expect("current interval");
+            };
             out.push(Step {
                 a: a.clone(),
                 end: e.clone(),

@@ -200,10 +200,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             .reduce(|a, b| a.max_of(b))
             .unwrap_or_else(S::one);
         let span = S::from_i64(SPAN_SLOTS) * slowest;
-        let windows_queued: Vec<Option<S>> = (0..n)
+        let mut next_window: Vec<Option<S>> = (0..n)
             .map(|i| self.queue.key(EventKind::Window.slot(n, i)).cloned())
             .collect();
-        let mut next_window = windows_queued;
         let want_blocked = self.attack.wants_blocked();
         let max_steps = CHUNK_STEPS.max(n).min(MAX_CHUNK_STEPS);
         let mut steps: Vec<Step<S>> = Vec::with_capacity(max_steps + 1);
