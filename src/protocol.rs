@@ -207,6 +207,9 @@ impl<S: Clone> AttemptTimes<S> for ExplicitAttempts<S> {
     fn attempt(&mut self, agent: usize, slot: u64) -> Option<S> {
         self.times[agent].get(slot as usize).cloned()
     }
+    fn uses_outcome(&self) -> bool {
+        false
+    }
     fn streams_per_agent(&self) -> bool {
         true
     }

@@ -1,13 +1,19 @@
 //! The protocol and the control law at the engine's events: an attempt (jammed or not, ũₖ,
 //! ûₖ, t̃ₖ and the next attempt time), the hold expiry, πⁱ and gⁱ, and window starts.
 //!
+//! After an attempt or a hold expiry that leaves uⁱ = 0, the agent's next attempts are taken
+//! ahead of the queue while they are jammed (`skip_jammed`, when the attack's answers are
+//! functions of t alone and the attempt times come from per-agent streams): such an attempt
+//! changes nothing but agent i's counters, φ̂ⁱ and its draw of tₖ₊₁ (ũ = û = 0, eq:uhat-def),
+//! so only the first attempt that gets through (or the one after `SKIP_CAP` of them) is queued.
+//!
 //! ```text
 //! ũₖ = φₖ sign_ε(aveⁱ(tₖ))                                     (eq:utilde-def)
 //! ûₖ = ũₖ if ũₖ ≠ 0;  ũₖ₋₁ if ũₖ = 0, tₖ < tₖ₋₁ + T;  0 otherwise   (eq:uhat-def)
 //! t̃ₖ = tₖ + T if ũₖ ≠ 0;  tₖ₋₁ + T if ũₖ = 0, tₖ < tₖ₋₁ + T;  tₖ + T otherwise (eq:ttilde-def)
 //! ```
-use super::{Agent, Engine, EventKind, System};
-use crate::attack::AttemptContext;
+use super::{Agent, Engine, EventKind, System, SKIP_CAP};
+use crate::attack::{AttemptContext, FrozenAnswers};
 use crate::exact::Scalar;
 use crate::protocol::{AttemptOutcome, AttemptTimes};
 use crate::sim::window::Windows;
@@ -32,6 +38,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         };
         let next = self.draw_next(i, k, t, phi, &ave);
         if self.frozen {
+            if let Some(tn) = next {
+                self.push(tn, EventKind::Attempt, i);
+            }
             return;
         }
         let hold = self.agents[i].hold.clone();
@@ -84,6 +93,90 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         if !fast {
             self.sync_g_end(i);
         }
+        if u_hat == 0 && self.skip_jammed {
+            self.skip_jammed(i);
+            self.queue_pending(i);
+        } else if let Some(tn) = next {
+            self.push(tn, EventKind::Attempt, i);
+        }
+    }
+
+    /// Agent i's next attempts, as long as they are jammed, handled right away instead of
+    /// through the queue (`skip_jammed`: the attack's answers are functions of t alone,
+    /// [`FrozenAnswers::Pure`], and the attempt times come from per-agent streams that do not
+    /// read the outcome). With uⁱ = 0 and no hold expiry pending (ûₖ = 0), a jammed attempt
+    /// changes nothing but agent i's own counters: ũ = 0, and û = 0 since the previous attempt
+    /// left ũ = 0 or its hold has expired (eq:uhat-def; an expiry is queued only before the
+    /// next attempt), uⁱ stays 0 (only agent i's attempts and expiries set it), no piece ends
+    /// and no check is due; φ = 0 goes into φ̂ⁱ and tₖ₊₁ is drawn from agent i's
+    /// stream, in the order the queue would have drawn it. At most [`SKIP_CAP`] attempts are
+    /// taken at once; their times are kept so that the ones after the settling instant can be
+    /// taken back out of the counts ([`Self::uncount_skipped_after`]).
+    // Out of line: inlined, it would crowd the attempt path of the attacks that never take it.
+    #[inline(never)]
+    fn skip_jammed(&mut self, i: usize) {
+        let Engine {
+            sys,
+            times,
+            attack,
+            agents,
+            pending,
+            windows,
+            events,
+            skipped,
+            skipped_len,
+            ..
+        } = self;
+        let FrozenAnswers::Pure(answers) = attack.frozen_answers() else {
+            return;
+        };
+        let a = &mut agents[i];
+        let kept = &mut skipped[i * SKIP_CAP..(i + 1) * SKIP_CAP];
+        let mut len = 0;
+        while len < SKIP_CAP {
+            let Some(t) = pending[i].take_if(|t| *t <= sys.horizon && answers.jammed_at(t)) else {
+                break;
+            };
+            a.attempts += 1;
+            if let Some(w) = windows.as_mut() {
+                push_window_bit(a, w, sys.gammas[i], i, false);
+            }
+            let k = a.slot;
+            pending[i] = times.attempt(i, k + 1);
+            a.slot = k + 1;
+            kept[len] = t;
+            len += 1;
+        }
+        if len > 0 {
+            // What the last of them leaves for the next attempt (eq:uhat-def).
+            a.prev = Some((kept[len - 1].clone(), 0));
+        }
+        *events += len as u64;
+        skipped_len[i] = len as u8;
+    }
+
+    /// At the settling instant t: the attempts that [`Self::skip_jammed`] took after t are not
+    /// attempts up to t_settle (and not events, unless the run goes on after settling, where
+    /// they are the frozen phase's events, φ̂ⁱ bits included).
+    pub(super) fn uncount_skipped_after(&mut self, t: &S) {
+        for i in 0..self.agents.len() {
+            let len = usize::from(self.skipped_len[i]);
+            let kept = &self.skipped[i * SKIP_CAP..i * SKIP_CAP + len];
+            let after = kept.iter().filter(|s| *s > t).count() as u64;
+            self.agents[i].attempts -= after;
+            if !self.opts.continue_after_settle {
+                self.events -= after;
+            }
+        }
+    }
+
+    /// Queue agent i's pending attempt (none: the slot stays empty, or is emptied by the loop).
+    #[inline(always)]
+    fn queue_pending(&mut self, i: usize) {
+        if let Some(tn) = &self.pending[i] {
+            let tn = tn.clone();
+            self.push(tn, EventKind::Attempt, i);
+        }
     }
 
     /// φₖ into φ̂ of the current Δ̂ⁱ-window (eq:phi_hat_def), when windows are recorded.
@@ -109,6 +202,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         };
         if self.draw_next(i, k, t, phi, &ave).is_none() {
             self.cancel(EventKind::Attempt, i);
+        } else {
+            self.queue_pending(i);
         }
     }
 
@@ -124,7 +219,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     }
 
     /// Draw tₖ₊₁ after attempt k at t with outcome φₖ (and aveⁱ(tₖ), read only by a protocol
-    /// that uses the outcome), make it agent i's pending attempt and queue it.
+    /// that uses the outcome) and make it agent i's pending attempt (the caller queues it).
     #[inline(always)]
     fn draw_next(&mut self, i: usize, k: u64, t: &S, phi: bool, ave: &S) -> Option<S> {
         let next = if self.times.uses_outcome() {
@@ -145,9 +240,6 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         };
         self.pending[i] = next.clone();
         self.agents[i].slot = k + 1;
-        if let Some(tn) = &next {
-            self.push(tn.clone(), EventKind::Attempt, i);
-        }
         next
     }
 
@@ -180,6 +272,17 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         self.set_u(i, 0, t);
         self.sync_g_end(i);
+        // uⁱ = 0 and no expiry pending: the queued attempt tₖ₊₁ > t (an expiry is queued only
+        // before the next attempt) and those after it may be taken ahead as at an attempt.
+        if self.skip_jammed {
+            self.skip_jammed(i);
+            if self.skipped_len[i] > 0 {
+                match self.pending[i] {
+                    Some(_) => self.queue_pending(i),
+                    None => self.cancel(EventKind::Attempt, i),
+                }
+            }
+        }
     }
 
     /// A successful attempt with |aveⁱ| ≥ ε: πⁱ = t, gⁱ = 1 on [t, t + Tⁱ).

@@ -396,6 +396,9 @@ mod tests {
     struct Blocked<'a, S: crate::exact::Scalar> {
         inner: &'a mut dyn Attack<S>,
         times: Vec<S>,
+        /// Record the jammed times (`Attack::wants_blocked`)? Without it the wrapper only
+        /// forwards, so the engine may take jammed attempts ahead of the queue.
+        record: bool,
     }
 
     impl<S: crate::exact::Scalar> Attack<S> for Blocked<'_, S> {
@@ -404,7 +407,7 @@ mod tests {
         }
         fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
             let j = self.inner.jammed(t, ctx);
-            if j {
+            if j && self.record {
                 self.times.push(t.clone());
             }
             j
@@ -428,7 +431,7 @@ mod tests {
             self.inner.frozen_answers()
         }
         fn wants_blocked(&self) -> bool {
-            true
+            self.record
         }
         fn frozen_blocked(&mut self, times: &[S]) {
             self.times.extend_from_slice(times);
@@ -459,13 +462,25 @@ mod tests {
         make: &dyn Fn() -> Box<dyn Attack<S>>,
         opts: &RunOptions,
     ) -> [(String, Vec<S>); 2] {
-        [true, false].map(|by_agent| {
+        both_with(sys, times, make, opts, true)
+    }
+
+    /// [`both`], the jammed times recorded or not (`record`).
+    fn both_with<S: crate::exact::Scalar, A: AttemptTimes<S> + Clone>(
+        sys: &System<S>,
+        times: A,
+        make: &dyn Fn() -> Box<dyn Attack<S>>,
+        opts: &RunOptions,
+        record: bool,
+    ) -> [(String, Vec<S>); 2] {
+        [true, false].map(|fast| {
             let mut inner = make();
             let mut attack = Blocked {
                 inner: inner.as_mut(),
                 times: Vec::new(),
+                record,
             };
-            let out: Outcome<S> = simulate_with(sys, times.clone(), &mut attack, opts, by_agent);
+            let out: Outcome<S> = simulate_with(sys, times.clone(), &mut attack, opts, fast);
             (format!("{out:?}"), attack.times)
         })
     }
@@ -474,6 +489,42 @@ mod tests {
         let [(by_agent, blocked_a), (in_order, blocked_o)] = runs;
         assert!(by_agent == in_order, "{what}: outcomes differ");
         assert!(blocked_a == blocked_o, "{what}: blocked times differ");
+    }
+
+    /// Explicit attempt times every 3.1 ms, shifted by 0.1 ms per agent, that run out before
+    /// the horizon 30 (agent i after 9000 + 700i attempts).
+    fn explicit_attempts() -> ExplicitAttempts<f64> {
+        ExplicitAttempts::new(
+            (0..6)
+                .map(|i| {
+                    (0..9000 + 700 * i)
+                        .map(|k| 0.0031 * k as f64 + 0.0001 * i as f64)
+                        .collect()
+                })
+                .collect(),
+        )
+    }
+
+    fn ratio(p: i64, q: i64) -> BigRational {
+        BigRational::new(p.into(), q.into())
+    }
+
+    /// [`system`] in exact rationals, with the given Δⁱ and Tⁱ.
+    fn exact_system(
+        horizon: i64,
+        deltas: Vec<BigRational>,
+        holds: Vec<BigRational>,
+    ) -> System<BigRational> {
+        let f = system(horizon as f64);
+        System {
+            graph: f.graph,
+            x0: [9, -4, 6, -8, 3, -1].map(|p| ratio(p, 10)).to_vec(),
+            deltas,
+            holds,
+            epsilon: ratio(1, 50),
+            gammas: f.gammas,
+            horizon: ratio(horizon, 1),
+        }
     }
 
     fn windows_to_horizon(trace: bool) -> RunOptions {
@@ -546,16 +597,12 @@ mod tests {
                     assert_same(&format!("{name}, seed {seed}, trace {trace}"), runs);
                 }
             }
-            let explicit = ExplicitAttempts::new(
-                (0..6)
-                    .map(|i| {
-                        (0..9000 + 700 * i)
-                            .map(|k| 0.0031 * k as f64 + 0.0001 * i as f64)
-                            .collect()
-                    })
-                    .collect(),
+            let runs = both(
+                &sys,
+                explicit_attempts(),
+                make.as_ref(),
+                &windows_to_horizon(false),
             );
-            let runs = both(&sys, explicit, make.as_ref(), &windows_to_horizon(false));
             assert_same(&format!("{name}, explicit attempts that run out"), runs);
             let self_triggered = SelfTriggered::new(vec![0.0011; 6]);
             let runs = both(
@@ -571,17 +618,12 @@ mod tests {
     /// The same in exact rationals (a schedule, so that the intervals are exact).
     #[test]
     fn frozen_by_agent_equals_in_order_exactly() {
-        let r = |p: i64, q: i64| BigRational::new(p.into(), q.into());
-        let f = system(4.0);
-        let sys = System {
-            graph: f.graph.clone(),
-            x0: [9, -4, 6, -8, 3, -1].map(|p| r(p, 10)).to_vec(),
-            deltas: (1..=6).map(|i| r(11 + i, 10_000)).collect(),
-            holds: (1..=6).map(|i| r(11 + i, 10_100)).collect(),
-            epsilon: r(1, 50),
-            gammas: f.gammas.clone(),
-            horizon: r(4, 1),
-        };
+        let r = ratio;
+        let sys = exact_system(
+            4,
+            (1..=6).map(|i| r(11 + i, 10_000)).collect(),
+            (1..=6).map(|i| r(11 + i, 10_100)).collect(),
+        );
         let schedule: Vec<(BigRational, BigRational)> = (0..700)
             .map(|k| (r(5 * k, 1000), r(5 * k + 3, 1000)))
             .collect();
@@ -595,6 +637,116 @@ mod tests {
             "the exact run settles"
         );
         assert_same("exact schedule", runs);
+    }
+
+    /// Jammed attempts taken ahead of the queue (`control::skip_jammed`) give the in-order
+    /// loop's outcome: stopping at settle (the attempts taken after the settling instant are
+    /// not counted), going on to the horizon with windows, with traces, with windows but no
+    /// continuation (the shortcut is off), ending at the horizon before settling, with long
+    /// holds, for every attack kind (the closed forms take it, the others fall back) and every
+    /// kind of attempt times (self-triggered ones fall back).
+    #[test]
+    fn jammed_attempts_taken_ahead_equal_in_order() {
+        let (kappa, rho) = (0.2, 0.8);
+        let attacks: Vec<(&str, Box<MakeAttack>)> = vec![
+            (
+                "periodic, high frequency",
+                Box::new(move || Box::new(Periodic::new(kappa, rho, 100_000.0))),
+            ),
+            (
+                "periodic, σ = 1000",
+                Box::new(move || Box::new(Periodic::new(kappa, rho, 1000.0))),
+            ),
+            (
+                "periodic, low frequency",
+                Box::new(move || Box::new(Periodic::new(kappa, 0.5, 2.0))),
+            ),
+            ("none", Box::new(move || Box::new(NoAttack::new(kappa)))),
+            (
+                "random (in order)",
+                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 1587.0, 0.8, 7))),
+            ),
+            (
+                "aware (in order)",
+                Box::new(move || Box::new(Aware::new(kappa, rho, 0.0012))),
+            ),
+        ];
+        let stop_at_settle = RunOptions::default();
+        let traced = RunOptions {
+            trace: true,
+            ..RunOptions::default()
+        };
+        let windows_only = RunOptions {
+            record_windows: true,
+            ..RunOptions::default()
+        };
+        let options = [
+            ("stop at settle", &stop_at_settle),
+            ("trace", &traced),
+            ("windows, no continuation", &windows_only),
+            ("windows to the horizon", &windows_to_horizon(false)),
+        ];
+        let mut long_holds = system(30.0);
+        long_holds.holds = long_holds.deltas.iter().map(|d| 3.0 * d).collect();
+        let systems = [
+            ("", system(30.0)),
+            (", Tⁱ = 3Δⁱ", long_holds),
+            (", horizon 0.5", system(0.5)),
+        ];
+        for (name, make) in &attacks {
+            for (what, opts) in options {
+                for (sys_name, sys) in &systems {
+                    for seed in 1..=3 {
+                        let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+                        let runs = both_with(sys, times, make.as_ref(), opts, false);
+                        assert_same(&format!("{name}, {what}{sys_name}, seed {seed}"), runs);
+                    }
+                }
+                let runs = both_with(
+                    &systems[0].1,
+                    explicit_attempts(),
+                    make.as_ref(),
+                    opts,
+                    false,
+                );
+                assert_same(&format!("{name}, {what}, explicit attempts"), runs);
+                let self_triggered = SelfTriggered::new(vec![0.0011; 6]);
+                let runs = both_with(&systems[0].1, self_triggered, make.as_ref(), opts, false);
+                assert_same(&format!("{name}, {what}, self-triggered"), runs);
+            }
+        }
+    }
+
+    /// The same in exact rationals, with every agent attempting on one grid (attempts of
+    /// different agents at the same instant, on the attack's switching times, on hold expiries
+    /// and on the settling instant).
+    #[test]
+    fn jammed_attempts_taken_ahead_equal_in_order_exactly() {
+        let r = ratio;
+        let sys = exact_system(3, vec![r(1, 1000); 6], vec![r(9, 1000); 6]);
+        let make = move || -> Box<dyn Attack<BigRational>> {
+            Box::new(Periodic::new(r(1, 5), r(1, 2), r(250, 1)))
+        };
+        // Agent i attempts at (step·k + i mod m) ms: agents i and i + m together.
+        for (step, m) in [(3, 3), (3, 2), (5, 3), (7, 2)] {
+            let grid = ExplicitAttempts::new(
+                (0..6)
+                    .map(|i| {
+                        (0..3000 / step)
+                            .map(|k| r(step * k + i % m, 1000))
+                            .collect()
+                    })
+                    .collect(),
+            );
+            for opts in [&RunOptions::default(), &windows_to_horizon(false)] {
+                let runs = both_with(&sys, grid.clone(), &make, opts, false);
+                assert!(runs[0].0.contains("t_settle: Some"), "the grid run settles");
+                assert_same(&format!("grid step {step}, {m} groups"), runs);
+            }
+        }
+        let times = RandomizedAttempts::new(3, sys.deltas.clone());
+        let runs = both_with(&sys, times, &make, &RunOptions::default(), false);
+        assert_same("exact randomized", runs);
     }
 
     #[test]

@@ -15,6 +15,11 @@
 //! costs O(dⁱ) plus O(log n) queue work. Same-time events run in a fixed order (window start,
 //! hold expiry, end of gⁱ, attempt, crossing; then agent index), so runs are deterministic.
 //!
+//! Two shortcuts leave every output as the time-ordered loop gives it (compared on every attack
+//! kind by the tests of `frozen`): jammed attempts of an agent with uⁱ = 0 are taken ahead of
+//! the queue when the attack's answers depend on t alone (`control::skip_jammed`), and after
+//! settling the frozen phase runs agent by agent (`frozen`).
+//!
 //! The consensus status is right-continuous: agent i is *inside* at t when |aveⁱ| < ε on
 //! (t, t + δ). t_C is the first instant after whose events every agent is inside (0 included),
 //! which is exactly inf{t : x(t) ∈ D_ε} (subsec:Deterministic-Attacks). The run *settles* at the
@@ -27,7 +32,7 @@ use super::monitor::{Monitors, Record};
 use super::queue::EventQueue;
 use super::trace::Trace;
 use super::window::Windows;
-use crate::attack::Attack;
+use crate::attack::{Attack, FrozenAnswers};
 use crate::exact::Scalar;
 use crate::graph::Graph;
 use crate::protocol::AttemptTimes;
@@ -207,7 +212,16 @@ struct Engine<'a, S: Scalar, A> {
     /// May the frozen phase run agent by agent (`frozen`)? Only the tests that compare it with
     /// the in-order loop turn it off.
     frozen_by_agent: bool,
+    /// Are jammed attempts with uⁱ = 0 taken ahead of the queue (`control::skip_jammed`)?
+    skip_jammed: bool,
+    /// The times of each agent's last attempts taken ahead, [`SKIP_CAP`] per agent.
+    skipped: Vec<S>,
+    /// How many of them.
+    skipped_len: Vec<u8>,
 }
+
+/// The most jammed attempts one agent takes ahead of the queue at once.
+const SKIP_CAP: usize = 8;
 
 /// Run the engine once.
 ///
@@ -222,13 +236,14 @@ pub fn simulate<S: Scalar, A: AttemptTimes<S>>(
     simulate_with(sys, times, attack, opts, true)
 }
 
-/// [`simulate`], with the agent-by-agent frozen phase allowed or not.
+/// [`simulate`], with the shortcuts (the agent-by-agent frozen phase, jammed attempts taken
+/// ahead of the queue) allowed or not: `fast = false` is the plain time-ordered loop.
 fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
     sys: &System<S>,
     times: A,
     attack: &mut dyn Attack<S>,
     opts: &RunOptions,
-    frozen_by_agent: bool,
+    fast: bool,
 ) -> Outcome<S> {
     let n = sys.graph.n();
     assert_eq!(sys.x0.len(), n, "x0 has one entry per agent");
@@ -244,6 +259,16 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         })
         .reduce(|a, b| a.min_of(b))
         .expect("n ≥ 1");
+    // Jammed attempts may be taken ahead when the answers are functions of t alone, nobody
+    // records the blocked attempts in time order, each agent's times come from its own stream
+    // without the outcome, and no φ̂ bit after settling would be kept without being wanted.
+    let skip_jammed = fast
+        && times.streams_per_agent()
+        && !times.uses_outcome()
+        && !times.holds_until_next_attempt()
+        && !attack.wants_blocked()
+        && matches!(attack.frozen_answers(), FrozenAnswers::Pure(_))
+        && (!opts.record_windows || opts.continue_after_settle);
     let mut e = Engine {
         sys,
         opts,
@@ -281,7 +306,14 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         t_c: None,
         t_settle: None,
         events: 0,
-        frozen_by_agent,
+        frozen_by_agent: fast,
+        skip_jammed,
+        skipped: if skip_jammed {
+            vec![S::zero(); n * SKIP_CAP]
+        } else {
+            Vec::new()
+        },
+        skipped_len: vec![0; if skip_jammed { n } else { 0 }],
     };
     e.init();
     e.run();
@@ -431,6 +463,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 self.dirty = false;
                 self.end_of_instant(&t);
                 if self.t_settle.is_some() {
+                    if self.skip_jammed {
+                        self.uncount_skipped_after(&t);
+                    }
                     if !self.opts.continue_after_settle {
                         return;
                     }
