@@ -3,7 +3,9 @@
 //!
 //! After an attempt or a hold expiry that leaves uⁱ = 0, the agent's next attempts are taken
 //! ahead of the queue while they are jammed (`skip_jammed`, when the attack's answers are
-//! functions of t alone and the attempt times come from per-agent streams): such an attempt
+//! functions of t alone, `periodic` and `none` by their closed forms, `random` and `schedule`
+//! from the intervals the engine holds (`live`), and the attempt times come from per-agent
+//! streams): such an attempt
 //! changes nothing but agent i's counters, φ̂ⁱ and its draw of tₖ₊₁ (ũ = û = 0, eq:uhat-def),
 //! so only the first attempt that gets through (or the one after `SKIP_CAP` of them) is queued.
 //!
@@ -12,6 +14,7 @@
 //! ûₖ = ũₖ if ũₖ ≠ 0;  ũₖ₋₁ if ũₖ = 0, tₖ < tₖ₋₁ + T;  0 otherwise   (eq:uhat-def)
 //! t̃ₖ = tₖ + T if ũₖ ≠ 0;  tₖ₋₁ + T if ũₖ = 0, tₖ < tₖ₋₁ + T;  tₖ + T otherwise (eq:ttilde-def)
 //! ```
+use super::live::Ahead;
 use super::{Agent, Engine, EventKind, System, SKIP_CAP};
 use crate::attack::{AttemptContext, FrozenAnswers};
 use crate::exact::Scalar;
@@ -102,9 +105,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     }
 
     /// Agent i's next attempts, as long as they are jammed, handled right away instead of
-    /// through the queue (`skip_jammed`: the attack's answers are functions of t alone,
-    /// [`FrozenAnswers::Pure`], and the attempt times come from per-agent streams that do not
-    /// read the outcome). With uⁱ = 0 and no hold expiry pending (ûₖ = 0), a jammed attempt
+    /// through the queue (`skip_jammed`: the attack's answers are functions of t alone, closed
+    /// forms ([`FrozenAnswers::Pure`]) or intervals the engine holds (`live`), and the attempt
+    /// times come from per-agent streams that do not read the outcome). With uⁱ = 0 and no hold expiry pending (ûₖ = 0), a jammed attempt
     /// changes nothing but agent i's own counters: ũ = 0, and û = 0 since the previous attempt
     /// left ũ = 0 or its hold has expired (eq:uhat-def; an expiry is queued only before the
     /// next attempt), uⁱ stays 0 (only agent i's attempts and expiries set it), no piece ends
@@ -125,16 +128,24 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             events,
             skipped,
             skipped_len,
+            live,
             ..
         } = self;
-        let FrozenAnswers::Pure(answers) = attack.frozen_answers() else {
-            return;
+        let mut answers = match (attack.frozen_answers(), live.as_mut()) {
+            (FrozenAnswers::Pure(p), _) => Ahead::Pure(p),
+            (FrozenAnswers::Steps(src), Some(live)) => Ahead::Steps {
+                c: live.cursor(),
+                src,
+                live,
+                horizon: &sys.horizon,
+            },
+            _ => return,
         };
         let a = &mut agents[i];
         let kept = &mut skipped[i * SKIP_CAP..(i + 1) * SKIP_CAP];
         let mut len = 0;
         while len < SKIP_CAP {
-            let Some(t) = pending[i].take_if(|t| *t <= sys.horizon && answers.jammed_at(t)) else {
+            let Some(t) = pending[i].take_if(|t| *t <= sys.horizon && answers.jammed(t)) else {
                 break;
             };
             a.attempts += 1;
@@ -210,6 +221,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// The attack's answer for agent i's attempt k at t.
     #[inline(always)]
     fn jammed(&mut self, i: usize, k: u64, t: &S) -> bool {
+        if self.live.is_some() {
+            if let (Some(live), FrozenAnswers::Steps(src)) =
+                (self.live.as_mut(), self.attack.frozen_answers())
+            {
+                return live.jammed(src, &self.sys.horizon, t);
+            }
+        }
         let ctx = AttemptContext {
             agent: i,
             slot: k,
@@ -311,7 +329,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     pub(super) fn window_start(&mut self, i: usize, t: &S) {
         let w = self.agents[i].next_window;
         self.agents[i].next_window = w + 1;
-        let b = self.attack.budget(t);
+        let b = match (self.live.as_mut(), self.attack.frozen_answers()) {
+            (Some(live), FrozenAnswers::Steps(src)) => live.budget(src, &self.sys.horizon, t),
+            _ => self.attack.budget(t),
+        };
         if let Some(win) = &mut self.windows {
             win.push_budget(i, b);
         }

@@ -25,6 +25,7 @@
 //! the event count adds the same events. `frozen_by_agent_equals_in_order` in this module's
 //! tests runs both on every attack kind and compares the outcomes.
 use super::control::{push_window_bit, window_time};
+use super::live::{passed_ends, LOOKAHEAD};
 use super::{Engine, EventKind};
 use crate::attack::{Bucket, FrozenAnswers, PureAnswers, Step};
 use crate::exact::Scalar;
@@ -51,9 +52,6 @@ enum Oracle<'s, S: Scalar> {
     Pure(&'s dyn PureAnswers<S>),
 }
 
-/// The cursor passes up to this many steps per look.
-const LOOKAHEAD: usize = 8;
-
 impl<S: Scalar> Oracle<'_, S> {
     /// Whether t is jammed; `c` is the caller's cursor over the steps (nondecreasing t).
     #[inline(always)]
@@ -65,12 +63,7 @@ impl<S: Scalar> Oracle<'_, S> {
                 // as randomly as its attempt times: they are counted over a window of the
                 // sorted ends rather than branched on one by one.
                 loop {
-                    // The ends are sorted: the passed ones are the low bits of the mask.
-                    let mask = ends[*c..*c + LOOKAHEAD]
-                        .iter()
-                        .enumerate()
-                        .fold(0u32, |m, (k, e)| m | u32::from(*e < *t) << k);
-                    let passed = (!mask).trailing_zeros() as usize;
+                    let passed = passed_ends(&ends[*c..], t);
                     *c += passed;
                     if passed < LOOKAHEAD {
                         break;
@@ -213,18 +206,29 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let (mut blocked, mut scratch) = (Vec::new(), Vec::new());
         let (mut bounds, mut next_bounds) = (Vec::new(), Vec::new());
         let mut bucket: Option<Bucket<S>> = None;
+        // The intervals the live phase holds and has not passed come first.
+        let mut from_live = self.live.take();
         loop {
             // The next chunk of intervals; it covers every t ≤ cover.
             steps.clear();
-            let done = match self.attack.frozen_answers() {
-                FrozenAnswers::Steps(src) => {
-                    if bucket.is_none() {
-                        bucket = Some(src.bucket().clone());
+            let mut live_done = None;
+            if let Some(mut live) = from_live.take() {
+                bucket = Some(live.bucket().clone());
+                let done = live.take_rest(&mut steps);
+                live_done = (!steps.is_empty()).then_some(done);
+            }
+            let done = match live_done {
+                Some(done) => done,
+                None => match self.attack.frozen_answers() {
+                    FrozenAnswers::Steps(src) => {
+                        if bucket.is_none() {
+                            bucket = Some(src.bucket().clone());
+                        }
+                        src.next_steps(&horizon, max_steps, &mut steps)
                     }
-                    src.next_steps(&horizon, max_steps, &mut steps)
-                }
-                FrozenAnswers::Pure(_) => true,
-                FrozenAnswers::InOrder => unreachable!("checked by run_frozen"),
+                    FrozenAnswers::Pure(_) => true,
+                    FrozenAnswers::InOrder => unreachable!("checked by run_frozen"),
+                },
             };
             let cover = match (done, steps.last()) {
                 (false, Some(last)) => last.end.clone(),
@@ -491,6 +495,15 @@ mod tests {
         assert!(blocked_a == blocked_o, "{what}: blocked times differ");
     }
 
+    /// A schedule whose intervals run out before the horizon 30 (the end marker), one of them
+    /// breaking the budget (a violation after settling).
+    fn schedule_that_runs_out() -> Vec<(f64, f64)> {
+        (0..4000)
+            .map(|k| (0.004 * k as f64, 0.004 * k as f64 + 0.003))
+            .chain([(20.0, 20.5)])
+            .collect()
+    }
+
     /// Explicit attempt times every 3.1 ms, shifted by 0.1 ms per agent, that run out before
     /// the horizon 30 (agent i after 9000 + 700i attempts).
     fn explicit_attempts() -> ExplicitAttempts<f64> {
@@ -547,10 +560,7 @@ mod tests {
         let (kappa, rho) = (0.2, 0.8);
         // A schedule whose intervals run out before the horizon (the end marker), one of them
         // breaking the budget (a violation after settling).
-        let schedule: Vec<(f64, f64)> = (0..4000)
-            .map(|k| (0.004 * k as f64, 0.004 * k as f64 + 0.003))
-            .chain([(20.0, 20.5)])
-            .collect();
+        let schedule = schedule_that_runs_out();
         let attacks: Vec<(&str, Box<MakeAttack>)> = vec![
             (
                 "random",
@@ -648,6 +658,7 @@ mod tests {
     #[test]
     fn jammed_attempts_taken_ahead_equal_in_order() {
         let (kappa, rho) = (0.2, 0.8);
+        let schedule = schedule_that_runs_out();
         let attacks: Vec<(&str, Box<MakeAttack>)> = vec![
             (
                 "periodic, high frequency",
@@ -663,8 +674,16 @@ mod tests {
             ),
             ("none", Box::new(move || Box::new(NoAttack::new(kappa)))),
             (
-                "random (in order)",
+                "random",
                 Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 1587.0, 0.8, 7))),
+            ),
+            (
+                "random, low frequency",
+                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 3.0, 0.5, 8))),
+            ),
+            (
+                "schedule",
+                Box::new(move || Box::new(Schedule::new(kappa, rho, schedule.clone()))),
             ),
             (
                 "aware (in order)",
@@ -747,6 +766,26 @@ mod tests {
         let times = RandomizedAttempts::new(3, sys.deltas.clone());
         let runs = both_with(&sys, times, &make, &RunOptions::default(), false);
         assert_same("exact randomized", runs);
+        // A schedule on the same grid: its switching times meet the attempts.
+        let schedule: Vec<(BigRational, BigRational)> = (0..700)
+            .map(|k| (r(4 * k + 1, 1000), r(4 * k + 3, 1000)))
+            .collect();
+        let make_schedule = move || -> Box<dyn Attack<BigRational>> {
+            Box::new(Schedule::new(r(1, 5), r(1, 2), schedule.clone()))
+        };
+        let grid = ExplicitAttempts::new(
+            (0..6)
+                .map(|i| (0..1000).map(|k| r(3 * k + i % 3, 1000)).collect())
+                .collect(),
+        );
+        for opts in [&RunOptions::default(), &windows_to_horizon(false)] {
+            let runs = both_with(&sys, grid.clone(), &make_schedule, opts, false);
+            assert!(
+                runs[0].0.contains("t_settle: Some"),
+                "the schedule run settles"
+            );
+            assert_same("exact schedule on the grid", runs);
+        }
     }
 
     #[test]

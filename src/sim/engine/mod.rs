@@ -17,7 +17,8 @@
 //!
 //! Two shortcuts leave every output as the time-ordered loop gives it (compared on every attack
 //! kind by the tests of `frozen`): jammed attempts of an agent with uⁱ = 0 are taken ahead of
-//! the queue when the attack's answers depend on t alone (`control::skip_jammed`), and after
+//! the queue when the attack's answers depend on t alone (`control::skip_jammed`; a lazily
+//! generated attack's intervals are then held and answered by the engine, `live`), and after
 //! settling the frozen phase runs agent by agent (`frozen`).
 //!
 //! The consensus status is right-continuous: agent i is *inside* at t when |aveⁱ| < ε on
@@ -27,6 +28,7 @@
 mod control;
 mod dynamics;
 mod frozen;
+mod live;
 
 use super::monitor::{Monitors, Record};
 use super::queue::EventQueue;
@@ -218,6 +220,8 @@ struct Engine<'a, S: Scalar, A> {
     skipped: Vec<S>,
     /// How many of them.
     skipped_len: Vec<u8>,
+    /// A lazily generated attack's intervals, answered by the engine (with `skip_jammed`).
+    live: Option<live::LiveSteps<S>>,
 }
 
 /// The most jammed attempts one agent takes ahead of the queue at once.
@@ -267,8 +271,17 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         && !times.uses_outcome()
         && !times.holds_until_next_attempt()
         && !attack.wants_blocked()
-        && matches!(attack.frozen_answers(), FrozenAnswers::Pure(_))
+        && matches!(
+            attack.frozen_answers(),
+            FrozenAnswers::Pure(_) | FrozenAnswers::Steps(_)
+        )
         && (!opts.record_windows || opts.continue_after_settle);
+    let live = match attack.frozen_answers() {
+        FrozenAnswers::Steps(src) if skip_jammed => {
+            Some(live::LiveSteps::new(src.bucket().clone()))
+        }
+        _ => None,
+    };
     let mut e = Engine {
         sys,
         opts,
@@ -314,6 +327,7 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
             Vec::new()
         },
         skipped_len: vec![0; if skip_jammed { n } else { 0 }],
+        live,
     };
     e.init();
     e.run();
