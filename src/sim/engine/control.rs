@@ -1,7 +1,7 @@
 //! The protocol and the control law at the engine's events: an attempt (jammed or not, ũₖ,
 //! ûₖ, t̃ₖ and the next attempt time), the hold expiry, πⁱ and gⁱ, and window starts.
 //!
-//! After an attempt or a hold expiry that leaves uⁱ = 0, the agent's next attempts are taken
+//! After an attempt that leaves uⁱ = 0, the agent's next attempts are taken
 //! ahead of the queue while they are jammed (`skip_jammed`, when the attack's answers are
 //! functions of t alone, `periodic` and `none` by their closed forms, `random` and `schedule`
 //! from the intervals the engine holds (`live`), and the attempt times come from per-agent
@@ -107,12 +107,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// Agent i's next attempts, as long as they are jammed, handled right away instead of
     /// through the queue (`skip_jammed`: the attack's answers are functions of t alone, closed
     /// forms ([`FrozenAnswers::Pure`]) or intervals the engine holds (`live`), and the attempt
-    /// times come from per-agent streams that do not read the outcome). With uⁱ = 0 and no hold expiry pending (ûₖ = 0), a jammed attempt
-    /// changes nothing but agent i's own counters: ũ = 0, and û = 0 since the previous attempt
-    /// left ũ = 0 or its hold has expired (eq:uhat-def; an expiry is queued only before the
-    /// next attempt), uⁱ stays 0 (only agent i's attempts and expiries set it), no piece ends
-    /// and no check is due; φ = 0 goes into φ̂ⁱ and tₖ₊₁ is drawn from agent i's
-    /// stream, in the order the queue would have drawn it. At most [`SKIP_CAP`] attempts are
+    /// times come from per-agent streams that do not read the outcome). After attempt k left
+    /// ûₖ = 0 (so ũₖ = 0, uⁱ = 0 and no hold expiry queued), a jammed attempt changes nothing
+    /// but agent i's own counters: ũ = 0, and û = 0 since the previous attempt left ũ = 0
+    /// (eq:uhat-def), uⁱ stays 0 (only agent i's attempts and expiries set it), no piece ends
+    /// and no check is due; φ = 0 goes into φ̂ⁱ and tₖ₊₁ is drawn from agent i's stream, in
+    /// the order the queue would have drawn it. At most [`SKIP_CAP`] attempts are
     /// taken at once; their times are kept so that the ones after the settling instant can be
     /// taken back out of the counts ([`Self::uncount_skipped_after`]).
     // Out of line: inlined, it would crowd the attempt path of the attacks that never take it.
@@ -290,17 +290,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         self.set_u(i, 0, t);
         self.sync_g_end(i);
-        // uⁱ = 0 and no expiry pending: the queued attempt tₖ₊₁ > t (an expiry is queued only
-        // before the next attempt) and those after it may be taken ahead as at an attempt.
-        if self.skip_jammed {
-            self.skip_jammed(i);
-            if self.skipped_len[i] > 0 {
-                match self.pending[i] {
-                    Some(_) => self.queue_pending(i),
-                    None => self.cancel(EventKind::Attempt, i),
-                }
-            }
-        }
+        // The jammed attempts after an expiry are not taken ahead here: that would move an
+        // attempt slot other than the queue's head, a search through the days of the large
+        // queue (10⁶ agents), for ≈ 3% fewer instructions on small systems.
     }
 
     /// A successful attempt with |aveⁱ| ≥ ε: πⁱ = t, gⁱ = 1 on [t, t + Tⁱ).
@@ -329,10 +321,15 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     pub(super) fn window_start(&mut self, i: usize, t: &S) {
         let w = self.agents[i].next_window;
         self.agents[i].next_window = w + 1;
-        let b = match (self.live.as_mut(), self.attack.frozen_answers()) {
-            (Some(live), FrozenAnswers::Steps(src)) => live.budget(src, &self.sys.horizon, t),
-            _ => self.attack.budget(t),
-        };
+        let mut b = None;
+        if self.live.is_some() {
+            if let (Some(live), FrozenAnswers::Steps(src)) =
+                (self.live.as_mut(), self.attack.frozen_answers())
+            {
+                b = Some(live.budget(src, &self.sys.horizon, t));
+            }
+        }
+        let b = b.unwrap_or_else(|| self.attack.budget(t));
         if let Some(win) = &mut self.windows {
             win.push_budget(i, b);
         }
