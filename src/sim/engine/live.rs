@@ -181,3 +181,82 @@ impl<S: Scalar> Ahead<'_, S> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{LiveSteps, LIVE_CHUNK};
+    use crate::attack::{Attack, AttemptContext, FrozenAnswers, Schedule};
+    use crate::exact::Scalar;
+
+    /// A schedule of `count` intervals of 0.3 ms every 0.7 ms (several chunks of them).
+    fn intervals(count: usize) -> Vec<(f64, f64)> {
+        (0..count)
+            .map(|k| (0.0007 * k as f64 + 0.0002, 0.0007 * k as f64 + 0.0005))
+            .collect()
+    }
+
+    /// The engine's window answers as the attacker's own time-ordered cursor does (jammed and
+    /// b(t)), and its look aheads as the interval list says, over many chunks, with look aheads
+    /// interleaved between the time-ordered queries and intervals running out before the end.
+    #[test]
+    fn live_steps_answer_as_the_attacker_does() {
+        let list = intervals(5 * LIVE_CHUNK + 17);
+        let horizon = 1.0;
+        let mut held = Schedule::new(0.2, 0.8, list.clone());
+        let mut reference = Schedule::new(0.2, 0.8, list.clone());
+        let mut live = match held.frozen_answers() {
+            FrozenAnswers::Steps(src) => LiveSteps::new(src.bucket().clone()),
+            _ => panic!("a schedule hands over steps"),
+        };
+        let brute = |t: f64| list.iter().any(|&(a, e)| a <= t && t <= e);
+        let ctx = AttemptContext {
+            agent: 0,
+            slot: 0,
+            pending: &[],
+        };
+        // Query times on a grid that meets the interval ends, 0.1 ms apart, to t = 1.
+        let mut jammed_seen = 0;
+        for k in 0..10_000u64 {
+            let t = k as f64 * 0.0001;
+            let FrozenAnswers::Steps(src) = held.frozen_answers() else {
+                unreachable!()
+            };
+            if k % 3 == 0 {
+                let b = live.budget(src, &horizon, &t);
+                assert!(
+                    b == reference.budget(&t),
+                    "b({t}): {b} against {}",
+                    reference.budget(&t)
+                );
+            } else {
+                let j = live.jammed(src, &horizon, &t);
+                assert_eq!(j, reference.jammed(&t, &ctx), "jammed at {t}");
+                jammed_seen += usize::from(j);
+            }
+            // A look ahead of up to 40 queries (2.8 ms).
+            if k % 7 == 0 {
+                let FrozenAnswers::Steps(src) = held.frozen_answers() else {
+                    unreachable!()
+                };
+                let mut c = live.cursor();
+                for m in 1..=(k % 40) {
+                    let ta = t + m as f64 * 0.00007;
+                    if ta > horizon {
+                        break;
+                    }
+                    assert_eq!(
+                        live.jammed_ahead(src, &horizon, &mut c, &ta),
+                        brute(ta),
+                        "look ahead at {ta}"
+                    );
+                }
+            }
+        }
+        assert!(jammed_seen > 1000, "the queries meet the intervals");
+        // At the end, the steps handed over start with the one covering the last query.
+        let mut rest = Vec::new();
+        assert!(live.take_rest(&mut rest), "the schedule ended before t = 1");
+        assert_eq!(rest.len(), 1, "only the end marker is left");
+        assert!(rest[0].a == f64::far_future());
+    }
+}
