@@ -495,6 +495,36 @@ mod tests {
         assert!(blocked_a == blocked_o, "{what}: blocked times differ");
     }
 
+    /// One attacker of every kind (κ = 0.2, ρ = 0.8): random at high and low frequency, a
+    /// schedule that runs out, periodic σ = 10⁵, none, and aware (answered in time order).
+    fn attacks_of_every_kind() -> Vec<(&'static str, Box<MakeAttack>)> {
+        let (kappa, rho) = (0.2, 0.8);
+        let schedule = schedule_that_runs_out();
+        vec![
+            (
+                "random",
+                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 1587.0, 0.8, 7))),
+            ),
+            (
+                "random, low frequency",
+                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 3.0, 0.5, 8))),
+            ),
+            (
+                "schedule",
+                Box::new(move || Box::new(Schedule::new(kappa, rho, schedule.clone()))),
+            ),
+            (
+                "periodic",
+                Box::new(move || Box::new(Periodic::new(kappa, rho, 100_000.0))),
+            ),
+            ("none", Box::new(move || Box::new(NoAttack::new(kappa)))),
+            (
+                "aware (in order)",
+                Box::new(move || Box::new(Aware::new(kappa, rho, 0.0012))),
+            ),
+        ]
+    }
+
     /// A schedule whose intervals run out before the horizon 30 (the end marker), one of them
     /// breaking the budget (a violation after settling).
     fn schedule_that_runs_out() -> Vec<(f64, f64)> {
@@ -557,33 +587,7 @@ mod tests {
     fn frozen_by_agent_equals_in_order() {
         let sys = system(30.0);
         let deltas = sys.deltas.clone();
-        let (kappa, rho) = (0.2, 0.8);
-        // A schedule whose intervals run out before the horizon (the end marker), one of them
-        // breaking the budget (a violation after settling).
-        let schedule = schedule_that_runs_out();
-        let attacks: Vec<(&str, Box<MakeAttack>)> = vec![
-            (
-                "random",
-                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 1587.0, 0.8, 7))),
-            ),
-            (
-                "random, low frequency",
-                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 3.0, 0.5, 8))),
-            ),
-            (
-                "schedule",
-                Box::new(move || Box::new(Schedule::new(kappa, rho, schedule.clone()))),
-            ),
-            (
-                "periodic",
-                Box::new(move || Box::new(Periodic::new(kappa, rho, 100_000.0))),
-            ),
-            ("none", Box::new(move || Box::new(NoAttack::new(kappa)))),
-            (
-                "aware (in order)",
-                Box::new(move || Box::new(Aware::new(kappa, rho, 0.0012))),
-            ),
-        ];
+        let attacks = attacks_of_every_kind();
         // Holds longer than the slots (outside KeyLemma's Tⁱ < Δⁱ; the engine allows it): ends
         // of gⁱ and crossings can still be queued when the run settles.
         let mut long_holds = system(30.0);
@@ -657,39 +661,16 @@ mod tests {
     /// kind of attempt times (self-triggered ones fall back).
     #[test]
     fn jammed_attempts_taken_ahead_equal_in_order() {
-        let (kappa, rho) = (0.2, 0.8);
-        let schedule = schedule_that_runs_out();
-        let attacks: Vec<(&str, Box<MakeAttack>)> = vec![
-            (
-                "periodic, high frequency",
-                Box::new(move || Box::new(Periodic::new(kappa, rho, 100_000.0))),
-            ),
-            (
-                "periodic, σ = 1000",
-                Box::new(move || Box::new(Periodic::new(kappa, rho, 1000.0))),
-            ),
-            (
-                "periodic, low frequency",
-                Box::new(move || Box::new(Periodic::new(kappa, 0.5, 2.0))),
-            ),
-            ("none", Box::new(move || Box::new(NoAttack::new(kappa)))),
-            (
-                "random",
-                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 1587.0, 0.8, 7))),
-            ),
-            (
-                "random, low frequency",
-                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, 3.0, 0.5, 8))),
-            ),
-            (
-                "schedule",
-                Box::new(move || Box::new(Schedule::new(kappa, rho, schedule.clone()))),
-            ),
-            (
-                "aware (in order)",
-                Box::new(move || Box::new(Aware::new(kappa, rho, 0.0012))),
-            ),
-        ];
+        let mut attacks = attacks_of_every_kind();
+        // Two more frequencies of the closed form.
+        attacks.push((
+            "periodic, σ = 1000",
+            Box::new(|| Box::new(Periodic::new(0.2, 0.8, 1000.0))),
+        ));
+        attacks.push((
+            "periodic, low frequency",
+            Box::new(|| Box::new(Periodic::new(0.2, 0.5, 2.0))),
+        ));
         let stop_at_settle = RunOptions::default();
         let traced = RunOptions {
             trace: true,
