@@ -161,6 +161,11 @@ fn short(c: &Check) -> String {
                 _ => format!("{:.4e}", bound.approx()),
             };
             match bound.exact_value() {
+                // More than 128 bits of numerator and denominator is more than 16 digits:
+                // not worth a decimal conversion of a 10⁴-bit fraction to find out.
+                Some(r) if crate::exact::certified::rational_bits(r) > 128 => {
+                    format!("exact ≈ {approx}")
+                }
                 Some(r) => {
                     let s = rational_string(r);
                     if s.len() <= 16 {

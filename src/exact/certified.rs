@@ -29,6 +29,39 @@ pub struct Certified {
     enclosure: Interval,
 }
 
+/// At most this many logarithms are remembered ([`Certified::log10`]); the memo starts afresh
+/// when full.
+pub const LOG10_MEMO: usize = 1024;
+
+/// (numerator, denominator) of the exact value (a reduced ratio: equal values, equal pairs;
+/// `Ratio`'s own hash walks a continued fraction, far slower for 10⁴-bit values), and the
+/// enclosure.
+type Log10Key = (Option<(num_bigint::BigInt, num_bigint::BigInt)>, Interval);
+
+/// The remembered logarithms, behind a lock shared by the threads of a run.
+struct Log10Memo(std::sync::MutexGuard<'static, std::collections::HashMap<Log10Key, Interval>>);
+
+impl Log10Memo {
+    fn get(&self, key: &Log10Key) -> Option<&Interval> {
+        self.0.get(key)
+    }
+    fn insert(mut self, key: Log10Key, value: Interval) {
+        if self.0.len() >= LOG10_MEMO {
+            self.0.clear();
+        }
+        self.0.insert(key, value);
+    }
+}
+
+fn log10_memo() -> Log10Memo {
+    static MEMO: std::sync::OnceLock<
+        std::sync::Mutex<std::collections::HashMap<Log10Key, Interval>>,
+    > = std::sync::OnceLock::new();
+    let m = MEMO.get_or_init(Default::default);
+    // A panic while holding the lock cannot leave a wrong entry (an insert is all or nothing).
+    Log10Memo(m.lock().unwrap_or_else(|e| e.into_inner()))
+}
+
 /// Bits of numerator plus denominator.
 pub fn rational_bits(r: &BigRational) -> u64 {
     r.numer().bits() + r.denom().bits()
@@ -103,15 +136,35 @@ impl Certified {
     }
 
     /// Certified enclosure of log10 of the value, when it is certainly positive.
+    ///
+    /// A function of (exact value, enclosure) alone, so it is computed once per distinct value
+    /// and remembered ([`LOG10_MEMO`] entries): a report shows the same bound on many rows
+    /// (one per agent and stratum), and each costs a series to 10³ bits.
     pub fn log10(&self) -> Option<Interval> {
         if !self.is_positive() {
             return None;
         }
-        Some(refine(|prec| {
+        let key = (
+            self.exact
+                .as_ref()
+                .map(|r| (r.numer().clone(), r.denom().clone())),
+            self.enclosure.clone(),
+        );
+        if let Some(hit) = log10_memo().get(&key) {
+            return Some(hit.clone());
+        }
+        let l = self.log10_computed();
+        log10_memo().insert(key, l.clone());
+        Some(l)
+    }
+
+    /// [`Certified::log10`] of a positive value, computed (not remembered).
+    fn log10_computed(&self) -> Interval {
+        refine(|prec| {
             self.interval(prec)
                 .log10(prec)
                 .expect("positive enclosure has a logarithm")
-        }))
+        })
     }
 
     /// log10 of the value as an `f64` (approximate: the midpoint of the certified enclosure).
@@ -213,4 +266,39 @@ pub fn dyadic_integer(d: &Dyadic) -> Option<num_bigint::BigInt> {
         return None;
     }
     d.floor_to_bigint()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The remembered logarithm is the computed one, for values asked in turn and again:
+    /// exact values, an enclosure without one, and two enclosures with the same lower end (a
+    /// memo keyed on less than the whole value would hand one the other's logarithm).
+    #[test]
+    fn remembered_logarithms_are_the_computed_ones() {
+        let r = |p: i64, q: i64| BigRational::new(p.into(), q.into());
+        let third = Certified::exact(r(1, 3));
+        let lo = Dyadic::from_rational(&r(1, 3), 64, crate::exact::Round::Down);
+        let narrow = Interval::new(
+            lo.clone(),
+            Dyadic::from_rational(&r(1, 2), 64, crate::exact::Round::Up),
+        );
+        let wide = Interval::new(lo, Dyadic::one());
+        let values = [
+            third.clone(),
+            Certified::enclosed(third.enclosure().clone()),
+            Certified::exact(num_traits::pow(r(1, 3), 3000)),
+            Certified::enclosed(narrow),
+            Certified::enclosed(wide),
+            Certified::exact(r(7, 2)),
+        ];
+        for _ in 0..2 {
+            for v in &values {
+                assert_eq!(v.log10(), Some(v.log10_computed()), "{v:?}");
+            }
+        }
+        assert_ne!(values[3].log10(), values[4].log10());
+        assert_eq!(Certified::exact(r(0, 1)).log10(), None);
+    }
 }

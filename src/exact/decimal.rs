@@ -26,6 +26,28 @@ impl Dyadic {
         let digits = digits.max(1);
         let neg = self.signum() < 0;
         let up = (dir == Round::Up) != neg;
+        // A function of (value, digits, direction) alone; a report prints the same numbers on
+        // many rows (a bound per agent and stratum, the trials it needs), and each costs a
+        // logarithm to decide the exponent: computed once per distinct number, remembered.
+        type Memo = std::collections::HashMap<(Dyadic, usize, bool), String>;
+        static MEMO: std::sync::OnceLock<std::sync::Mutex<Memo>> = std::sync::OnceLock::new();
+        let memo = MEMO.get_or_init(Default::default);
+        let lock = || memo.lock().unwrap_or_else(|e| e.into_inner());
+        let key = (self.clone(), digits, up);
+        if let Some(hit) = lock().get(&key) {
+            return hit.clone();
+        }
+        let out = self.to_sci_uncached(digits, neg, up);
+        let mut m = lock();
+        if m.len() >= 4096 {
+            m.clear();
+        }
+        m.insert(key, out.clone());
+        out
+    }
+
+    /// [`Dyadic::to_sci`] of a nonzero value, computed.
+    fn to_sci_uncached(&self, digits: usize, neg: bool, up: bool) -> String {
         let a = self.abs();
         let e10 = floor_log10(&a);
         let (d, e10) = sci_mantissa(&a, e10, digits, up);
@@ -169,5 +191,41 @@ pub(super) fn sci_mantissa(a: &Dyadic, e10: i64, digits: usize, up: bool) -> (Bi
             "decimal mantissa out of range"
         );
         (d, e10)
+    }
+}
+
+#[cfg(test)]
+mod memo_tests {
+    use super::*;
+    use num_bigint::BigInt;
+
+    /// The remembered decimal strings are the computed ones, for numbers asked in turn and
+    /// again with either rounding and several digit counts (a memo keyed on less would hand
+    /// an upward rounding a downward one's digits, or a 4-digit string a 17-digit one).
+    #[test]
+    fn remembered_decimals_are_the_computed_ones() {
+        let values = [
+            Dyadic::new(BigInt::from(1), -3),
+            Dyadic::new(BigInt::from(-5), 7),
+            Dyadic::new(BigInt::from(12345), -40),
+            Dyadic::new(BigInt::from(3), 12_000),
+        ];
+        for _ in 0..2 {
+            for v in &values {
+                for digits in [1, 4, 17] {
+                    for dir in [Round::Down, Round::Up] {
+                        let neg = v.signum() < 0;
+                        let up = (dir == Round::Up) != neg;
+                        assert_eq!(
+                            v.to_sci(digits, dir),
+                            v.to_sci_uncached(digits, neg, up),
+                            "{v:?}, {digits} digits, {dir:?}"
+                        );
+                    }
+                }
+            }
+        }
+        let third = &values[2];
+        assert_ne!(third.to_sci(4, Round::Down), third.to_sci(4, Round::Up));
     }
 }

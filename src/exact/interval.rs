@@ -14,7 +14,7 @@ use num_traits::Zero;
 
 /// A closed interval `[lo, hi]` of dyadic numbers, guaranteed to contain a
 /// real number (the exact result of the computation that produced it).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Interval {
     pub(super) lo: Dyadic,
     pub(super) hi: Dyadic,

@@ -499,10 +499,7 @@ pub fn binomial_power(b: f64, n: u64, level: f64) -> Option<Power> {
 /// [ln(1/level)/x, ln(J/level)(1 + x)/x] (certified enclosure).
 pub fn betting_windows_needed(bound: &Certified, level: f64) -> Option<Interval> {
     let prec = crate::exact::certified::PREC;
-    let l = BigRational::from_float(level)?;
-    let inv = Interval::from_rational(&l, prec).recip(prec)?;
-    let ln_inv = inv.ln(prec)?;
-    let ln_j_inv = inv.mul(&Interval::from_i64(GRID as i64), prec).ln(prec)?;
+    let (ln_inv, ln_j_inv) = ln_levels(level)?;
     let b = bound.interval(prec);
     let odds = b.div(&Interval::one().sub(&b, prec), prec)?;
     let x = odds.mul(
@@ -516,9 +513,52 @@ pub fn betting_windows_needed(bound: &Certified, level: f64) -> Option<Interval>
     Some(Interval::new(lo.lo().clone(), hi.hi().clone()))
 }
 
+/// ln(1/level) and ln(J/level) at [`crate::exact::certified::PREC`] bits, for
+/// [`betting_windows_needed`]: functions of the level alone, which every row of a run shares,
+/// so each level's pair is computed once and remembered.
+fn ln_levels(level: f64) -> Option<(Interval, Interval)> {
+    type Memo = std::collections::HashMap<u64, Option<(Interval, Interval)>>;
+    static MEMO: std::sync::OnceLock<std::sync::Mutex<Memo>> = std::sync::OnceLock::new();
+    let memo = MEMO.get_or_init(Default::default);
+    let lock = || memo.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(hit) = lock().get(&level.to_bits()) {
+        return hit.clone();
+    }
+    let pair = ln_levels_computed(level);
+    let mut m = lock();
+    if m.len() >= 1024 {
+        m.clear();
+    }
+    m.insert(level.to_bits(), pair.clone());
+    pair
+}
+
+/// [`ln_levels`], computed (not remembered).
+fn ln_levels_computed(level: f64) -> Option<(Interval, Interval)> {
+    let prec = crate::exact::certified::PREC;
+    let l = BigRational::from_float(level)?;
+    let inv = Interval::from_rational(&l, prec).recip(prec)?;
+    let ln_inv = inv.ln(prec)?;
+    let ln_j_inv = inv.mul(&Interval::from_i64(GRID as i64), prec).ln(prec)?;
+    Some((ln_inv, ln_j_inv))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The remembered ln(1/level), ln(J/level) are the computed ones, for levels asked in turn
+    /// and again (a memo keyed on anything less than the level would mix them up).
+    #[test]
+    fn remembered_level_logarithms_are_the_computed_ones() {
+        let levels = [1e-3, 2.5e-4, 0.05, 1e-3 / 7.0, 0.05];
+        for _ in 0..2 {
+            for &l in &levels {
+                assert_eq!(ln_levels(l), ln_levels_computed(l), "level {l}");
+            }
+        }
+        assert_ne!(ln_levels(1e-3), ln_levels(2.5e-4));
+    }
 
     fn c(p: i64, q: i64) -> Certified {
         Certified::exact(BigRational::new(p.into(), q.into()))
