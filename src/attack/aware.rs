@@ -70,6 +70,36 @@ impl<S: Scalar> Aware<S> {
         }
     }
 
+    /// The first attempt of a new slot (ctx.slot): finish the previous slot's interval and
+    /// compute this one's from the pending attempts (out of line: once per slot, while every
+    /// attempt asks [`Attack::jammed`]).
+    #[cold]
+    #[inline(never)]
+    fn enter_slot(&mut self, t: &S, ctx: &AttemptContext<'_, S>) {
+        let start = S::from_i64(ctx.slot as i64) * self.delta.clone();
+        self.pass(&start, false);
+        if let Some((a, e, _)) = self.current.take() {
+            // A slot without attempts cannot happen with a common Δ; finish it anyway.
+            self.bucket.jam(&a, &e);
+        }
+        let next = start.clone() + self.delta.clone();
+        let t_bar = match &self.targets {
+            None => latest_before(t, ctx.pending.iter().flatten(), &next),
+            Some(targets) => {
+                // The targets' attempts of this slot (the attempting agent's entry is t).
+                let pending = targets.iter().filter_map(|&j| ctx.pending.get(j)).flatten();
+                latest_before(&start, pending, &next)
+            }
+        };
+        let (a, e) = self.slot_interval(ctx.slot, &t_bar);
+        let b_a = self.bucket.at(&a);
+        if self.recording {
+            self.recorded.push((a.clone(), e.clone()));
+        }
+        self.current = Some((a, e, b_a));
+        self.slot = Some(ctx.slot);
+    }
+
     /// The interval of slot k: [kΔ, kΔ + s̲ₖ] given t̄ₖ.
     pub fn slot_interval(&self, k: u64, t_bar: &S) -> (S, S) {
         let start = S::from_i64(k as i64) * self.delta.clone();
@@ -110,30 +140,10 @@ impl<S: Scalar> Attack<S> for Aware<S> {
     fn kind(&self) -> &'static str {
         "aware"
     }
+    #[inline]
     fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
         if !matches!(self.slot, Some(s) if ctx.slot <= s) {
-            let start = S::from_i64(ctx.slot as i64) * self.delta.clone();
-            self.pass(&start, false);
-            if let Some((a, e, _)) = self.current.take() {
-                // A slot without attempts cannot happen with a common Δ; finish it anyway.
-                self.bucket.jam(&a, &e);
-            }
-            let next = start.clone() + self.delta.clone();
-            let t_bar = match &self.targets {
-                None => latest_before(t, ctx.pending.iter().flatten(), &next),
-                Some(targets) => {
-                    // The targets' attempts of this slot (the attempting agent's entry is t).
-                    let pending = targets.iter().filter_map(|&j| ctx.pending.get(j)).flatten();
-                    latest_before(&start, pending, &next)
-                }
-            };
-            let (a, e) = self.slot_interval(ctx.slot, &t_bar);
-            let b_a = self.bucket.at(&a);
-            if self.recording {
-                self.recorded.push((a.clone(), e.clone()));
-            }
-            self.current = Some((a, e, b_a));
-            self.slot = Some(ctx.slot);
+            self.enter_slot(t, ctx);
         }
         matches!(&self.current, Some((a, e, _)) if a <= t && t <= e)
     }
