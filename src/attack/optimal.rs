@@ -306,6 +306,8 @@ pub struct Optimal<S> {
     // The next cell to decide: (slot k of the target, cell c), and the level at its start.
     slot: u64,
     cell: u64,
+    /// k mod γ, the slot's place in its window (kept, not divided per cell).
+    in_window: u64,
     level: u64,
     attacking: bool,
     last: Option<Cell<S>>,
@@ -351,6 +353,7 @@ impl<S: Scalar> Optimal<S> {
             target,
             slot: 0,
             cell: 0,
+            in_window: 0,
             attacking: false,
             last: None,
             run: None,
@@ -424,7 +427,8 @@ impl<S: Scalar> Optimal<S> {
             {
                 self.mismatches += 1;
             }
-            let s = k % gamma;
+            let s = self.in_window;
+            debug_assert_eq!(s, k % gamma);
             if c == 0 && s == 0 {
                 self.attacking = self.level == self.table.capacity();
                 if self.attacking {
@@ -447,6 +451,7 @@ impl<S: Scalar> Optimal<S> {
             self.last = Some(Cell { start, jam });
             if c + 1 == cells {
                 self.slot += 1;
+                self.in_window = if s + 1 == gamma { 0 } else { s + 1 };
                 self.cell = 0;
             } else {
                 self.cell += 1;
