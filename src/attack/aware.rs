@@ -11,7 +11,9 @@
 //! sₖ is the paper's max{s ∈ [0, Δ] : |Ā(τ, kΔ)| + s ≤ κ + ρ(kΔ + s − τ), τ ≤ kΔ}: the bucket
 //! drains at rate 1 − ρ while jamming. All slot-k attempt times are known at kΔ (each agent
 //! draws tₖ₊₁ at tₖ), so the engine hands them over as the pending attempts.
-use super::{recorded_until, Attack, AttemptContext, Bucket, BudgetViolation};
+use super::{
+    recorded_until, recorded_until_owned, Attack, AttemptContext, Bucket, BudgetViolation,
+};
 use crate::exact::{tolerance, Scalar};
 
 /// The communication-aware attacker.
@@ -165,5 +167,14 @@ impl<S: Scalar> Attack<S> for Aware<S> {
     }
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
         recorded_until(&self.recorded, until, cap)
+    }
+    fn record_into(&mut self, mut buffer: Vec<(S, S)>) {
+        buffer.clear();
+        self.recorded = buffer;
+        self.recording = true;
+    }
+    fn take_intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.recording = false;
+        recorded_until_owned(std::mem::take(&mut self.recorded), until, cap)
     }
 }

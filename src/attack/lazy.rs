@@ -1,5 +1,5 @@
 //! A cursor over lazily generated attack intervals, shared by `schedule` and `random`.
-use super::{recorded_until, Bucket, BudgetViolation, Step};
+use super::{recorded_until, recorded_until_owned, Bucket, BudgetViolation, Step};
 use crate::exact::{tolerance, Scalar};
 
 /// Produces the next interval [a, end] (a > previous end) given the budget so far.
@@ -155,5 +155,16 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
     pub(crate) fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
         // The engine's queries generate every interval that starts before the end of a run.
         recorded_until(&self.recorded, until, cap)
+    }
+
+    pub(crate) fn record_into(&mut self, mut buffer: Vec<(S, S)>) {
+        buffer.clear();
+        self.recorded = buffer;
+        self.recording = true;
+    }
+
+    pub(crate) fn take_intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.recording = false;
+        recorded_until_owned(std::mem::take(&mut self.recorded), until, cap)
     }
 }

@@ -69,6 +69,18 @@ pub fn recorded_until<S: Scalar>(recorded: &[(S, S)], until: &S, cap: usize) -> 
         .collect()
 }
 
+/// [`recorded_until`] of `recorded`, in place: the same intervals in the same order, in the
+/// same vector ([`Attack::take_intervals`]).
+pub fn recorded_until_owned<S: Scalar>(
+    mut recorded: Vec<(S, S)>,
+    until: &S,
+    cap: usize,
+) -> Vec<(S, S)> {
+    recorded.retain(|(a, _)| a <= until);
+    recorded.truncate(cap);
+    recorded
+}
+
 /// What the attacker may see when an attempt is made.
 #[derive(Debug)]
 pub struct AttemptContext<'a, S> {
@@ -143,6 +155,21 @@ pub trait Attack<S: Scalar>: Send {
     fn record(&mut self);
     /// The intervals [a, a + τ] with a ≤ `until` known so far (at most `cap` of them).
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)>;
+    /// [`Attack::record`], keeping the intervals in `buffer` (cleared first): a caller that runs
+    /// many replicates hands the allocation of one run's intervals
+    /// ([`Attack::take_intervals`]) to the next instead of growing a new one (≈ 5·10⁴ random
+    /// intervals per paper-deterministic run: reallocations and page faults). Default:
+    /// [`Attack::record`].
+    fn record_into(&mut self, buffer: Vec<(S, S)>) {
+        let _ = buffer;
+        self.record();
+    }
+    /// What [`Attack::intervals`] returns, handing over the recorded vector itself where the
+    /// attacker keeps one (no copy); the attacker records nothing more afterwards. Default:
+    /// [`Attack::intervals`].
+    fn take_intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.intervals(until, cap)
+    }
     /// Whether the whole attack is given in advance (an explicit schedule): it is then checked
     /// against Assumption 1 up to the horizon, not only as far as the run went.
     fn given_in_advance(&self) -> bool {

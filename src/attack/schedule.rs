@@ -168,6 +168,12 @@ impl<S: Scalar> Attack<S> for Schedule<S> {
     fn intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
         self.lazy.intervals(until, cap)
     }
+    fn record_into(&mut self, buffer: Vec<(S, S)>) {
+        self.lazy.record_into(buffer)
+    }
+    fn take_intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.lazy.take_intervals(until, cap)
+    }
     fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
         FrozenAnswers::Steps(self)
     }

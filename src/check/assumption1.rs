@@ -178,8 +178,19 @@ impl<S: Scalar> Recording<S> {
     /// [`Recording::new`], keeping the blocked times in `buffer` (cleared first): a caller
     /// that runs many replicates hands the same buffer from one to the next
     /// ([`Recording::into_buffer`]) instead of growing a new one each time.
-    pub fn with_buffer(mut inner: Box<dyn Attack<S>>, mut buffer: Vec<S>) -> Self {
-        inner.record();
+    pub fn with_buffer(inner: Box<dyn Attack<S>>, buffer: Vec<S>) -> Self {
+        Self::with_buffers(inner, buffer, Vec::new())
+    }
+
+    /// [`Recording::with_buffer`], the inner attacker keeping its intervals in `intervals`
+    /// (cleared first; [`Attack::record_into`]): hand back the vector that
+    /// [`Recording::take_intervals_until`] returned for the previous replicate.
+    pub fn with_buffers(
+        mut inner: Box<dyn Attack<S>>,
+        mut buffer: Vec<S>,
+        intervals: Vec<(S, S)>,
+    ) -> Self {
+        inner.record_into(intervals);
         buffer.clear();
         Self {
             inner,
@@ -195,6 +206,12 @@ impl<S: Scalar> Recording<S> {
     /// The intervals with start ≤ `until` (at most `cap`).
     pub fn intervals_until(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
         self.inner.intervals(until, cap)
+    }
+
+    /// [`Recording::intervals_until`], handing over the inner attacker's own vector where it
+    /// keeps one ([`Attack::take_intervals`]): the last question of a run.
+    pub fn take_intervals_until(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
+        self.inner.take_intervals(until, cap)
     }
 }
 
@@ -345,5 +362,86 @@ mod tests {
         // Stopped at cap = 2 intervals: nothing is known after t = 4.
         assert_eq!(covered_prefix(&blocked, &iv, 2), &blocked[..2]);
         assert!(uncovered_blocked(covered_prefix(&blocked, &iv, 2), &iv, &0.0).is_empty());
+    }
+
+    /// A recording handed the previous run's vector of intervals ([`Recording::with_buffers`])
+    /// records what a fresh one records, and [`Recording::take_intervals_until`] hands over
+    /// what [`Recording::intervals_until`] returns: for the lazily generated attacks and the
+    /// aware one, cut at several ends and caps.
+    #[test]
+    fn reused_interval_buffers_record_what_fresh_ones_do() {
+        use crate::attack::{Aware, RandomOnOff, Schedule};
+        use crate::graph::Graph;
+        use crate::protocol::RandomizedAttempts;
+        use crate::sim::{simulate, RunOptions, System};
+        let graph = Graph::from_edges(&[(1, 2), (2, 3), (3, 1)]).unwrap();
+        let sys = System {
+            graph,
+            x0: vec![0.5, -0.3, 0.1],
+            deltas: vec![0.001; 3],
+            holds: vec![0.001 / 1.01; 3],
+            gammas: vec![5; 3],
+            epsilon: 0.02,
+            horizon: 2.0,
+        };
+        let opts = RunOptions {
+            record_windows: true,
+            continue_after_settle: true,
+            ..RunOptions::default()
+        };
+        type Make = Box<dyn Fn(u64) -> Box<dyn Attack<f64>>>;
+        let attacks: [(&str, Make); 3] = [
+            (
+                "random",
+                Box::new(|s| Box::new(RandomOnOff::new(0.2, 0.8, 1587.0, 0.8, s))),
+            ),
+            (
+                "schedule",
+                Box::new(|_| {
+                    let iv = (0..900).map(|k| (0.002 * k as f64, 0.002 * k as f64 + 0.0015));
+                    Box::new(Schedule::new(0.2, 0.8, iv.collect()))
+                }),
+            ),
+            ("aware", Box::new(|_| Box::new(Aware::new(0.2, 0.8, 0.001)))),
+        ];
+        for (name, make) in &attacks {
+            // A used vector: another run's intervals, to be cleared and reused.
+            let mut used = vec![(0.0, 0.5); 5000];
+            for seed in 1..=3 {
+                let run = |buffer: Option<Vec<(f64, f64)>>| {
+                    let mut rec = match buffer {
+                        Some(b) => Recording::with_buffers(make(seed), Vec::new(), b),
+                        None => Recording::new(make(seed)),
+                    };
+                    simulate(
+                        &sys,
+                        RandomizedAttempts::new(seed, sys.deltas.clone()),
+                        &mut rec,
+                        &opts,
+                    );
+                    rec
+                };
+                let mut fresh = run(None);
+                let mut reused = run(Some(std::mem::take(&mut used)));
+                for (until, cap) in [(2.0, usize::MAX), (1.0, usize::MAX), (2.0, 17), (0.0, 5)] {
+                    let want = fresh.intervals_until(&until, cap);
+                    assert!(!want.is_empty() || until == 0.0, "{name}: the run records");
+                    assert_eq!(
+                        reused.intervals_until(&until, cap),
+                        want,
+                        "{name}, seed {seed}"
+                    );
+                }
+                let (until, cap) = if seed == 2 {
+                    (2.0, 17)
+                } else {
+                    (0.5, usize::MAX)
+                };
+                let want = fresh.intervals_until(&until, cap);
+                let taken = reused.take_intervals_until(&until, cap);
+                assert_eq!(taken, want, "{name}, seed {seed}: handed over");
+                used = taken;
+            }
+        }
     }
 }

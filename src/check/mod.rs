@@ -178,6 +178,9 @@ thread_local! {
     /// the buffer (a paper-deterministic run blocks ~10⁵ attempts; growing a fresh vector for
     /// each replicate cost reallocations and page faults).
     static BLOCKED: std::cell::Cell<Vec<f64>> = const { std::cell::Cell::new(Vec::new()) };
+    /// The attack intervals of the last replicate on this thread, likewise (≈ 5·10⁴ per
+    /// paper-deterministic run: the recording and its copy were most of the page faults).
+    static INTERVALS: std::cell::Cell<Vec<(f64, f64)>> = const { std::cell::Cell::new(Vec::new()) };
 }
 
 fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate {
@@ -186,13 +189,16 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
         continue_after_settle: true,
         ..RunOptions::default()
     };
-    let buffer = BLOCKED.take();
-    let mut attack = Recording::with_buffer(scenario.build_attack::<f64>(seed), buffer);
+    let mut attack = Recording::with_buffers(
+        scenario.build_attack::<f64>(seed),
+        BLOCKED.take(),
+        INTERVALS.take(),
+    );
     let out = run_against(scenario, seed, &mut attack, &cfg);
     let a1 = match scenario.attack().bound() {
         Some(b) => {
             let horizon = crate::scenario::approx(scenario.horizon());
-            let iv = attack.intervals_until(&horizon, MAX_INTERVALS);
+            let iv = attack.take_intervals_until(&horizon, MAX_INTERVALS);
             let (kappa, rho) = (
                 crate::scenario::approx(b.kappa()),
                 crate::scenario::approx(b.rho()),
@@ -200,11 +206,13 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
             let tol = crate::exact::tolerance::BUDGET_ABS * (1.0 + horizon);
             let blocked = assumption1::covered_prefix(&attack.blocked, &iv, MAX_INTERVALS);
             let (excess, uncovered) = assumption1::monitor(&iv, blocked, &kappa, &rho, &tol);
-            A1Run {
+            let run = A1Run {
                 excess: excess.value,
                 uncovered: uncovered.len() as u64,
                 intervals: iv.len() as u64,
-            }
+            };
+            INTERVALS.set(iv);
+            run
         }
         None => A1Run::default(),
     };
