@@ -75,7 +75,6 @@ impl<S: Scalar> Aware<S> {
     /// The first attempt of a new slot (ctx.slot): finish the previous slot's interval and
     /// compute this one's from the pending attempts (out of line: once per slot, while every
     /// attempt asks [`Attack::jammed`]).
-    #[cold]
     #[inline(never)]
     fn enter_slot(&mut self, t: &S, ctx: &AttemptContext<'_, S>) {
         let start = S::from_i64(ctx.slot as i64) * self.delta.clone();
@@ -142,7 +141,6 @@ impl<S: Scalar> Attack<S> for Aware<S> {
     fn kind(&self) -> &'static str {
         "aware"
     }
-    #[inline]
     fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
         if !matches!(self.slot, Some(s) if ctx.slot <= s) {
             self.enter_slot(t, ctx);
