@@ -195,6 +195,17 @@ pub trait Attack<S: Scalar>: Send {
     fn frozen_blocked(&mut self, times: &[S]) {
         let _ = times;
     }
+    /// Whether the jammed times of [`Attack::wants_blocked`] may come as the agents' sorted
+    /// runs ([`Attack::frozen_blocked_runs`]) instead of merged into time order. Default: false.
+    fn takes_blocked_runs(&self) -> bool {
+        false
+    }
+    /// A span's jammed times as sorted runs `times[bounds[r]..bounds[r + 1]]` (one per agent,
+    /// the spans following each other in time), when [`Attack::takes_blocked_runs`]. Default:
+    /// nothing.
+    fn frozen_blocked_runs(&mut self, times: &[S], bounds: &[usize]) {
+        let _ = (times, bounds);
+    }
 }
 
 /// What an attacker may know of the attempts, which decides the claims of the paper that apply

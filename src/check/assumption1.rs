@@ -156,6 +156,54 @@ pub fn covered_prefix<'a, S: Scalar>(
     }
 }
 
+/// [`monitor`] for blocked times given as sorted runs (`blocked[run_starts[r]..]` up to the next
+/// start, the first run from 0), in any order of the runs: E, and how many blocked times lie
+/// in no interval widened by `tol` (only those ≤ `limit`, when given: [`covered_prefix`]'s cut).
+/// Each run finds its first candidate interval by bisection and walks on, so the agents' runs
+/// of the frozen phase need no merge into time order. For disjoint intervals in the order of
+/// their starts (the lazily generated attacks) the merge is the list itself; others are merged
+/// first.
+pub fn monitor_runs<S: Scalar>(
+    intervals: &[(S, S)],
+    blocked: &[S],
+    run_starts: &[usize],
+    limit: Option<&S>,
+    kappa: &S,
+    rho: &S,
+    tol: &S,
+) -> (Excess<S>, usize) {
+    let disjoint =
+        intervals.iter().all(|(a, e)| a <= e) && intervals.windows(2).all(|w| w[0].1 < w[1].0);
+    let owned;
+    let m: &[(S, S)] = if disjoint {
+        intervals
+    } else {
+        owned = merged(intervals);
+        &owned
+    };
+    let excess = sweep(m.iter().cloned(), &[], kappa, rho, tol).0;
+    let mut uncovered = 0;
+    let mut from = 0;
+    for to in run_starts.iter().copied().chain([blocked.len()]) {
+        let run = &blocked[from.min(to)..to];
+        from = to;
+        let Some(first) = run.first() else { continue };
+        // The first interval whose end + tol is not before the run's first time.
+        let mut c = m.partition_point(|(_, e)| e.clone() + tol.clone() < *first);
+        for t in run {
+            if limit.is_some_and(|l| t > l) {
+                break;
+            }
+            while c < m.len() && m[c].1.clone() + tol.clone() < *t {
+                c += 1;
+            }
+            let inside = c < m.len() && m[c].0.clone() - tol.clone() <= *t;
+            uncovered += usize::from(!inside);
+        }
+    }
+    (excess, uncovered)
+}
+
 /// Blocked attempt times (nondecreasing) that lie in no recorded interval.
 pub fn uncovered_blocked<S: Scalar>(blocked: &[S], intervals: &[(S, S)], tol: &S) -> Vec<S> {
     sweep(merged(intervals), blocked, &S::zero(), &S::zero(), tol).1
@@ -165,8 +213,13 @@ pub fn uncovered_blocked<S: Scalar>(blocked: &[S], intervals: &[(S, S)], tol: &S
 /// attacker's intervals (it asks for them from the start).
 pub struct Recording<S: Scalar> {
     inner: Box<dyn Attack<S>>,
-    /// Times at which an attempt was blocked.
+    /// Times at which an attempt was blocked: nondecreasing, unless runs are taken
+    /// ([`Recording::taking_runs`]; then sorted within each run of [`Recording::run_starts`]).
     pub blocked: Vec<S>,
+    /// Take the frozen phase's jammed times as the agents' sorted runs, unmerged.
+    runs: bool,
+    /// Where each run after the first starts in `blocked`.
+    run_starts: Vec<usize>,
 }
 
 impl<S: Scalar> Recording<S> {
@@ -195,7 +248,22 @@ impl<S: Scalar> Recording<S> {
         Self {
             inner,
             blocked: buffer,
+            runs: false,
+            run_starts: Vec::new(),
         }
+    }
+
+    /// Take the frozen phase's jammed times as the agents' sorted runs
+    /// ([`Attack::takes_blocked_runs`]) instead of merged into time order: for a monitor that
+    /// reads them with [`Recording::run_starts`] ([`monitor_runs`]).
+    pub fn taking_runs(mut self) -> Self {
+        self.runs = true;
+        self
+    }
+
+    /// Where each sorted run of `blocked` after the first starts (empty: one run).
+    pub fn run_starts(&self) -> &[usize] {
+        &self.run_starts
     }
 
     /// The buffer of the blocked times, for the next [`Recording::with_buffer`].
@@ -258,6 +326,18 @@ impl<S: Scalar> Attack<S> for Recording<S> {
         if self.inner.wants_blocked() {
             self.inner.frozen_blocked(times);
         }
+    }
+    fn takes_blocked_runs(&self) -> bool {
+        self.runs && !self.inner.wants_blocked()
+    }
+    fn frozen_blocked_runs(&mut self, times: &[S], bounds: &[usize]) {
+        let base = self.blocked.len();
+        for w in bounds.windows(2) {
+            if w[0] < w[1] {
+                self.run_starts.push(base + w[0]);
+            }
+        }
+        self.blocked.extend_from_slice(times);
     }
 }
 
@@ -443,5 +523,70 @@ mod tests {
                 used = taken;
             }
         }
+    }
+
+    /// The runs monitor finds what the merged one does (E, and the count of uncovered blocked
+    /// times), for blocked times cut into sorted runs handed in any order: disjoint, touching
+    /// and overlapping intervals, on a grid of 1/64 so that times meet interval ends and ends
+    /// ± tol exactly, with and without tolerance and with the cap's limit.
+    #[test]
+    fn runs_monitor_finds_what_the_merged_one_does() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let grid = |k: u32| f64::from(k) / 64.0;
+        let mut uncovered_seen = 0;
+        for case in 0..400 {
+            let overlapping = case % 3 == 0;
+            let mut iv = Vec::new();
+            let mut a = 0u32;
+            for _ in 0..rng.random_range(0..30) {
+                a += if overlapping {
+                    rng.random_range(0..6)
+                } else {
+                    rng.random_range(1..6)
+                };
+                let len = rng.random_range(0..5);
+                iv.push((grid(a), grid(a + len)));
+                if !overlapping {
+                    a += len;
+                }
+            }
+            let blocked: Vec<f64> = (0..rng.random_range(0..80))
+                .map(|_| grid(rng.random_range(0..200)))
+                .collect();
+            // Runs: the times dealt to k groups, each sorted, the groups in random order.
+            let k = rng.random_range(1..6);
+            let mut groups = vec![Vec::new(); k];
+            for &t in &blocked {
+                groups[rng.random_range(0..k)].push(t);
+            }
+            let mut concat = Vec::new();
+            let mut starts = Vec::new();
+            for mut g in groups {
+                g.sort_by(f64::total_cmp);
+                if !concat.is_empty() {
+                    starts.push(concat.len());
+                }
+                concat.extend(g);
+            }
+            let mut sorted = blocked.clone();
+            sorted.sort_by(f64::total_cmp);
+            let tol = grid(rng.random_range(0..2));
+            let cap = if case % 5 == 0 {
+                iv.len().max(1)
+            } else {
+                usize::MAX
+            };
+            let limit = iv.last().filter(|_| iv.len() >= cap).map(|l| &l.1);
+            let want = monitor(&iv, covered_prefix(&sorted, &iv, cap), &0.2, &0.8, &tol);
+            let got = monitor_runs(&iv, &concat, &starts, limit, &0.2, &0.8, &tol);
+            assert_eq!(got.0, want.0, "case {case}: E");
+            assert_eq!(got.1, want.1.len(), "case {case}: uncovered");
+            uncovered_seen += want.1.len();
+        }
+        assert!(
+            uncovered_seen > 100,
+            "the cases have uncovered times to find"
+        );
     }
 }

@@ -193,7 +193,8 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
         scenario.build_attack::<f64>(seed),
         BLOCKED.take(),
         INTERVALS.take(),
-    );
+    )
+    .taking_runs();
     let out = run_against(scenario, seed, &mut attack, &cfg);
     let a1 = match scenario.attack().bound() {
         Some(b) => {
@@ -204,11 +205,24 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
                 crate::scenario::approx(b.rho()),
             );
             let tol = crate::exact::tolerance::BUDGET_ABS * (1.0 + horizon);
-            let blocked = assumption1::covered_prefix(&attack.blocked, &iv, MAX_INTERVALS);
-            let (excess, uncovered) = assumption1::monitor(&iv, blocked, &kappa, &rho, &tol);
+            // The blocked times come as sorted runs (the agents' in the frozen phase); a
+            // recording stopped at the cap speaks only up to its last interval's end.
+            let limit = iv
+                .last()
+                .filter(|_| iv.len() >= MAX_INTERVALS)
+                .map(|l| &l.1);
+            let (excess, uncovered) = assumption1::monitor_runs(
+                &iv,
+                &attack.blocked,
+                attack.run_starts(),
+                limit,
+                &kappa,
+                &rho,
+                &tol,
+            );
             let run = A1Run {
                 excess: excess.value,
-                uncovered: uncovered.len() as u64,
+                uncovered: uncovered as u64,
                 intervals: iv.len() as u64,
             };
             INTERVALS.set(iv);

@@ -197,6 +197,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             .map(|i| self.queue.key(EventKind::Window.slot(n, i)).cloned())
             .collect();
         let want_blocked = self.attack.wants_blocked();
+        let runs_taken = self.attack.takes_blocked_runs();
         let max_steps = CHUNK_STEPS.max(n).min(MAX_CHUNK_STEPS);
         let mut steps: Vec<Step<S>> = Vec::with_capacity(max_steps + 1);
         let mut ends: Vec<S> = Vec::with_capacity(max_steps + 1 + LOOKAHEAD);
@@ -264,7 +265,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                     &mut next_window,
                     want_blocked.then_some((&mut blocked, &mut bounds)),
                 );
-                if want_blocked {
+                if want_blocked && runs_taken {
+                    if !blocked.is_empty() {
+                        self.attack.frozen_blocked_runs(&blocked, &bounds);
+                    }
+                } else if want_blocked {
                     merge_runs(&mut blocked, &mut scratch, &mut bounds, &mut next_bounds);
                     if !blocked.is_empty() {
                         self.attack.frozen_blocked(&blocked);
