@@ -206,6 +206,13 @@ pub trait Attack<S: Scalar>: Send {
     fn frozen_blocked_runs(&mut self, times: &[S], bounds: &[usize]) {
         let _ = (times, bounds);
     }
+    /// One agent's jammed attempts taken ahead of the time-ordered queries before settling
+    /// (nondecreasing; later time-ordered ones may come before them), when
+    /// [`Attack::takes_blocked_runs`]: the engine may then take them ahead (`skip_jammed`).
+    /// Default: nothing.
+    fn blocked_ahead(&mut self, times: &[S]) {
+        let _ = times;
+    }
 }
 
 /// What an attacker may know of the attempts, which decides the claims of the paper that apply

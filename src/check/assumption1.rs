@@ -220,6 +220,8 @@ pub struct Recording<S: Scalar> {
     runs: bool,
     /// Where each run after the first starts in `blocked`.
     run_starts: Vec<usize>,
+    /// Times taken ahead were appended last: the next time-ordered one starts a run.
+    after_ahead: bool,
 }
 
 impl<S: Scalar> Recording<S> {
@@ -250,6 +252,7 @@ impl<S: Scalar> Recording<S> {
             blocked: buffer,
             runs: false,
             run_starts: Vec::new(),
+            after_ahead: false,
         }
     }
 
@@ -290,6 +293,10 @@ impl<S: Scalar> Attack<S> for Recording<S> {
     fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
         let j = self.inner.jammed(t, ctx);
         if j {
+            if self.after_ahead {
+                self.after_ahead = false;
+                self.run_starts.push(self.blocked.len());
+            }
             self.blocked.push(t.clone());
         }
         j
@@ -322,6 +329,10 @@ impl<S: Scalar> Attack<S> for Recording<S> {
         true
     }
     fn frozen_blocked(&mut self, times: &[S]) {
+        if self.after_ahead && !times.is_empty() {
+            self.after_ahead = false;
+            self.run_starts.push(self.blocked.len());
+        }
         self.blocked.extend_from_slice(times);
         if self.inner.wants_blocked() {
             self.inner.frozen_blocked(times);
@@ -329,6 +340,11 @@ impl<S: Scalar> Attack<S> for Recording<S> {
     }
     fn takes_blocked_runs(&self) -> bool {
         self.runs && !self.inner.wants_blocked()
+    }
+    fn blocked_ahead(&mut self, times: &[S]) {
+        self.run_starts.push(self.blocked.len());
+        self.blocked.extend_from_slice(times);
+        self.after_ahead = true;
     }
     fn frozen_blocked_runs(&mut self, times: &[S], bounds: &[usize]) {
         let base = self.blocked.len();
@@ -587,6 +603,106 @@ mod tests {
         assert!(
             uncovered_seen > 100,
             "the cases have uncovered times to find"
+        );
+    }
+
+    /// A recording taking runs (`check`'s) holds the time-ordered recording's blocked times,
+    /// each of its runs sorted (the engine takes jammed attempts ahead of the queue, the frozen
+    /// phase hands the agents' runs), and the runs monitor finds them all covered, as the
+    /// merged monitor does on the time-ordered list.
+    #[test]
+    fn recorded_runs_are_sorted_and_hold_the_time_ordered_times() {
+        use crate::attack::{NoAttack, Periodic, RandomOnOff, Schedule};
+        use crate::graph::Graph;
+        use crate::protocol::RandomizedAttempts;
+        use crate::sim::{simulate, RunOptions, System};
+        let graph =
+            Graph::from_edges(&[(1, 2), (2, 3), (3, 4), (4, 5), (5, 6), (6, 1), (1, 4)]).unwrap();
+        let deltas: Vec<f64> = (1..=6).map(|i| 0.001 + 0.0001 * (i + 1) as f64).collect();
+        let sys = System {
+            graph,
+            x0: vec![0.9, -0.4, 0.6, -0.8, 0.3, -0.1],
+            holds: deltas.iter().map(|d| d / 1.01).collect(),
+            gammas: vec![7, 5, 9, 3, 4, 6],
+            deltas,
+            epsilon: 0.02,
+            horizon: 10.0,
+        };
+        let opts = RunOptions {
+            record_windows: true,
+            continue_after_settle: true,
+            ..RunOptions::default()
+        };
+        type Make = Box<dyn Fn() -> Box<dyn Attack<f64>>>;
+        let attacks: [(&str, Make); 4] = [
+            (
+                "random",
+                Box::new(|| Box::new(RandomOnOff::new(0.2, 0.8, 1587.0, 0.8, 3))),
+            ),
+            (
+                "periodic",
+                Box::new(|| Box::new(Periodic::new(0.2, 0.8, 100_000.0))),
+            ),
+            (
+                "schedule",
+                Box::new(|| {
+                    let iv = (0..3000).map(|k| (0.003 * k as f64, 0.003 * k as f64 + 0.002));
+                    Box::new(Schedule::new(0.2, 0.8, iv.collect()))
+                }),
+            ),
+            ("none", Box::new(|| Box::new(NoAttack::new(0.2)))),
+        ];
+        let mut runs_seen = 0;
+        for (name, make) in &attacks {
+            for seed in 1..=3 {
+                let times = || RandomizedAttempts::new(seed, sys.deltas.clone());
+                let mut ordered = Recording::new(make());
+                let mut taking = Recording::new(make()).taking_runs();
+                let a = simulate(&sys, times(), &mut ordered, &opts);
+                let b = simulate(&sys, times(), &mut taking, &opts);
+                assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name}: outcomes");
+                let mut from = 0;
+                for to in taking
+                    .run_starts()
+                    .iter()
+                    .copied()
+                    .chain([taking.blocked.len()])
+                {
+                    let run = &taking.blocked[from..to];
+                    assert!(
+                        run.windows(2).all(|w| w[0] <= w[1]),
+                        "{name}: a run out of order"
+                    );
+                    from = to;
+                }
+                runs_seen += taking.run_starts().len();
+                let mut sorted = taking.blocked.clone();
+                sorted.sort_by(f64::total_cmp);
+                assert!(
+                    sorted == ordered.blocked,
+                    "{name}, seed {seed}: blocked times"
+                );
+                let iv = taking.intervals_until(&10.0, usize::MAX);
+                let (_, uncovered) = monitor_runs(
+                    &iv,
+                    &taking.blocked,
+                    taking.run_starts(),
+                    None,
+                    &0.2,
+                    &0.8,
+                    &1e-9,
+                );
+                assert_eq!(uncovered, 0, "{name}: the runs are covered");
+                let (_, merged) = monitor(&iv, &ordered.blocked, &0.2, &0.8, &1e-9);
+                assert!(
+                    merged.is_empty(),
+                    "{name}: the time-ordered list is covered"
+                );
+            }
+        }
+        assert!(
+            runs_seen > 1000,
+            "jammed attempts were taken ahead ({runs_seen} runs)"
         );
     }
 }

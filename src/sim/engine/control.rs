@@ -129,6 +129,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             skipped,
             skipped_len,
             live,
+            blocked_ahead,
             ..
         } = self;
         let mut answers = match (attack.frozen_answers(), live.as_mut()) {
@@ -161,6 +162,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         if len > 0 {
             // What the last of them leaves for the next attempt (eq:uhat-def).
             a.prev = Some((kept[len - 1].clone(), 0));
+            if *blocked_ahead {
+                // (`answers`, which borrows the attack, is not used after the loop)
+                attack.blocked_ahead(&kept[..len]);
+            }
         }
         *events += len as u64;
         skipped_len[i] = len as u8;
@@ -225,7 +230,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             if let (Some(live), FrozenAnswers::Steps(src)) =
                 (self.live.as_mut(), self.attack.frozen_answers())
             {
-                return live.jammed(src, &self.sys.horizon, t);
+                let j = live.jammed(src, &self.sys.horizon, t);
+                if j && self.blocked_ahead {
+                    // The engine answered, not the attack: hand the jammed time over in order.
+                    self.attack.frozen_blocked(std::slice::from_ref(t));
+                }
+                return j;
             }
         }
         let ctx = AttemptContext {

@@ -408,6 +408,9 @@ mod tests {
         /// Record the jammed times (`Attack::wants_blocked`)? Without it the wrapper only
         /// forwards, so the engine may take jammed attempts ahead of the queue.
         record: bool,
+        /// Take them as sorted runs, unmerged (`Attack::takes_blocked_runs`), as `check`'s
+        /// recording does: the engine then takes jammed attempts ahead of the queue too.
+        runs: bool,
     }
 
     impl<S: crate::exact::Scalar> Attack<S> for Blocked<'_, S> {
@@ -443,6 +446,15 @@ mod tests {
             self.record
         }
         fn frozen_blocked(&mut self, times: &[S]) {
+            self.times.extend_from_slice(times);
+        }
+        fn takes_blocked_runs(&self) -> bool {
+            self.record && self.runs
+        }
+        fn frozen_blocked_runs(&mut self, times: &[S], _bounds: &[usize]) {
+            self.times.extend_from_slice(times);
+        }
+        fn blocked_ahead(&mut self, times: &[S]) {
             self.times.extend_from_slice(times);
         }
     }
@@ -488,6 +500,7 @@ mod tests {
                 inner: inner.as_mut(),
                 times: Vec::new(),
                 record,
+                runs: false,
             };
             let out: Outcome<S> = simulate_with(sys, times.clone(), &mut attack, opts, fast);
             (format!("{out:?}"), attack.times)
@@ -772,6 +785,77 @@ mod tests {
             );
             assert_same("exact schedule on the grid", runs);
         }
+    }
+
+    /// Both loops with a recording that takes the jammed times as sorted runs (`check`'s):
+    /// the outcomes, the jammed times sorted, and whether the fast one's came out of order.
+    fn both_with_runs<A: AttemptTimes<f64> + Clone>(
+        sys: &System<f64>,
+        times: A,
+        make: &MakeAttack,
+        opts: &RunOptions,
+    ) -> ([String; 2], [Vec<f64>; 2], bool) {
+        let runs = [true, false].map(|fast| {
+            let mut inner = make();
+            let mut attack = Blocked {
+                inner: inner.as_mut(),
+                times: Vec::new(),
+                record: true,
+                runs: true,
+            };
+            let out: Outcome<f64> = simulate_with(sys, times.clone(), &mut attack, opts, fast);
+            (format!("{out:?}"), attack.times)
+        });
+        let [(fast, mut a), (plain, mut b)] = runs;
+        let out_of_order = a.windows(2).any(|w| w[1] < w[0]);
+        a.sort_by(f64::total_cmp);
+        b.sort_by(f64::total_cmp);
+        ([fast, plain], [a, b], out_of_order)
+    }
+
+    /// With a recording that takes the jammed times as sorted runs (`check`'s), the engine takes
+    /// jammed attempts ahead of the queue and hands the frozen phase's runs unmerged: the
+    /// outcome is the plain loop's, and the jammed times are the same times (sorted, as the
+    /// runs monitor reads them), for every attack kind and kind of attempt times.
+    #[test]
+    fn recorded_runs_hold_the_in_order_jammed_times() {
+        let attacks = attacks_of_every_kind();
+        let stop_at_settle = RunOptions::default();
+        let options = [
+            ("stop at settle", &stop_at_settle),
+            ("windows to the horizon", &windows_to_horizon(false)),
+        ];
+        let mut long_holds = system(30.0);
+        long_holds.holds = long_holds.deltas.iter().map(|d| 3.0 * d).collect();
+        let systems = [("", system(30.0)), (", Tⁱ = 3Δⁱ", long_holds)];
+        let mut out_of_order = 0;
+        for (name, make) in &attacks {
+            for (what, opts) in options {
+                for (sys_name, sys) in &systems {
+                    let mut results = Vec::new();
+                    for seed in 1..=2 {
+                        let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+                        results.push(both_with_runs(sys, times, make.as_ref(), opts));
+                    }
+                    results.push(both_with_runs(
+                        sys,
+                        explicit_attempts(),
+                        make.as_ref(),
+                        opts,
+                    ));
+                    for ([fast, plain], [a, b], unordered) in results {
+                        let what = format!("{name}, {what}{sys_name}");
+                        assert!(fast == plain, "{what}: outcomes differ");
+                        assert!(a == b, "{what}: jammed times differ");
+                        out_of_order += usize::from(unordered);
+                    }
+                }
+            }
+        }
+        assert!(
+            out_of_order > 10,
+            "the runs path was taken ({out_of_order})"
+        );
     }
 
     #[test]

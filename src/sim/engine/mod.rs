@@ -216,6 +216,8 @@ struct Engine<'a, S: Scalar, A> {
     frozen_by_agent: bool,
     /// Are jammed attempts with uⁱ = 0 taken ahead of the queue (`control::skip_jammed`)?
     skip_jammed: bool,
+    /// Does the attack want the jammed times of those attempts ([`Attack::blocked_ahead`])?
+    blocked_ahead: bool,
     /// The times of each agent's last attempts taken ahead, [`SKIP_CAP`] per agent.
     skipped: Vec<S>,
     /// How many of them.
@@ -270,12 +272,15 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         && times.streams_per_agent()
         && !times.uses_outcome()
         && !times.holds_until_next_attempt()
-        && !attack.wants_blocked()
+        // (jammed times taken ahead are handed over at once: only where nothing after the
+        // settling instant is dropped from the counts)
+        && (!attack.wants_blocked() || (attack.takes_blocked_runs() && opts.continue_after_settle))
         && matches!(
             attack.frozen_answers(),
             FrozenAnswers::Pure(_) | FrozenAnswers::Steps(_)
         )
         && (!opts.record_windows || opts.continue_after_settle);
+    let blocked_ahead = skip_jammed && attack.wants_blocked();
     let live = match attack.frozen_answers() {
         FrozenAnswers::Steps(src) if skip_jammed => {
             Some(live::LiveSteps::new(src.bucket().clone()))
@@ -321,6 +326,7 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         events: 0,
         frozen_by_agent: fast,
         skip_jammed,
+        blocked_ahead,
         skipped: if skip_jammed {
             vec![S::zero(); n * SKIP_CAP]
         } else {
