@@ -465,12 +465,12 @@ mod tests {
     /// what [`Recording::intervals_until`] returns: for the lazily generated attacks and the
     /// aware one, cut at several ends and caps.
     #[test]
-    fn reused_interval_buffers_record_what_fresh_ones_do() {
+    fn reused_interval_buffers_record_what_fresh_ones_do() -> Result<(), crate::graph::GraphError> {
         use crate::attack::{Aware, RandomOnOff, Schedule};
         use crate::graph::Graph;
         use crate::protocol::RandomizedAttempts;
         use crate::sim::{simulate, RunOptions, System};
-        let graph = Graph::from_edges(&[(1, 2), (2, 3), (3, 1)]).unwrap();
+        let graph = Graph::from_edges(&[(1, 2), (2, 3), (3, 1)])?;
         let sys = System {
             graph,
             x0: vec![0.5, -0.3, 0.1],
@@ -539,6 +539,7 @@ mod tests {
                 used = taken;
             }
         }
+        Ok(())
     }
 
     /// The runs monitor finds what the merged one does (E, and the count of uncovered blocked
@@ -611,13 +612,13 @@ mod tests {
     /// phase hands the agents' runs), and the runs monitor finds them all covered, as the
     /// merged monitor does on the time-ordered list.
     #[test]
-    fn recorded_runs_are_sorted_and_hold_the_time_ordered_times() {
+    fn recorded_runs_are_sorted_and_hold_the_time_ordered_times(
+    ) -> Result<(), crate::graph::GraphError> {
         use crate::attack::{NoAttack, Periodic, RandomOnOff, Schedule};
         use crate::graph::Graph;
         use crate::protocol::RandomizedAttempts;
         use crate::sim::{simulate, RunOptions, System};
-        let graph =
-            Graph::from_edges(&[(1, 2), (2, 3), (3, 4), (4, 5), (5, 6), (6, 1), (1, 4)]).unwrap();
+        let graph = Graph::from_edges(&[(1, 2), (2, 3), (3, 4), (4, 5), (5, 6), (6, 1), (1, 4)])?;
         let deltas: Vec<f64> = (1..=6).map(|i| 0.001 + 0.0001 * (i + 1) as f64).collect();
         let sys = System {
             graph,
@@ -704,5 +705,6 @@ mod tests {
             runs_seen > 1000,
             "jammed attempts were taken ahead ({runs_seen} runs)"
         );
+        Ok(())
     }
 }
