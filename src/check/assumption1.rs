@@ -191,8 +191,10 @@ pub fn monitor_runs<S: Scalar>(
         // The first interval whose end + tol is not before the run's first time.
         let mut c = m.partition_point(|(_, e)| e.clone() + tol.clone() < *first);
         for t in run {
+            // (a run is sorted, so the rest is past the limit too; skipping, not stopping,
+            // keeps every time within the limit counted even if one were not)
             if limit.is_some_and(|l| t > l) {
-                break;
+                continue;
             }
             while c < m.len() && m[c].1.clone() + tol.clone() < *t {
                 c += 1;
@@ -354,6 +356,9 @@ impl<S: Scalar> Attack<S> for Recording<S> {
             }
         }
         self.blocked.extend_from_slice(times);
+        // A time-ordered time after these (none comes today: the agent-by-agent phase ends the
+        // run) would start a run of its own.
+        self.after_ahead = true;
     }
 }
 
@@ -566,6 +571,16 @@ mod tests {
                 iv.push((grid(a), grid(a + len)));
                 if !overlapping {
                     a += len;
+                }
+            }
+            if case % 11 == 0 {
+                // An empty interval (a > e): no interval at all.
+                iv.push((grid(150), grid(149)));
+            }
+            if case % 7 == 0 {
+                // Out of the order of their starts: merged first.
+                for j in (1..iv.len()).rev() {
+                    iv.swap(j, rng.random_range(0..=j));
                 }
             }
             let blocked: Vec<f64> = (0..rng.random_range(0..80))
