@@ -465,6 +465,33 @@ mod tests {
         assert!(uncovered_blocked(covered_prefix(&blocked, &iv, 2), &iv, &0.0).is_empty());
     }
 
+    /// A system on `edges` with holds Δⁱ/1.01, γⁱ = 5 and ε = 0.02, for the recording tests.
+    fn system(
+        edges: &[(usize, usize)],
+        x0: Vec<f64>,
+        deltas: Vec<f64>,
+        horizon: f64,
+    ) -> Result<crate::sim::System<f64>, crate::graph::GraphError> {
+        Ok(crate::sim::System {
+            graph: crate::graph::Graph::from_edges(edges)?,
+            x0,
+            holds: deltas.iter().map(|d| d / 1.01).collect(),
+            gammas: vec![5; deltas.len()],
+            deltas,
+            epsilon: 0.02,
+            horizon,
+        })
+    }
+
+    /// What `check` runs: windows recorded, on after settling to the horizon.
+    fn to_the_horizon() -> crate::sim::RunOptions {
+        crate::sim::RunOptions {
+            record_windows: true,
+            continue_after_settle: true,
+            ..crate::sim::RunOptions::default()
+        }
+    }
+
     /// A recording handed the previous run's vector of intervals ([`Recording::with_buffers`])
     /// records what a fresh one records, and [`Recording::take_intervals_until`] hands over
     /// what [`Recording::intervals_until`] returns: for the lazily generated attacks and the
@@ -472,24 +499,15 @@ mod tests {
     #[test]
     fn reused_interval_buffers_record_what_fresh_ones_do() -> Result<(), crate::graph::GraphError> {
         use crate::attack::{Aware, RandomOnOff, Schedule};
-        use crate::graph::Graph;
         use crate::protocol::RandomizedAttempts;
-        use crate::sim::{simulate, RunOptions, System};
-        let graph = Graph::from_edges(&[(1, 2), (2, 3), (3, 1)])?;
-        let sys = System {
-            graph,
-            x0: vec![0.5, -0.3, 0.1],
-            deltas: vec![0.001; 3],
-            holds: vec![0.001 / 1.01; 3],
-            gammas: vec![5; 3],
-            epsilon: 0.02,
-            horizon: 2.0,
-        };
-        let opts = RunOptions {
-            record_windows: true,
-            continue_after_settle: true,
-            ..RunOptions::default()
-        };
+        use crate::sim::simulate;
+        let sys = system(
+            &[(1, 2), (2, 3), (3, 1)],
+            vec![0.5, -0.3, 0.1],
+            vec![0.001; 3],
+            2.0,
+        )?;
+        let opts = to_the_horizon();
         type Make = Box<dyn Fn(u64) -> Box<dyn Attack<f64>>>;
         let attacks: [(&str, Make); 3] = [
             (
@@ -630,25 +648,14 @@ mod tests {
     fn recorded_runs_are_sorted_and_hold_the_time_ordered_times(
     ) -> Result<(), crate::graph::GraphError> {
         use crate::attack::{NoAttack, Periodic, RandomOnOff, Schedule};
-        use crate::graph::Graph;
         use crate::protocol::RandomizedAttempts;
-        use crate::sim::{simulate, RunOptions, System};
-        let graph = Graph::from_edges(&[(1, 2), (2, 3), (3, 4), (4, 5), (5, 6), (6, 1), (1, 4)])?;
+        use crate::sim::simulate;
+        // The paper's six-agent example graph, Δⁱ spread so that the agents' windows differ.
+        let edges = [(1, 2), (2, 3), (3, 4), (4, 5), (5, 6), (6, 1), (1, 4)];
         let deltas: Vec<f64> = (1..=6).map(|i| 0.001 + 0.0001 * (i + 1) as f64).collect();
-        let sys = System {
-            graph,
-            x0: vec![0.9, -0.4, 0.6, -0.8, 0.3, -0.1],
-            holds: deltas.iter().map(|d| d / 1.01).collect(),
-            gammas: vec![7, 5, 9, 3, 4, 6],
-            deltas,
-            epsilon: 0.02,
-            horizon: 10.0,
-        };
-        let opts = RunOptions {
-            record_windows: true,
-            continue_after_settle: true,
-            ..RunOptions::default()
-        };
+        let x0 = vec![0.9, -0.4, 0.6, -0.8, 0.3, -0.1];
+        let sys = system(&edges, x0, deltas, 10.0)?;
+        let opts = to_the_horizon();
         type Make = Box<dyn Fn() -> Box<dyn Attack<f64>>>;
         let attacks: [(&str, Make); 4] = [
             (
