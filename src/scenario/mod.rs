@@ -164,6 +164,26 @@ pub struct Scenario {
     parts: Parts,
     allow_outside: bool,
     outside: Vec<String>,
+    /// γⁱ, computed at the first [`Scenario::gammas`] (every replicate asks for them).
+    gammas: Remembered<Vec<u64>>,
+}
+
+/// A value computed from a scenario's parts on first use and kept with it: a cache, so it is
+/// not part of the scenario's identity (two scenarios are equal whether or not either has
+/// computed it yet).
+#[derive(Clone, Default)]
+struct Remembered<T>(std::sync::OnceLock<T>);
+
+impl<T> PartialEq for Remembered<T> {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl<T> std::fmt::Debug for Remembered<T> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Remembered")
+    }
 }
 
 /// The parts of a scenario before validation (what the reader produces).
@@ -311,6 +331,7 @@ impl Scenario {
             parts: p,
             allow_outside,
             outside: c.outside,
+            gammas: Remembered::default(),
         })
     }
 
@@ -508,6 +529,11 @@ impl Scenario {
 
     /// γⁱ (eq:gamma-def, from [`Window`]); 1 when the attack has no (κ, ρ) with ρ ∈ (0, 1).
     pub fn gammas(&self) -> Vec<u64> {
+        self.gammas.0.get_or_init(|| self.compute_gammas()).clone()
+    }
+
+    /// [`Self::gammas`], computed.
+    fn compute_gammas(&self) -> Vec<u64> {
         // Computed once per recent distinct Δⁱ (exact rationals; 10⁶ agents share a few values).
         let mut known: Vec<(&BigRational, u64)> = Vec::new();
         self.parts
@@ -664,6 +690,36 @@ kind = "none"
 horizon = 1
 seed = 3
 "#;
+
+    /// γⁱ = min{k : kΔⁱ > κ/(1 − ρ)} (eq:gamma-def) by hand: κ/(1 − ρ) = 0.2/0.2 = 1 and
+    /// Δ = 1/1000 give k > 1000, so γ = 1001; κ = 0.1 gives k > 500, γ = 501. The remembered
+    /// values are the computed ones, a scenario rebuilt with another attack computes its own,
+    /// a clone keeps its original's, and the cache is not part of a scenario's identity.
+    #[test]
+    fn remembered_gammas_are_the_computed_ones() {
+        let s = Scenario::preset("paper-aware", false).unwrap();
+        let fresh = s.clone();
+        assert_eq!(s.gammas(), vec![1001; 6]);
+        assert_eq!(s.gammas(), s.compute_gammas());
+        assert_eq!(
+            s, fresh,
+            "a computed cache does not make two scenarios differ"
+        );
+        let bound = crate::params::DurationBound::new(
+            BigRational::new(1.into(), 10.into()),
+            BigRational::new(4.into(), 5.into()),
+        )
+        .unwrap();
+        let t = s
+            .with_attack(AttackSpec::Aware {
+                bound,
+                targets: None,
+            })
+            .unwrap();
+        assert_eq!(t.gammas(), vec![501; 6]);
+        assert_eq!(s.clone().gammas(), vec![1001; 6]);
+        assert_eq!(fresh.gammas(), vec![1001; 6]);
+    }
 
     #[test]
     fn reads_numbers_exactly() {
