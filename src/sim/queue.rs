@@ -5,7 +5,8 @@
 //! - at most 64 slots per part (such as the paper's 6 agents): two flat arrays scanned for their
 //!   minimum (attempts, rescheduled at every event, apart from the rest), which beats a heap at
 //!   that size;
-//! - beyond that, an indexed binary heap (O(log n) per operation);
+//! - beyond that, an indexed 4-ary heap (O(log n) per operation, with half the levels of a
+//!   binary heap);
 //! - from [`PREFETCH_FROM`] attempt slots, where the heap no longer fits a core's caches, the
 //!   attempts go to a calendar queue ([`Calendar`]: days of ≈ 1024 entries; the current day in
 //!   a small 4-ary heap without a position index, [`RootHeap`], the next days in unsorted
@@ -20,8 +21,9 @@ use crate::exact::Scalar;
 const NONE: u32 = u32::MAX;
 
 #[derive(Debug, Clone)]
-pub(crate) struct Heap<S> {
-    /// (time, slot), a binary min-heap; keys inline so that sifting touches contiguous memory.
+pub(crate) struct Heap<S, const ARITY: usize = 4> {
+    /// (time, slot), an ARITY-ary min-heap (4, or 2 for the cold part of [`Large`]); keys
+    /// inline so that sifting touches contiguous memory.
     heap: Vec<(S, u32)>,
     pos: Vec<u32>,
 }
@@ -43,7 +45,7 @@ fn less<S: Scalar>(a: &(S, u32), b: &(S, u32)) -> bool {
     a.0 < b.0 || (a.1 < b.1 && a.0 == b.0)
 }
 
-impl<S: Scalar> Heap<S> {
+impl<S: Scalar, const ARITY: usize> Heap<S, ARITY> {
     pub(crate) fn new(slots: usize) -> Self {
         Self {
             heap: Vec::with_capacity(slots),
@@ -53,7 +55,7 @@ impl<S: Scalar> Heap<S> {
 
     fn sift_up(&mut self, mut i: usize) {
         while i > 0 {
-            let parent = (i - 1) / 2;
+            let parent = (i - 1) / ARITY;
             if !less(&self.heap[i], &self.heap[parent]) {
                 break;
             }
@@ -67,16 +69,11 @@ impl<S: Scalar> Heap<S> {
     fn sift_down(&mut self, mut i: usize) {
         let len = self.heap.len();
         loop {
-            let l = 2 * i + 1;
-            if l >= len {
+            let first = ARITY * i + 1;
+            if first >= len {
                 break;
             }
-            let r = l + 1;
-            let c = if r < len && less(&self.heap[r], &self.heap[l]) {
-                r
-            } else {
-                l
-            };
+            let c = least_child::<S, ARITY>(&self.heap, first, len);
             if !less(&self.heap[c], &self.heap[i]) {
                 break;
             }
@@ -193,8 +190,36 @@ pub(crate) struct RootHeap<S> {
     present: Presence,
 }
 
-/// Children per node of [`RootHeap`].
+/// Children per node of [`RootHeap`] and of the mid-size [`Heap`]: half the levels of a binary
+/// heap, and four f64 children fill one 64-byte line, so a sift down touches about one line per
+/// level. (The cold part of [`Large`] stays binary: at 10⁶ agents its sifts are bound by the
+/// position index's cache misses, and four children per level measured no faster.)
 const ARITY: usize = 4;
+
+/// The least of the children `first..` of a node of an ARITY-ary heap (a full group of four: a
+/// tree of three selects, since which child is least is as random as the keys; the order is
+/// strict, so the shape of the comparisons does not matter).
+#[inline(always)]
+fn least_child<S: Scalar, const ARITY: usize>(
+    heap: &[(S, u32)],
+    first: usize,
+    len: usize,
+) -> usize {
+    if ARITY == 4 && first + 4 <= len {
+        let q = &heap[first..first + 4];
+        let lo = std::hint::select_unpredictable(less_hot(&q[1], &q[0]), 1, 0);
+        let hi = std::hint::select_unpredictable(less_hot(&q[3], &q[2]), 3, 2);
+        first + std::hint::select_unpredictable(less_hot(&q[hi], &q[lo]), hi, lo)
+    } else {
+        let mut c = first;
+        for k in first + 1..(first + ARITY).min(len) {
+            if less(&heap[k], &heap[c]) {
+                c = k;
+            }
+        }
+        c
+    }
+}
 
 /// Attempt slots from which the queue is [`Large`] (attempts in a [`Calendar`]) and the engine
 /// prefetches (2¹⁶ · 16 B = 1 MiB of keys: a heap of them no longer fits a core's caches).
@@ -227,33 +252,12 @@ impl<S: Scalar> RootHeap<S> {
             if first >= len {
                 break;
             }
-            let c = self.least_child(first, len);
+            let c = least_child::<S, ARITY>(&self.heap, first, len);
             if !less(&self.heap[c], &self.heap[i]) {
                 break;
             }
             self.heap.swap(i, c);
             i = c;
-        }
-    }
-
-    /// The least of the children `first..` (a full group of four: a tree of three selects,
-    /// since which child is least is as random as the keys; the order is strict, so the
-    /// shape of the comparisons does not matter).
-    #[inline(always)]
-    fn least_child(&self, first: usize, len: usize) -> usize {
-        if ARITY == 4 && first + 4 <= len {
-            let q = &self.heap[first..first + 4];
-            let lo = std::hint::select_unpredictable(less_hot(&q[1], &q[0]), 1, 0);
-            let hi = std::hint::select_unpredictable(less_hot(&q[3], &q[2]), 3, 2);
-            first + std::hint::select_unpredictable(less_hot(&q[hi], &q[lo]), hi, lo)
-        } else {
-            let mut c = first;
-            for k in first + 1..(first + ARITY).min(len) {
-                if less(&self.heap[k], &self.heap[c]) {
-                    c = k;
-                }
-            }
-            c
         }
     }
 
@@ -753,7 +757,7 @@ impl<S: Scalar> Calendar<S> {
 #[derive(Debug, Clone)]
 pub(crate) struct Large<S> {
     hot: Calendar<S>,
-    cold: Heap<S>,
+    cold: Heap<S, 2>,
     /// Bit `slot` set when a cold slot is queued: 1 bit against the heap's 4-byte position, so
     /// that the frequent "cancel if queued" and "when is it queued" of an absent slot (a hold
     /// expiry that was never scheduled) usually stay in cache at n = 10⁶.
@@ -979,7 +983,7 @@ mod tests {
     }
 
     /// The large queue (a [`Calendar`] for the hot slots, prefetching or not) against the
-    /// indexed binary heap alone, under random operations on every slot, ties included: the
+    /// indexed heap alone, under random operations on every slot, ties included: the
     /// same keys, heads and pops at every step.
     #[test]
     fn large_queue_agrees_with_the_indexed_heap() {
@@ -1079,6 +1083,96 @@ mod tests {
             assert_eq!(large.pop(), Some(p));
         }
         assert_eq!(large.pop(), None);
+    }
+
+    /// The queue's specification, independently: the least (time, slot) of an ordered set.
+    /// (Times here are ≥ 0, whose bit patterns order as the numbers do.)
+    struct Reference {
+        keys: Vec<Option<f64>>,
+        set: std::collections::BTreeSet<(u64, usize)>,
+    }
+
+    impl Reference {
+        fn new(slots: usize) -> Self {
+            Self {
+                keys: vec![None; slots],
+                set: Default::default(),
+            }
+        }
+        fn remove(&mut self, slot: usize) {
+            if let Some(t) = self.keys[slot].take() {
+                self.set.remove(&(t.to_bits(), slot));
+            }
+        }
+        fn set(&mut self, slot: usize, t: f64) {
+            assert!(t >= 0.0);
+            self.remove(slot);
+            self.keys[slot] = Some(t);
+            self.set.insert((t.to_bits(), slot));
+        }
+        fn peek(&self) -> Option<(f64, usize)> {
+            self.set.first().map(|&(b, s)| (f64::from_bits(b), s))
+        }
+        fn pop(&mut self) -> Option<(f64, usize)> {
+            let (t, s) = self.peek()?;
+            self.remove(s);
+            Some((t, s))
+        }
+    }
+
+    /// The indexed heap (4-ary, and binary) against the ordered set, under random operations on every slot
+    /// (ties, moves earlier and later, removals of absent and present slots, slots at every
+    /// depth) and at sizes that fill its last level partly and wholly: the same keys, heads
+    /// and pops at every step.
+    #[test]
+    fn indexed_heap_agrees_with_an_ordered_set() {
+        agrees_with_an_ordered_set::<4>();
+        agrees_with_an_ordered_set::<2>();
+    }
+
+    fn agrees_with_an_ordered_set<const ARITY: usize>() {
+        use rand::{Rng, SeedableRng};
+        for (slots, steps) in [
+            (1, 200),
+            (5, 2_000),
+            (21, 5_000),
+            (85, 20_000),
+            (1000, 50_000),
+        ] {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(slots as u64 + 1);
+            let mut heap = Heap::<f64, ARITY>::new(slots);
+            let mut reference = Reference::new(slots);
+            for step in 0..steps {
+                let s = rng.random_range(0..slots);
+                match rng.random_range(0..10) {
+                    0..=5 => {
+                        let t = rng.random_range(0..32) as f64 * 0.25;
+                        heap.set(s, t);
+                        reference.set(s, t);
+                    }
+                    6 | 7 => {
+                        heap.remove(s);
+                        reference.remove(s);
+                    }
+                    _ => assert_eq!(heap.pop(), reference.pop(), "step {step}"),
+                }
+                let probe = rng.random_range(0..slots);
+                assert_eq!(
+                    heap.key(probe).copied(),
+                    reference.keys[probe],
+                    "step {step}"
+                );
+                assert_eq!(
+                    heap.peek().map(|(t, s)| (*t, s)),
+                    reference.peek(),
+                    "step {step}"
+                );
+            }
+            while let Some(p) = reference.pop() {
+                assert_eq!(heap.pop(), Some(p));
+            }
+            assert_eq!(heap.pop(), None);
+        }
     }
 
     fn check(q: &mut EventQueue<f64>) {
