@@ -323,6 +323,9 @@ pub struct Optimal<S> {
     recording: bool,
     recorded: Vec<(S, S)>,
     mismatches: u64,
+    /// Take the cells of an idle window a slot at a time (`decide_until`); off only in the
+    /// tests that compare it with the cell-by-cell loop.
+    fast_forward: bool,
 }
 
 impl<S> fmt::Debug for Optimal<S> {
@@ -366,6 +369,7 @@ impl<S: Scalar> Optimal<S> {
             recording: false,
             recorded: Vec::new(),
             mismatches: 0,
+            fast_forward: true,
         }
     }
 
@@ -412,6 +416,31 @@ impl<S: Scalar> Optimal<S> {
         }
     }
 
+    /// How many of slot k's cells c, c + 1, …, cells − 1 start at or before `t` (strictly
+    /// before when `strict`), given that cell c does: the starts kΔ + c·h are nondecreasing in
+    /// c (a fixed kΔ plus a rounded c·h, and rounding is monotone), so those cells are a prefix.
+    fn idle_cells_by(&self, k: u64, c: u64, cells: u64, t: &S, strict: bool) -> u64 {
+        let starts_by = |j: u64| {
+            let start = self.cell_start(k, j);
+            !(start > *t || (strict && start == *t))
+        };
+        // Cells c..c + lo start by t; c + hi does not (or is past the slot).
+        let (mut lo, mut hi) = (1, cells - c);
+        if starts_by(c + hi - 1) {
+            return hi;
+        }
+        hi -= 1;
+        while hi - lo > 0 {
+            let mid = lo + (hi - lo) / 2;
+            if starts_by(c + mid) {
+                lo = mid + 1;
+            } else {
+                hi = mid;
+            }
+        }
+        lo
+    }
+
     /// Decide every cell that starts at or before `t` (strictly before when `strict`).
     fn decide_until(&mut self, t: &S, strict: bool) {
         let gamma = self.table.gamma();
@@ -434,6 +463,29 @@ impl<S: Scalar> Optimal<S> {
                 if self.attacking {
                     self.attacked.push(k / gamma);
                 }
+            }
+            if !self.attacking && !S::EXACT && self.fast_forward {
+                // An idle window: every cell is idle. Take the rest of this slot's cells that
+                // start by t at once (their starts kΔ + c·h grow with c, so those that do are
+                // a prefix, found by bisection): the first closes the open run, the level
+                // refills by R per cell, and the last one is the last decided cell.
+                let m = self.idle_cells_by(k, c, cells, t, strict);
+                self.close_run(start);
+                let refill = m.saturating_mul(self.table.shape().refill);
+                self.level = self.level.saturating_add(refill).min(self.table.capacity());
+                let last = c + m - 1;
+                self.last = Some(Cell {
+                    start: self.cell_start(k, last),
+                    jam: false,
+                });
+                if last + 1 == cells {
+                    self.slot += 1;
+                    self.in_window = if s + 1 == gamma { 0 } else { s + 1 };
+                    self.cell = 0;
+                } else {
+                    self.cell = last + 1;
+                }
+                continue;
             }
             let jam = self.attacking && {
                 let seen = matches!(&self.target_attempt, Some((ks, x)) if *ks == k && *x < start);
@@ -593,5 +645,113 @@ mod tests {
         assert_eq!(a.attacked_windows(), &[0, 2]);
         assert_eq!(a.level_mismatches(), 0);
         assert!(a.take_violations().is_empty());
+    }
+
+    /// The idle windows taken a slot at a time give what the cell-by-cell loop gives: random
+    /// admissible tables (jams only where the bucket pays, attacked or idle windows by the
+    /// level at their start), several agents' attempts at random times, on the cell grid and
+    /// between cells, budgets asked in between and a strict finish: every answer, budget,
+    /// interval, attacked window and violation is the same, f64 for f64.
+    #[test]
+    fn idle_windows_taken_at_once_decide_what_cells_one_by_one_do() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for case in 0..60 {
+            let cells = [1, 2, 5, 16, 64][case % 5];
+            let shape = TableShape {
+                gamma: rng.random_range(1..4),
+                cells,
+                capacity: rng.random_range(3..40),
+                refill: 1,
+                cost: rng.random_range(2..5),
+                unit: r(1, rng.random_range(50..400)),
+            };
+            let p = rng.random_range(0.2..0.9);
+            let bits: Vec<bool> = (0..4096).map(|_| rng.random_bool(p)).collect();
+            let (refill, cost) = (shape.refill, shape.cost);
+            let table = JamTable::from_fn(shape.clone(), (0, 1), |s, c, b, seen| {
+                b + refill >= cost
+                    && bits[((s * 64 + c) * 7 + b * 2 + u64::from(seen)) as usize % 4096]
+            })
+            .unwrap();
+            let table = Arc::new(table);
+            let delta = <f64 as crate::exact::Scalar>::from_ratio(&table.delta());
+            let mut fast = Optimal::<f64>::new(table.clone(), 0);
+            let mut slow = Optimal::<f64>::new(table, 0);
+            slow.fast_forward = false;
+            fast.record();
+            slow.record();
+            let (agents, slots) = (3usize, 300u64);
+            let mut t = 0.0f64;
+            for k in 0..slots {
+                let mut times: Vec<f64> = (0..agents)
+                    .map(|_| {
+                        let u = if rng.random_bool(0.2) {
+                            rng.random_range(0..cells) as f64 / cells as f64
+                        } else {
+                            rng.random::<f64>()
+                        };
+                        (k as f64 + u) * delta
+                    })
+                    .collect();
+                times.sort_by(f64::total_cmp);
+                for (j, &x) in times.iter().enumerate() {
+                    if x < t {
+                        continue;
+                    }
+                    t = x;
+                    let pending: Vec<Option<f64>> = times.iter().map(|&y| Some(y)).collect();
+                    let ctx = AttemptContext {
+                        agent: j,
+                        slot: k,
+                        pending: &pending,
+                    };
+                    assert_eq!(
+                        fast.jammed(&x, &ctx),
+                        slow.jammed(&x, &ctx),
+                        "case {case} t {x}"
+                    );
+                    // The same cells decided, to the last one.
+                    let state = |a: &Optimal<f64>| {
+                        let last = a.last.as_ref().map(|c| (c.start, c.jam));
+                        (a.slot, a.cell, a.level, a.attacking, last, a.run)
+                    };
+                    assert_eq!(state(&fast), state(&slow), "case {case} t {x}");
+                    if rng.random_bool(0.1) {
+                        assert_eq!(fast.budget(&x), slow.budget(&x), "case {case} t {x}");
+                    }
+                }
+            }
+            let end = slots as f64 * delta;
+            fast.finish(&end);
+            slow.finish(&end);
+            assert_eq!(
+                fast.intervals(&end, 1 << 20),
+                slow.intervals(&end, 1 << 20),
+                "case {case}"
+            );
+            assert_eq!(
+                fast.attacked_windows(),
+                slow.attacked_windows(),
+                "case {case}"
+            );
+            let (vf, vs) = (fast.take_violations(), slow.take_violations());
+            assert_eq!(
+                vf.iter()
+                    .map(|v| (v.time, v.budget, v.interval))
+                    .collect::<Vec<_>>(),
+                vs.iter()
+                    .map(|v| (v.time, v.budget, v.interval))
+                    .collect::<Vec<_>>()
+            );
+            assert_eq!(
+                (fast.slot, fast.cell, fast.level),
+                (slow.slot, slow.cell, slow.level)
+            );
+            assert!(
+                !slow.attacked_windows().is_empty(),
+                "case {case}: some window is attacked"
+            );
+        }
     }
 }
