@@ -13,11 +13,6 @@ use jamcheck::protocol::RandomizedAttempts;
 use jamcheck::sim::{simulate, RunOptions, System};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 
-/// Huge pages for the large arrays, as in the binary (`JAMCHECK_SMALL_PAGES=1` turns the advice
-/// off, for a side-by-side figure).
-#[global_allocator]
-static ALLOC: jamcheck::huge_pages::HugePages = jamcheck::huge_pages::HugePages;
-
 /// This thread's time on a CPU, in seconds (`/proc/thread-self/schedstat`, ns): on a machine
 /// shared with other jobs, less noisy than wall time.
 fn cpu_seconds() -> f64 {
@@ -68,9 +63,6 @@ fn time(sys: &System<f64>, repeats: usize) -> (f64, u64) {
 }
 
 fn main() {
-    if std::env::var_os("JAMCHECK_SMALL_PAGES").is_some_and(|v| v == "1") {
-        jamcheck::huge_pages::HugePages::set_enabled(false);
-    }
     let args: Vec<String> = std::env::args().skip(1).collect();
     let total: u64 = args.first().map_or(2_000_000, |a| a.parse().unwrap());
     let repeats: usize = args.get(1).map_or(3, |a| a.parse().unwrap());

@@ -18,7 +18,6 @@ pub(crate) mod prefetch;
 
 pub mod attack;
 pub mod graph;
-pub mod huge_pages;
 pub mod protocol;
 pub mod reproduce;
 pub mod rng;

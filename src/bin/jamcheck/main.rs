@@ -3,10 +3,6 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
-/// Huge pages for the large arrays of large runs (`jamcheck::huge_pages`; no effect on any value).
-#[global_allocator]
-static ALLOC: jamcheck::huge_pages::HugePages = jamcheck::huge_pages::HugePages;
-
 /// `println!` through [`out::print`], returning its error (declared before the subcommand
 /// modules so that they see it).
 macro_rules! outln {
