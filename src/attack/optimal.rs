@@ -430,7 +430,7 @@ impl<S: Scalar> Optimal<S> {
             return hi;
         }
         hi -= 1;
-        while hi - lo > 0 {
+        while lo < hi {
             let mid = lo + (hi - lo) / 2;
             if starts_by(c + mid) {
                 lo = mid + 1;
@@ -439,6 +439,51 @@ impl<S: Scalar> Optimal<S> {
             }
         }
         lo
+    }
+
+    /// In an attacked window: decide slot k's cells c, c + 1, … (slot `s` of the window) that
+    /// start at or before `t` (strictly before when `strict`), cell c (starting at `start`)
+    /// being due, one by one as [`Self::decide_until`] does, with the slot's state in locals:
+    /// the target's attempt of slot k, the level, the cell. Leaves the next cell to decide.
+    fn attacked_cells_by(&mut self, k: u64, c: u64, s: u64, start: S, t: &S, strict: bool) {
+        let cells = self.table.cells();
+        let attempt = match &self.target_attempt {
+            Some((ks, x)) if *ks == k => Some(x.clone()),
+            _ => None,
+        };
+        let (mut c, mut start, mut level) = (c, start, self.level);
+        loop {
+            let seen = matches!(&attempt, Some(x) if *x < start);
+            // s < γ, c < m and level ≤ K here: the table's range checks always pass.
+            let jam = self.table.jam(s, c, level, seen);
+            if jam {
+                if self.run.is_none() {
+                    let b_a = self.bucket.at(&start);
+                    self.run = Some((start.clone(), b_a));
+                }
+            } else {
+                self.close_run(start.clone());
+            }
+            level = self.table.next_bucket(level, jam);
+            c += 1;
+            let next = (c < cells).then(|| self.cell_start(k, c));
+            match next {
+                Some(next) if !(next > *t || (strict && next == *t)) => start = next,
+                _ => {
+                    self.level = level;
+                    self.last = Some(Cell { start, jam });
+                    if c == cells {
+                        self.slot += 1;
+                        let gamma = self.table.gamma();
+                        self.in_window = if s + 1 == gamma { 0 } else { s + 1 };
+                        self.cell = 0;
+                    } else {
+                        self.cell = c;
+                    }
+                    return;
+                }
+            }
+        }
     }
 
     /// Decide every cell that starts at or before `t` (strictly before when `strict`).
@@ -485,6 +530,10 @@ impl<S: Scalar> Optimal<S> {
                 } else {
                     self.cell = last + 1;
                 }
+                continue;
+            }
+            if self.attacking && !S::EXACT && self.fast_forward {
+                self.attacked_cells_by(k, c, s, start, t, strict);
                 continue;
             }
             let jam = self.attacking && {
@@ -650,7 +699,8 @@ mod tests {
     /// The idle windows taken a slot at a time give what the cell-by-cell loop gives: random
     /// admissible tables (jams only where the bucket pays, attacked or idle windows by the
     /// level at their start), several agents' attempts at random times, on the cell grid and
-    /// between cells, budgets asked in between and a strict finish: every answer, budget,
+    /// between cells, budgets asked in between and a strict finish (at a slot start or at a
+    /// cell start inside the next slot): every answer, budget,
     /// interval, attacked window and violation is the same, f64 for f64.
     #[test]
     fn idle_windows_taken_at_once_decide_what_cells_one_by_one_do() {
@@ -722,7 +772,19 @@ mod tests {
                     }
                 }
             }
-            let end = slots as f64 * delta;
+            // The run ends at a cell start inside the next slot (half the cases) or at its
+            // start: a strict finish leaves that cell undecided.
+            let h = <f64 as crate::exact::Scalar>::from_ratio(&fast.table.cell_width());
+            let j = if case % 2 == 0 {
+                rng.random_range(0..cells)
+            } else {
+                0
+            };
+            let end = if j == 0 {
+                slots as f64 * delta
+            } else {
+                slots as f64 * delta + j as f64 * h
+            };
             fast.finish(&end);
             slow.finish(&end);
             assert_eq!(
