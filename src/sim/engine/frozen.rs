@@ -735,6 +735,92 @@ mod tests {
         }
     }
 
+    /// A quiet run's attempts taken as a batch (`control::attempt_batch`: every uⁱ = 0 and
+    /// only attempts queued) give the plain loop's outcome and the same jammed times in the same
+    /// order: the communication-aware attack (answered in time order) at a common Δ, aimed at
+    /// all agents (quiet stretches before consensus and after it) and at one target (stuck out
+    /// of consensus: a quiet run to the horizon), stopping at settle or not, traced, with
+    /// windows; in exact rationals also on a grid where agents attempt at the same instants and
+    /// at slot starts. The batch must have been used.
+    #[test]
+    fn quiet_batches_equal_in_order() {
+        use super::super::control::QUIET_BATCHED;
+        let batched = || QUIET_BATCHED.with(|c| c.get());
+        let mut sys = system(30.0);
+        sys.deltas = vec![0.001; 6];
+        sys.holds = vec![0.001 / 1.01; 6];
+        // (a horizon inside a slot: the batch meets attempts past it)
+        let short = System {
+            horizon: 2.5005,
+            ..sys.clone()
+        };
+        let attacks: Vec<(&str, Box<MakeAttack>)> = vec![
+            ("aware", Box::new(|| Box::new(Aware::new(0.2, 0.8, 0.001)))),
+            (
+                "aware, ρ = 0.6",
+                Box::new(|| Box::new(Aware::new(0.2, 0.6, 0.001))),
+            ),
+            (
+                "aware at agent 1",
+                Box::new(|| Box::new(Aware::new(0.2, 0.6, 0.001).with_targets(vec![0]))),
+            ),
+            (
+                "aware at agents 2 and 5",
+                Box::new(|| Box::new(Aware::new(0.2, 0.7, 0.001).with_targets(vec![1, 4]))),
+            ),
+        ];
+        let traced = RunOptions {
+            trace: true,
+            ..RunOptions::default()
+        };
+        let options = [
+            ("stop at settle", RunOptions::default()),
+            ("trace", traced),
+            ("windows to the horizon", windows_to_horizon(false)),
+        ];
+        let before = batched();
+        for (name, make) in &attacks {
+            for (what, opts) in &options {
+                for (sys_name, sys) in [("", &sys), (", horizon 2.5005", &short)] {
+                    for seed in 1..=3 {
+                        let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+                        for record in [false, true] {
+                            let runs = both_with(sys, times.clone(), make.as_ref(), opts, record);
+                            assert_same(&format!("{name}, {what}{sys_name}, seed {seed}"), runs);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(batched() > before + 1_000_000, "the batch was used");
+        // Exactly, agents i and i + 3 attempting together, agents 1 and 4 at the slot starts.
+        let r = ratio;
+        let exact = exact_system(4, vec![r(1, 1000); 6], vec![r(1, 1010); 6]);
+        let grid = ExplicitAttempts::new(
+            (0..6)
+                .map(|i| (0..4000).map(|k| r(3 * k + i % 3, 3000)).collect())
+                .collect(),
+        );
+        let before = batched();
+        for targets in [None, Some(vec![0]), Some(vec![2, 5])] {
+            let make = move || -> Box<dyn Attack<BigRational>> {
+                let a = Aware::new(r(1, 5), r(3, 5), r(1, 1000));
+                Box::new(match &targets {
+                    Some(t) => a.with_targets(t.clone()),
+                    None => a,
+                })
+            };
+            for opts in [&RunOptions::default(), &windows_to_horizon(false)] {
+                let runs = both_with(&exact, grid.clone(), &make, opts, true);
+                assert_same("exact grid", runs);
+                let times = RandomizedAttempts::new(5, exact.deltas.clone());
+                let runs = both_with(&exact, times, &make, opts, true);
+                assert_same("exact randomized", runs);
+            }
+        }
+        assert!(batched() > before, "the batch was used exactly");
+    }
+
     /// The same in exact rationals, with every agent attempting on one grid (attempts of
     /// different agents at the same instant, on the attack's switching times, on hold expiries
     /// and on the settling instant).
