@@ -898,13 +898,6 @@ impl<S: Scalar> EventQueue<S> {
         }
     }
 
-    /// Whether every queued slot lies in the hot range (the attempts), as far as the small
-    /// layout tells at once; the other layouts answer false.
-    #[inline(always)]
-    pub(crate) fn only_hot(&self) -> bool {
-        matches!(self, Self::Split(q) if q.cold.present == 0)
-    }
-
     /// Whether the queue is large enough for the engine to prefetch (from [`PREFETCH_FROM`]
     /// hot slots; the smaller queues' data is in cache anyway).
     #[inline(always)]

@@ -25,11 +25,6 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     pub(super) fn attempt(&mut self, i: usize, t: &S) {
         let k = self.agents[i].slot;
         let phi = !self.jammed(i, k, t);
-        self.attempt_answered(i, t, k, phi);
-    }
-
-    /// [`Self::attempt`] once the attack has answered: φₖ = `phi` for agent i's attempt k at t.
-    fn attempt_answered(&mut self, i: usize, t: &S, k: u64, phi: bool) {
         if !self.frozen {
             let a = &mut self.agents[i];
             a.attempts += 1;
@@ -107,100 +102,6 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else if let Some(tn) = next {
             self.push(tn, EventKind::Attempt, i);
         }
-    }
-
-    /// Whether the run is *quiet*: every uⁱ is 0 and nothing but attempts is queued (no hold
-    /// expiry, end of gⁱ, crossing or window start), before settling. Then an attempt changes
-    /// nothing but agent i's counters, ûₖ = 0 and its draw of tₖ₊₁, unless it gets through
-    /// with |aveⁱ| ≥ ε: with uⁱ = 0 and no hold expiry queued, the previous ũ is 0 or its hold
-    /// has expired, so ũₖ = 0 gives ûₖ = 0 (eq:uhat-def).
-    #[inline(always)]
-    pub(super) fn quiet(&self) -> bool {
-        self.quiet_batch && self.moving == 0 && self.t_settle.is_none() && self.queue.only_hot()
-    }
-
-    /// In a quiet run (see [`Self::quiet`]), the queue's head attempt (agent i at t) and then
-    /// the other pending attempts in (time, agent) order, each as long as it is certainly the
-    /// queue's next event: no time drawn meanwhile comes before it (a common Δ puts the next
-    /// slot's times after this slot's, so a batch is usually the rest of a slot) and it is not
-    /// past the horizon. Each attempt makes the same calls as [`Self::attempt`] (the attack
-    /// asked in time order, the same draws, the queue updated), without the queue's search
-    /// for the head; the batch stops after an attempt that changes the state (a success with
-    /// |aveⁱ| ≥ ε, run in full), which the caller then ends as its own event. Returns the last
-    /// attempt's (time, agent); the caller has counted the first as an event.
-    pub(super) fn attempt_batch(&mut self, i: usize, t: S) -> (S, usize) {
-        let mut batch = std::mem::take(&mut self.batch);
-        batch.clear();
-        for (j, p) in self.pending.iter().enumerate() {
-            if let (Some(p), true) = (p, j != i) {
-                batch.push((p.clone(), j));
-            }
-        }
-        // (time, agent) is a strict order: insertion sort of at most 64.
-        for a in 1..batch.len() {
-            let mut b = a;
-            while b > 0 && earlier(&batch[b], &batch[b - 1]) {
-                batch.swap(b, b - 1);
-                b -= 1;
-            }
-        }
-        let (mut t, mut i) = (t, i);
-        let mut first_new: Option<(S, usize)> = None;
-        let mut next = 0;
-        loop {
-            if self.quiet_attempt(i, &t) {
-                break;
-            }
-            match &self.pending[i] {
-                Some(tn) => {
-                    if !matches!(&first_new, Some(f) if earlier(f, &(tn.clone(), i))) {
-                        first_new = Some((tn.clone(), i));
-                    }
-                }
-                None => self.cancel(EventKind::Attempt, i),
-            }
-            let Some(candidate) = batch.get(next) else {
-                break;
-            };
-            if candidate.0 > self.sys.horizon
-                || matches!(&first_new, Some(f) if !earlier(candidate, f))
-            {
-                break;
-            }
-            (t, i) = candidate.clone();
-            next += 1;
-            self.events += 1;
-            #[cfg(test)]
-            QUIET_BATCHED.with(|c| c.set(c.get() + 1));
-        }
-        self.batch = batch;
-        (t, i)
-    }
-
-    /// One attempt of a quiet run: [`Self::attempt`], with the quiet run's consequences taken
-    /// directly unless it changes the state (then in full; true).
-    #[inline]
-    fn quiet_attempt(&mut self, i: usize, t: &S) -> bool {
-        let k = self.agents[i].slot;
-        let phi = !self.jammed(i, k, t);
-        if phi && self.ave_at(i, t).abs() >= *self.eps() {
-            self.attempt_answered(i, t, k, phi);
-            return true;
-        }
-        let a = &mut self.agents[i];
-        a.attempts += 1;
-        a.successes += phi as u64;
-        self.window_bit(i, phi);
-        let next = self.times.attempt(i, k + 1);
-        self.pending[i] = next.clone();
-        let a = &mut self.agents[i];
-        a.slot = k + 1;
-        // ũₖ = ûₖ = 0; no hold expiry is queued to cancel.
-        a.prev = Some((t.clone(), 0));
-        if let Some(tn) = next {
-            self.push(tn, EventKind::Attempt, i);
-        }
-        false
     }
 
     /// Agent i's next attempts, as long as they are jammed, handled right away instead of
@@ -445,18 +346,6 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let next = window_time(self.sys, i, w + 1);
         self.push(next, EventKind::Window, i);
     }
-}
-
-/// (time, agent) before (time, agent): the queue's order of two attempt slots.
-#[inline(always)]
-fn earlier<S: Scalar>(a: &(S, usize), b: &(S, usize)) -> bool {
-    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
-}
-
-#[cfg(test)]
-thread_local! {
-    /// Attempts run by [`Engine::attempt_batch`] after the head (tests: the batch is used).
-    pub(crate) static QUIET_BATCHED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
 /// φₖ of agent i (γⁱ = `gamma`) into φ̂ of its current Δ̂ⁱ-window (eq:phi_hat_def).

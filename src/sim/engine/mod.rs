@@ -224,10 +224,6 @@ struct Engine<'a, S: Scalar, A> {
     skipped_len: Vec<u8>,
     /// A lazily generated attack's intervals, answered by the engine (with `skip_jammed`).
     live: Option<live::LiveSteps<S>>,
-    /// May a quiet slot's attempts run as one batch (`control::attempt_batch`)?
-    quiet_batch: bool,
-    /// The batch's pending attempts, (time, agent), sorted.
-    batch: Vec<(S, usize)>,
 }
 
 /// The most jammed attempts one agent takes ahead of the queue at once.
@@ -285,16 +281,6 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         )
         && (!opts.record_windows || opts.continue_after_settle);
     let blocked_ahead = skip_jammed && attack.wants_blocked();
-    // A quiet slot's attempts may run as one batch when the attack is asked in time order
-    // anyway (jammed attempts are not taken ahead), the times come without the outcome, every
-    // agent has the same Δ (so a slot's attempts come before the next slot's) and the queue is
-    // the small one.
-    let quiet_batch = fast
-        && !skip_jammed
-        && !times.uses_outcome()
-        && !times.holds_until_next_attempt()
-        && sys.deltas.windows(2).all(|w| w[0] == w[1])
-        && n <= 64;
     let live = match attack.frozen_answers() {
         FrozenAnswers::Steps(src) if skip_jammed => {
             Some(live::LiveSteps::new(src.bucket().clone()))
@@ -348,8 +334,6 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         },
         skipped_len: vec![0; if skip_jammed { n } else { 0 }],
         live,
-        quiet_batch,
-        batch: Vec::with_capacity(if quiet_batch { n } else { 0 }),
     };
     e.init();
     e.run();
@@ -442,7 +426,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         // (end_of_instant does not touch the queue).
         let prefetching = self.queue.prefetches();
         let mut head = self.queue.peek();
-        while let Some((mut t, slot)) = head {
+        while let Some((t, slot)) = head {
             if t > self.sys.horizon {
                 break;
             }
@@ -451,7 +435,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             }
             // An attempt reschedules its own slot (tₖ₊₁ replaces tₖ at the top of the queue,
             // one sift instead of a pop and a push); every other event is popped.
-            let (kind, mut i) = if slot >= attempts.start && slot < attempts.end {
+            let (kind, i) = if slot >= attempts.start && slot < attempts.end {
                 (EventKind::Attempt, slot - attempts.start)
             } else {
                 self.queue.pop();
@@ -476,7 +460,6 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 self.events += 1;
                 if !self.frozen {
                     match kind {
-                        EventKind::Attempt if self.quiet() => (t, i) = self.attempt_batch(i, t),
                         EventKind::Attempt => self.attempt(i, &t),
                         EventKind::Expiry => self.expiry(i, &t),
                         EventKind::GEnd => self.g_end(i, &t),
