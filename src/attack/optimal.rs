@@ -456,14 +456,7 @@ impl<S: Scalar> Optimal<S> {
             let seen = matches!(&attempt, Some(x) if *x < start);
             // s < γ, c < m and level ≤ K here: the table's range checks always pass.
             let jam = self.table.jam(s, c, level, seen);
-            if jam {
-                if self.run.is_none() {
-                    let b_a = self.bucket.at(&start);
-                    self.run = Some((start.clone(), b_a));
-                }
-            } else {
-                self.close_run(start.clone());
-            }
+            self.cell_decided(&start, jam);
             level = self.table.next_bucket(level, jam);
             c += 1;
             let next = (c < cells).then(|| self.cell_start(k, c));
@@ -472,14 +465,7 @@ impl<S: Scalar> Optimal<S> {
                 _ => {
                     self.level = level;
                     self.last = Some(Cell { start, jam });
-                    if c == cells {
-                        self.slot += 1;
-                        let gamma = self.table.gamma();
-                        self.in_window = if s + 1 == gamma { 0 } else { s + 1 };
-                        self.cell = 0;
-                    } else {
-                        self.cell = c;
-                    }
+                    self.move_to_cell(s, c);
                     return;
                 }
             }
@@ -523,13 +509,7 @@ impl<S: Scalar> Optimal<S> {
                     start: self.cell_start(k, last),
                     jam: false,
                 });
-                if last + 1 == cells {
-                    self.slot += 1;
-                    self.in_window = if s + 1 == gamma { 0 } else { s + 1 };
-                    self.cell = 0;
-                } else {
-                    self.cell = last + 1;
-                }
+                self.move_to_cell(s, last + 1);
                 continue;
             }
             if self.attacking && !S::EXACT && self.fast_forward {
@@ -540,23 +520,41 @@ impl<S: Scalar> Optimal<S> {
                 let seen = matches!(&self.target_attempt, Some((ks, x)) if *ks == k && *x < start);
                 self.table.jam(s, c, self.level, seen)
             };
-            if jam {
-                if self.run.is_none() {
-                    let b_a = self.bucket.at(&start);
-                    self.run = Some((start.clone(), b_a));
-                }
-            } else {
-                self.close_run(start.clone());
-            }
+            self.cell_decided(&start, jam);
             self.level = self.table.next_bucket(self.level, jam);
             self.last = Some(Cell { start, jam });
-            if c + 1 == cells {
-                self.slot += 1;
-                self.in_window = if s + 1 == gamma { 0 } else { s + 1 };
-                self.cell = 0;
-            } else {
-                self.cell += 1;
+            self.move_to_cell(s, c + 1);
+        }
+    }
+
+    /// A cell starting at `start` is decided: a jammed one opens a run (if none is open), an
+    /// idle one closes the open run.
+    #[inline]
+    fn cell_decided(&mut self, start: &S, jam: bool) {
+        if jam {
+            if self.run.is_none() {
+                let b_a = self.bucket.at(start);
+                self.run = Some((start.clone(), b_a));
             }
+        } else {
+            self.close_run(start.clone());
+        }
+    }
+
+    /// The next cell to decide is cell c of the current slot (place `s` in its window), or,
+    /// when c is past the slot's last cell, the first cell of the next slot.
+    #[inline]
+    fn move_to_cell(&mut self, s: u64, c: u64) {
+        if c == self.table.cells() {
+            self.slot += 1;
+            self.in_window = if s + 1 == self.table.gamma() {
+                0
+            } else {
+                s + 1
+            };
+            self.cell = 0;
+        } else {
+            self.cell = c;
         }
     }
 }
