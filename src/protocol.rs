@@ -73,6 +73,15 @@ pub trait AttemptTimes<S> {
     fn prefetch(&self, agent: usize) {
         let _ = agent;
     }
+    /// A time no later than agent i's slot-k attempt, should it make one, computed without
+    /// drawing it (`None`: no bound known). The engine's slot-by-slot frozen phase plays a slot
+    /// only once it knows that no attempt of the next slot comes before this slot's last.
+    /// Default: `None`.
+    #[inline]
+    fn earliest_attempt(&self, agent: usize, slot: u64) -> Option<S> {
+        let _ = (agent, slot);
+        None
+    }
 }
 
 /// Def:Communication with slot lengths Δⁱ, one independent stream per agent.
@@ -112,6 +121,13 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
             crate::prefetch::prefetch(rng);
             crate::prefetch::prefetch(delta);
         }
+    }
+    /// kΔⁱ as [`slot_time`] computes it with u = 0: every draw gives k + u/2⁵³ ≥ k, and both
+    /// the sum and the product by Δⁱ > 0 round monotonically (exactly, in rationals), so
+    /// [`slot_time`]`(k, u, Δⁱ) ≥ slot_time(k, 0, Δⁱ)`.
+    #[inline]
+    fn earliest_attempt(&self, agent: usize, slot: u64) -> Option<S> {
+        self.deltas.get(agent).map(|d| slot_time(slot, 0, d))
     }
 }
 
@@ -212,6 +228,10 @@ impl<S: Clone> AttemptTimes<S> for ExplicitAttempts<S> {
     }
     fn streams_per_agent(&self) -> bool {
         true
+    }
+    /// The time itself (known in advance); `None` once the list has ended.
+    fn earliest_attempt(&self, agent: usize, slot: u64) -> Option<S> {
+        self.times.get(agent)?.get(slot as usize).cloned()
     }
 }
 

@@ -13,6 +13,7 @@
 //! draws tₖ₊₁ at tₖ), so the engine hands them over as the pending attempts.
 use super::{
     recorded_until, recorded_until_owned, Attack, AttemptContext, Bucket, BudgetViolation,
+    FrozenAnswers, SlotAnswers,
 };
 use crate::exact::{tolerance, Scalar};
 
@@ -69,6 +70,15 @@ impl<S: Scalar> Aware<S> {
                 }
                 self.current = None;
             }
+        }
+    }
+
+    /// Enter slot ctx.slot if no attempt of it (or of a later slot) has asked yet: the only
+    /// place where [`Attack::jammed`] changes the attacker.
+    #[inline(always)]
+    fn enter_if_new(&mut self, t: &S, ctx: &AttemptContext<'_, S>) {
+        if !matches!(self.slot, Some(s) if ctx.slot <= s) {
+            self.enter_slot(t, ctx);
         }
     }
 
@@ -142,9 +152,7 @@ impl<S: Scalar> Attack<S> for Aware<S> {
         "aware"
     }
     fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
-        if !matches!(self.slot, Some(s) if ctx.slot <= s) {
-            self.enter_slot(t, ctx);
-        }
+        self.enter_if_new(t, ctx);
         matches!(&self.current, Some((a, e, _)) if a <= t && t <= e)
     }
     fn budget(&mut self, t: &S) -> S {
@@ -174,5 +182,19 @@ impl<S: Scalar> Attack<S> for Aware<S> {
     fn take_intervals(&mut self, until: &S, cap: usize) -> Vec<(S, S)> {
         self.recording = false;
         recorded_until_owned(std::mem::take(&mut self.recorded), until, cap)
+    }
+    fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
+        FrozenAnswers::Slots(self)
+    }
+}
+
+impl<S: Scalar> SlotAnswers<S> for Aware<S> {
+    /// [`Attack::jammed`]'s slot entry; the slot's interval is [kΔ, kΔ + s̲ₖ], and `jammed`
+    /// answers a ≤ t ≤ e from it until the next slot (or until `budget` finishes it past e).
+    fn jammed_interval(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> Option<(S, S)> {
+        self.enter_if_new(t, ctx);
+        self.current
+            .as_ref()
+            .map(|(a, e, _)| (a.clone(), e.clone()))
     }
 }

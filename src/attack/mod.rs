@@ -116,6 +116,28 @@ pub enum FrozenAnswers<'a, S> {
     Pure(&'a dyn PureAnswers<S>),
     /// Lazily generated intervals, handed over in chunks of [`Step`]s.
     Steps(&'a mut dyn StepSource<S>),
+    /// A slot's answers are fixed by its first attempt, which sees every agent's attempt of the
+    /// slot (the communication-aware attack of eq:wiser-h-tau-1): the engine then visits the
+    /// remaining attempts slot by slot, asking once per slot ([`SlotAnswers`]).
+    Slots(&'a mut dyn SlotAnswers<S>),
+}
+
+/// An attacker whose state changes only at the first attempt of each slot
+/// ([`FrozenAnswers::Slots`]). For time-ordered queries:
+///
+/// ```text
+/// jammed(t, ctx) with ctx.slot above every slot asked so far:  enter slot k = ctx.slot
+///                                                               (the attacker's state changes)
+/// jammed(t', ctx') later in the same slot (ctx'.slot = k):      a ≤ t' ≤ e, no state change
+/// ```
+/// where [a, e] is the interval [`SlotAnswers::jammed_interval`] returns on entering (none: no
+/// attempt of the slot is jammed). [`Attack::budget`] calls between them may finish the
+/// interval, but only at a time past e, so the later answers are the same.
+pub trait SlotAnswers<S> {
+    /// Do what [`Attack::jammed`]`(t, ctx)` does to the attacker (enter slot `ctx.slot` when it
+    /// is new) and return the slot's jammed interval [a, e]: the attempt at t, and every later
+    /// attempt t' of the slot, is jammed iff a ≤ t' ≤ e.
+    fn jammed_interval(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> Option<(S, S)>;
 }
 
 /// An attacker whose answers are closed-form functions of the query time

@@ -142,23 +142,27 @@ fn merge_runs<S: PartialOrd + Clone>(
 }
 
 impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
-    /// The events after settling: agent by agent when the attack and the attempt times allow
-    /// it, otherwise in time order ([`Self::run_frozen_in_order`]).
+    /// The events after settling: agent by agent when the attack's answers are functions of
+    /// the time and the attempt times allow it, slot by slot for an attack that decides at
+    /// each slot's first attempt (`slots`), otherwise in time order
+    /// ([`Self::run_frozen_in_order`]).
     pub(super) fn run_frozen(&mut self) {
-        let by_agent = self.frozen_by_agent
-            && self.times.streams_per_agent()
-            && !matches!(self.attack.frozen_answers(), FrozenAnswers::InOrder);
-        if by_agent {
-            self.run_frozen_by_agent();
-        } else {
-            self.run_frozen_in_order();
+        let fast = self.frozen_by_agent && self.times.streams_per_agent();
+        match self.attack.frozen_answers() {
+            FrozenAnswers::Pure(_) | FrozenAnswers::Steps(_) if fast => self.run_frozen_by_agent(),
+            FrozenAnswers::Slots(_) if fast && !self.times.uses_outcome() => {
+                self.run_frozen_by_slot()
+            }
+            _ => {
+                self.run_frozen_in_order(None);
+            }
         }
     }
 
     /// The events other than attempts and window starts still queued, counted as the in-order
     /// loop counts them: a hold expiry or an end of gⁱ at t ≤ horizon once; a crossing whose
     /// agent has none pending not at all; a stale one (moved later, to c) once if c ≤ horizon.
-    fn count_queued_frozen_events(&mut self) {
+    pub(super) fn count_queued_frozen_events(&mut self) {
         let n = self.agents.len();
         let horizon = &self.sys.horizon;
         for i in 0..n {
@@ -228,7 +232,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                         src.next_steps(&horizon, max_steps, &mut steps)
                     }
                     FrozenAnswers::Pure(_) => true,
-                    FrozenAnswers::InOrder => unreachable!("checked by run_frozen"),
+                    FrozenAnswers::InOrder | FrozenAnswers::Slots(_) => {
+                        unreachable!("checked by run_frozen")
+                    }
                 },
             };
             let cover = match (done, steps.last()) {
@@ -386,7 +392,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::merge_runs;
     use crate::attack::{
         Attack, AttemptContext, Aware, BudgetViolation, FrozenAnswers, NoAttack, Periodic,
@@ -398,7 +404,7 @@ mod tests {
     use num_rational::BigRational;
 
     /// A fresh attacker for each run.
-    type MakeAttack = dyn Fn() -> Box<dyn Attack<f64>>;
+    pub(in crate::sim::engine) type MakeAttack = dyn Fn() -> Box<dyn Attack<f64>>;
 
     /// Forwards everything to `inner` and keeps the jammed times it sees, in either phase (the
     /// frozen phase's by [`Attack::frozen_blocked`]).
@@ -461,7 +467,7 @@ mod tests {
 
     /// The paper's six-agent example graph (fig. of the numerical section), with Δⁱ spread so
     /// that the agents' windows differ.
-    fn system(horizon: f64) -> System<f64> {
+    pub(in crate::sim::engine) fn system(horizon: f64) -> System<f64> {
         let graph =
             Graph::from_edges(&[(1, 2), (2, 3), (3, 4), (4, 5), (5, 6), (6, 1), (1, 4)]).unwrap();
         let deltas: Vec<f64> = (1..=6).map(|i| 0.001 + 0.0001 * (i + 1) as f64).collect();
@@ -477,7 +483,7 @@ mod tests {
     }
 
     /// Everything a run reports, and the jammed times the attack saw: by agent and in order.
-    fn both<S: crate::exact::Scalar, A: AttemptTimes<S> + Clone>(
+    pub(in crate::sim::engine) fn both<S: crate::exact::Scalar, A: AttemptTimes<S> + Clone>(
         sys: &System<S>,
         times: A,
         make: &dyn Fn() -> Box<dyn Attack<S>>,
@@ -487,7 +493,7 @@ mod tests {
     }
 
     /// [`both`], the jammed times recorded or not (`record`).
-    fn both_with<S: crate::exact::Scalar, A: AttemptTimes<S> + Clone>(
+    pub(in crate::sim::engine) fn both_with<S: crate::exact::Scalar, A: AttemptTimes<S> + Clone>(
         sys: &System<S>,
         times: A,
         make: &dyn Fn() -> Box<dyn Attack<S>>,
@@ -507,7 +513,10 @@ mod tests {
         })
     }
 
-    fn assert_same<S: crate::exact::Scalar>(what: &str, runs: [(String, Vec<S>); 2]) {
+    pub(in crate::sim::engine) fn assert_same<S: crate::exact::Scalar>(
+        what: &str,
+        runs: [(String, Vec<S>); 2],
+    ) {
         let [(by_agent, blocked_a), (in_order, blocked_o)] = runs;
         assert!(by_agent == in_order, "{what}: outcomes differ");
         assert!(blocked_a == blocked_o, "{what}: blocked times differ");
@@ -566,12 +575,12 @@ mod tests {
         )
     }
 
-    fn ratio(p: i64, q: i64) -> BigRational {
+    pub(in crate::sim::engine) fn ratio(p: i64, q: i64) -> BigRational {
         BigRational::new(p.into(), q.into())
     }
 
     /// [`system`] in exact rationals, with the given Δⁱ and Tⁱ.
-    fn exact_system(
+    pub(in crate::sim::engine) fn exact_system(
         horizon: i64,
         deltas: Vec<BigRational>,
         holds: Vec<BigRational>,
@@ -588,7 +597,7 @@ mod tests {
         }
     }
 
-    fn windows_to_horizon(trace: bool) -> RunOptions {
+    pub(in crate::sim::engine) fn windows_to_horizon(trace: bool) -> RunOptions {
         RunOptions {
             record_windows: true,
             continue_after_settle: true,
@@ -789,7 +798,7 @@ mod tests {
 
     /// Both loops with a recording that takes the jammed times as sorted runs (`check`'s):
     /// the outcomes, the jammed times sorted, and whether the fast one's came out of order.
-    fn both_with_runs<A: AttemptTimes<f64> + Clone>(
+    pub(in crate::sim::engine) fn both_with_runs<A: AttemptTimes<f64> + Clone>(
         sys: &System<f64>,
         times: A,
         make: &MakeAttack,

@@ -29,6 +29,7 @@ mod control;
 mod dynamics;
 mod frozen;
 mod live;
+mod slots;
 
 use super::monitor::{Monitors, Record};
 use super::queue::EventQueue;
@@ -224,6 +225,12 @@ struct Engine<'a, S: Scalar, A> {
     skipped_len: Vec<u8>,
     /// A lazily generated attack's intervals, answered by the engine (with `skip_jammed`).
     live: Option<live::LiveSteps<S>>,
+    /// May quiet slots be played slot by slot before settling (`slots`)?
+    quiet_slots: bool,
+    /// The first slot `slots::play_quiet_slots` may try next.
+    quiet_from: u64,
+    /// The slot-by-slot phases' buffer of jammed times.
+    slot_blocked: slots::Blocked<S>,
 }
 
 /// The most jammed attempts one agent takes ahead of the queue at once.
@@ -281,6 +288,13 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         )
         && (!opts.record_windows || opts.continue_after_settle);
     let blocked_ahead = skip_jammed && attack.wants_blocked();
+    // Quiet slots (every uⁱ = 0) of an attack that decides at each slot's first attempt may be
+    // played slot by slot, when the times come from per-agent streams that ignore the outcome.
+    let quiet_slots = fast
+        && times.streams_per_agent()
+        && !times.uses_outcome()
+        && !times.holds_until_next_attempt()
+        && matches!(attack.frozen_answers(), FrozenAnswers::Slots(_));
     let live = match attack.frozen_answers() {
         FrozenAnswers::Steps(src) if skip_jammed => {
             Some(live::LiveSteps::new(src.bucket().clone()))
@@ -334,6 +348,9 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         },
         skipped_len: vec![0; if skip_jammed { n } else { 0 }],
         live,
+        quiet_slots,
+        quiet_from: 0,
+        slot_blocked: slots::Blocked::default(),
     };
     e.init();
     e.run();
@@ -433,6 +450,14 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             if prefetching {
                 self.prefetch_next(&attempts);
             }
+            if self.quiet_slots && self.moving == 0 && slot >= attempts.start && slot < attempts.end
+            {
+                let k = self.agents[slot - attempts.start].slot;
+                if k >= self.quiet_from && self.play_quiet_slots(k) {
+                    head = self.queue.peek();
+                    continue;
+                }
+            }
             // An attempt reschedules its own slot (tₖ₊₁ replaces tₖ at the top of the queue,
             // one sift instead of a pop and a push); every other event is popped.
             let (kind, i) = if slot >= attempts.start && slot < attempts.end {
@@ -502,7 +527,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// as [`Self::run`] counts them; hold expiries, ends of gⁱ and crossings still queued are
     /// popped and counted (a stale crossing is re-queued or dropped, as in `run`) but change
     /// nothing. (`frozen::run_frozen` takes the agent-by-agent path when it may.)
-    fn run_frozen_in_order(&mut self) {
+    ///
+    /// With `until_slot = Some(k)`, stop before the first attempt of an agent's slot k or later
+    /// and return true (`slots`: the phase then goes on slot by slot); false at the end.
+    fn run_frozen_in_order(&mut self, until_slot: Option<u64>) -> bool {
         let n = self.agents.len();
         let attempts = EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n);
         let prefetching = self.queue.prefetches();
@@ -514,8 +542,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 self.prefetch_next(&attempts);
             }
             if slot >= attempts.start && slot < attempts.end {
+                let i = slot - attempts.start;
+                if until_slot.is_some_and(|k| self.agents[i].slot >= k) {
+                    return true;
+                }
                 self.events += 1;
-                self.frozen_attempt(slot - attempts.start, &t);
+                self.frozen_attempt(i, &t);
                 continue;
             }
             self.queue.pop();
@@ -536,6 +568,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 _ => self.events += 1,
             }
         }
+        false
     }
 
     fn lemma1_check(&mut self, i: usize, new_u: i8, t: &S, cause: &str) {

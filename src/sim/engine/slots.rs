@@ -1,0 +1,611 @@
+//! Slot by slot, for an attack that decides each slot at its first attempt
+//! ([`FrozenAnswers::Slots`]: the communication-aware attack of eq:wiser-h-tau-1, which jams
+//! [kΔ, kΔ + s̲ₖ] with s̲ₖ = min(t̄ₖ − kΔ, sₖ) and t̄ₖ the slot's last attempt): the frozen
+//! phase after settling, and before it the *quiet* slots, in which every uⁱ = 0 and no attempt
+//! changes an input.
+//!
+//! ```text
+//! in time order (the queue) until every pending attempt is of one slot K; then for k = K, K+1, …:
+//!   f = minᵢ tₖⁱ (lowest i on a tie),  m = maxᵢ tₖⁱ
+//!   window starts W ≤ min(f, horizon), every agent's (a window start comes first at a tie)
+//!   stop if f > horizon (quiet: if m > horizon, back to the queue)
+//!   back to the queue unless m < earliest(j, k + 1) for every agent j that draws
+//!   [a, e] = jammed_interval(f, slot k, pending)         the one call that changes the attacker
+//!   quiet: back to the queue if an attempt gets through with |aveⁱ(tₖⁱ)| ≥ ε (ũₖ ≠ 0)
+//!   each agent with tₖⁱ ≤ horizon, in index order:
+//!     φ = ¬(a ≤ tₖⁱ ≤ e) into φ̂ⁱ,  tₖ₊₁ⁱ drawn from agent i's stream
+//!     quiet: the attempt and success counts, and (tₖ, ũₖ = 0) for eq:uhat-def
+//! ```
+//! Why this is the in-order loop ([`Engine::run_frozen_in_order`], `Engine::run`): with every
+//! attempt of slot k before every attempt of slot k + 1 (`earliest` is
+//! [`AttemptTimes::earliest_attempt`], a bound computed without drawing), the queue asks the
+//! attack at f first, which enters slot k, and then the slot's other attempts, which change
+//! nothing and are answered a ≤ t ≤ e ([`SlotAnswers`]). Window starts ask b(W) in time order,
+//! and only their place among the slot entries matters: W ≤ f before slot k's entry, W > f
+//! after it. The draws come from per-agent streams that do not read the outcome, so index order
+//! draws what time order draws. In a quiet slot an attempt changes nothing else: ũₖ = 0, and
+//! ûₖ = 0 since ũₖ₋₁ = 0 (eq:uhat-def), so no input, piece, hold or check changes, and no
+//! crossing is due with every aveⁱ constant. A slot left to the queue after its entry is played
+//! there as it would have been: the attack has entered it at f, as the queue's first attempt
+//! would have, and the later ones do not enter it again. The jammed times go to the attack in
+//! time order (each slot's sorted by a comparator network). Before the frozen phase, the
+//! queue's stale hold expiries, ends of gⁱ and crossings are counted as the in-order loop
+//! counts them and dropped; before quiet slots, its stale crossings (which it drops uncounted).
+//!
+//! It applies when every pending attempt is of one slot and, with windows recorded, every agent
+//! has the same Δ and γ and its next window start at the same time (one sequence of window
+//! starts; the aware attack needs a common Δ anyway); quiet slots also need every uⁱ = 0 with
+//! ũₖ₋₁ = 0, no hold expiry or end of gⁱ queued and no check pending. Otherwise, and from the
+//! first slot that cannot be played, the queue takes over (quiet slots are tried again at a
+//! later slot).
+use super::control::push_window_bit;
+use super::{Engine, EventKind};
+use crate::attack::{AttemptContext, FrozenAnswers};
+use crate::exact::Scalar;
+use crate::protocol::AttemptTimes;
+
+/// The jammed times are handed to the attack once this many are kept.
+const SPAN_ATTEMPTS: usize = 1 << 14;
+
+#[cfg(test)]
+thread_local! {
+    /// Slots played slot by slot on this thread (the tests check that the path is taken).
+    pub(super) static SLOTS_PLAYED: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// The jammed times of the slots played since the last hand-over to the attack: in time
+/// order, each slot's sorted as it is played (every time of a slot is before every time of the
+/// next).
+#[derive(Debug)]
+pub(super) struct Blocked<S> {
+    /// `times[..used]` are kept; the rest is room for one more slot.
+    times: Vec<S>,
+    used: usize,
+}
+
+impl<S> Default for Blocked<S> {
+    fn default() -> Self {
+        Self {
+            times: Vec::new(),
+            used: 0,
+        }
+    }
+}
+
+/// Comparator networks that sort 2 to 8 elements (Knuth, TAOCP 5.3.4: the fewest
+/// comparators known; `sorting_networks_sort` checks each on every 0–1 input, which by the 0–1
+/// principle shows it sorts every input).
+#[rustfmt::skip]
+const NETWORKS: [&[(usize, usize)]; 9] = [
+    &[],
+    &[],
+    &[(0, 1)],
+    &[(0, 2), (0, 1), (1, 2)],
+    &[(0, 2), (1, 3), (0, 1), (2, 3), (1, 2)],
+    &[(0, 3), (1, 4), (0, 2), (1, 3), (0, 1), (2, 4), (1, 2), (3, 4), (2, 3)],
+    &[
+        (0, 5), (1, 3), (2, 4), (1, 2), (3, 4), (0, 3), (2, 5), (0, 1), (2, 3), (4, 5), (1, 2),
+        (3, 4),
+    ],
+    &[
+        (0, 6), (2, 3), (4, 5), (0, 2), (1, 4), (3, 6), (0, 1), (2, 5), (3, 4), (1, 2), (4, 6),
+        (2, 3), (4, 5), (1, 2), (3, 4), (5, 6),
+    ],
+    &[
+        (0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7), (0, 1), (2, 3), (4, 5),
+        (6, 7), (2, 4), (3, 5), (1, 4), (3, 6), (1, 2), (3, 4), (5, 6),
+    ],
+];
+
+/// Sort a slot's few times without a branch on their order (which is as random as the attempt
+/// times): up to 8 by a comparator network whose exchanges are selected, more by
+/// `sort_unstable_by`.
+fn sort_slot<S: PartialOrd + Clone>(v: &mut [S]) {
+    let Some(network) = NETWORKS.get(v.len()) else {
+        v.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+        return;
+    };
+    for &(i, j) in network.iter() {
+        let swap = v[j] < v[i];
+        let lo = std::hint::select_unpredictable(swap, &v[j], &v[i]).clone();
+        let hi = std::hint::select_unpredictable(swap, &v[i], &v[j]).clone();
+        v[i] = lo;
+        v[j] = hi;
+    }
+}
+
+impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+    /// The frozen phase of an attack with [`FrozenAnswers::Slots`] (see the module docs).
+    pub(super) fn run_frozen_by_slot(&mut self) {
+        let n = self.agents.len();
+        let k0 = (0..n)
+            .filter(|&i| self.pending[i].is_some())
+            .map(|i| self.agents[i].slot)
+            .max();
+        let Some(k0) = k0 else {
+            self.run_frozen_in_order(None);
+            return;
+        };
+        if !self.run_frozen_in_order(Some(k0)) {
+            return;
+        }
+        if !self.slots_apply(k0) {
+            self.run_frozen_in_order(None);
+            return;
+        }
+        self.count_queued_frozen_events();
+        for i in 0..n {
+            for kind in [EventKind::Expiry, EventKind::GEnd, EventKind::Cross] {
+                self.cancel(kind, i);
+            }
+        }
+        if !self.play_slots(k0, false).1 {
+            self.requeue_attempts();
+            self.run_frozen_in_order(None);
+        }
+    }
+
+    /// Back to the queue: every agent's attempt as it is now.
+    fn requeue_attempts(&mut self) {
+        for i in 0..self.agents.len() {
+            match self.pending[i].clone() {
+                Some(t) => self.push(t, EventKind::Attempt, i),
+                None => self.cancel(EventKind::Attempt, i),
+            }
+        }
+    }
+
+    /// Before settling, at the first attempt of slot k with every uⁱ = 0 (`Engine::run`): play
+    /// the quiet slots from k on (see the module docs) when they apply, and say whether the
+    /// queue was touched. Slot k is not tried again.
+    pub(super) fn play_quiet_slots(&mut self, k: u64) -> bool {
+        self.quiet_from = k + 1;
+        if !self.quiet_applies(k) {
+            return false;
+        }
+        let n = self.agents.len();
+        // With every uⁱ = 0 no crossing is due; a queued one is stale, and the queue would drop
+        // it uncounted.
+        for i in 0..n {
+            self.cancel(EventKind::Cross, i);
+        }
+        let (reached, _) = self.play_slots(k, true);
+        self.quiet_from = reached + 1;
+        self.requeue_attempts();
+        true
+    }
+
+    /// [`Self::slots_apply`], and nothing but attempts and window starts can happen: every
+    /// uⁱ = 0 with ũₖ₋₁ = 0 (so a jammed attempt keeps ûₖ = 0, eq:uhat-def), no hold expiry or
+    /// end of gⁱ queued, no crossing due, no check pending.
+    fn quiet_applies(&self, k: u64) -> bool {
+        let n = self.agents.len();
+        self.moving == 0
+            && !self.dirty
+            && !self.frozen
+            && self.t_settle.is_none()
+            && self.agents.iter().all(|a| {
+                a.u == 0 && a.cross.is_none() && a.prev.as_ref().is_none_or(|(_, u)| *u == 0)
+            })
+            && (0..n).all(|i| {
+                self.queue.key(EventKind::Expiry.slot(n, i)).is_none()
+                    && self.queue.key(EventKind::GEnd.slot(n, i)).is_none()
+            })
+            && self.slots_apply(k)
+    }
+
+    /// Every pending attempt is of slot k, and the window starts are one sequence.
+    fn slots_apply(&self, k: u64) -> bool {
+        let n = self.agents.len();
+        let one_slot = (0..n).all(|i| self.pending[i].is_none() || self.agents[i].slot == k);
+        let one_sequence = self.windows.is_none() || {
+            let same = |v: &[S]| v.windows(2).all(|w| w[0] == w[1]);
+            let first = self.queue.key(EventKind::Window.slot(n, 0));
+            same(&self.sys.deltas)
+                && self.sys.gammas.windows(2).all(|w| w[0] == w[1])
+                && (1..n).all(|i| self.queue.key(EventKind::Window.slot(n, i)) == first)
+        };
+        one_slot && one_sequence
+    }
+
+    /// Slots k, k + 1, … until the horizon (true), or until a slot cannot be played (false):
+    /// its order cannot be shown, or, in a `quiet` run before settling, it ends past the
+    /// horizon or an attempt of it gets through with |aveⁱ| ≥ ε. Nothing of that slot but its
+    /// window starts (and, for the last reason, its entry into the attack) has been played.
+    /// Also returns that slot.
+    fn play_slots(&mut self, mut k: u64, quiet: bool) -> (u64, bool) {
+        let n = self.agents.len();
+        let horizon = self.sys.horizon.clone();
+        let want_blocked = self.attack.wants_blocked();
+        // The buffer is the engine's (quiet stretches can be short).
+        let mut blocked = std::mem::take(&mut self.slot_blocked);
+        let window_slot = EventKind::Window.slot(n, 0);
+        let finished = loop {
+            // The slot's first attempt (lowest agent on a tie) and its last.
+            // (Which attempt is first or last is as random as the times: selected, not branched
+            // on.)
+            let mut first: Option<(&S, usize)> = None;
+            let mut last: Option<&S> = None;
+            for (i, p) in self.pending.iter().enumerate() {
+                let Some(t) = p else { continue };
+                match (first, last) {
+                    (Some((f, fi)), Some(m)) => {
+                        let earlier = t < f;
+                        first = Some((
+                            std::hint::select_unpredictable(earlier, t, f),
+                            std::hint::select_unpredictable(earlier, i, fi),
+                        ));
+                        last = Some(std::hint::select_unpredictable(t > m, t, m));
+                    }
+                    _ => {
+                        first = Some((t, i));
+                        last = Some(t);
+                    }
+                }
+            }
+            let first = first.map(|(f, i)| (f.clone(), i));
+            let last = last.cloned();
+            let limit = match &first {
+                Some((f, _)) if *f <= horizon => f.clone(),
+                _ => horizon.clone(),
+            };
+            if self.windows.is_some() {
+                while let Some(w) = self.queue.key(window_slot).filter(|w| **w <= limit) {
+                    let w = w.clone();
+                    for i in 0..n {
+                        self.events += 1;
+                        self.window_start(i, &w);
+                    }
+                }
+            }
+            let (Some((f, i0)), Some(m)) = (first, last) else {
+                break true;
+            };
+            if f > horizon {
+                break true;
+            }
+            if quiet && m > horizon {
+                break false;
+            }
+            // Every attempt of slot k + 1 comes after this slot's last.
+            let ordered = self.pending.iter().enumerate().all(|(j, p)| match p {
+                Some(t) if *t <= horizon => {
+                    self.times.earliest_attempt(j, k + 1).is_some_and(|e| m < e)
+                }
+                _ => true,
+            });
+            if !ordered {
+                break false;
+            }
+            let ctx = AttemptContext {
+                agent: i0,
+                slot: k,
+                pending: &self.pending,
+            };
+            let interval = match self.attack.frozen_answers() {
+                FrozenAnswers::Slots(s) => s.jammed_interval(&f, &ctx),
+                _ => unreachable!("checked by run_frozen"),
+            };
+            let jammed_at = |t: &S| matches!(&interval, Some((a, e)) if a <= t && t <= e);
+            // Before settling, a slot is played only if no attempt of it changes an input: a
+            // success with |aveⁱ| ≥ ε would (ũ ≠ 0, eq:utilde-def); the queue then plays it.
+            if quiet {
+                let mut moves = false;
+                for (i, p) in self.pending.iter().enumerate() {
+                    if let Some(t) = p {
+                        moves |= !jammed_at(t) & (self.ave_at(i, t).abs() >= self.sys.epsilon);
+                    }
+                }
+                if moves {
+                    break false;
+                }
+            }
+            #[cfg(test)]
+            SLOTS_PLAYED.with(|c| c.set(c.get() + 1));
+            let slot_start = blocked.used;
+            for i in 0..n {
+                let Some(t) = self.pending[i].clone() else {
+                    continue;
+                };
+                if t > horizon {
+                    continue;
+                }
+                self.events += 1;
+                let jammed = jammed_at(&t);
+                if quiet {
+                    // `attempt` with ũₖ = ûₖ = 0 and uⁱ = 0 kept: the counters and tₖ, ũₖ.
+                    let a = &mut self.agents[i];
+                    a.attempts += 1;
+                    a.successes += u64::from(!jammed);
+                    a.prev = Some((t.clone(), 0));
+                }
+                if let Some(w) = &mut self.windows {
+                    push_window_bit(&mut self.agents[i], w, self.sys.gammas[i], i, !jammed);
+                }
+                if want_blocked {
+                    // Written always, kept when jammed (as random as the attempt times).
+                    if blocked.used == blocked.times.len() {
+                        blocked.times.resize(blocked.used + n.max(64), t.clone());
+                    }
+                    blocked.times[blocked.used] = t;
+                    blocked.used += usize::from(jammed);
+                }
+                self.pending[i] = self.times.attempt(i, k + 1);
+                self.agents[i].slot = k + 1;
+            }
+            if want_blocked {
+                sort_slot(&mut blocked.times[slot_start..blocked.used]);
+                if blocked.used >= SPAN_ATTEMPTS {
+                    self.hand_over(&mut blocked);
+                }
+            }
+            k += 1;
+        };
+        if want_blocked {
+            self.hand_over(&mut blocked);
+        }
+        self.slot_blocked = blocked;
+        (k, finished)
+    }
+
+    /// The jammed times kept so far to the attack (one sorted run), and the buffer emptied.
+    fn hand_over(&mut self, blocked: &mut Blocked<S>) {
+        let times = &blocked.times[..blocked.used];
+        if !times.is_empty() {
+            if self.attack.takes_blocked_runs() {
+                self.attack.frozen_blocked_runs(times, &[0, times.len()]);
+            } else {
+                self.attack.frozen_blocked(times);
+            }
+        }
+        blocked.used = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{sort_slot, NETWORKS, SLOTS_PLAYED};
+    use crate::attack::{Attack, Aware};
+    use crate::protocol::{ExplicitAttempts, RandomizedAttempts};
+    use crate::sim::engine::frozen::tests::{
+        assert_same, both, both_with, both_with_runs, exact_system, ratio, system,
+        windows_to_horizon, MakeAttack,
+    };
+    use crate::sim::engine::{RunOptions, System};
+    use num_rational::BigRational;
+
+    /// The paper's six agents with the aware attack's common Δ = 1 ms, Tⁱ = Δ/1.01 and every
+    /// γⁱ = `gamma` (1: a window per slot, starting at the slot's start).
+    fn common_delta(horizon: f64, gamma: u64) -> System<f64> {
+        let mut sys = system(horizon);
+        sys.deltas = vec![0.001; 6];
+        sys.holds = vec![0.001 / 1.01; 6];
+        sys.gammas = vec![gamma; 6];
+        sys
+    }
+
+    /// The aware attack (κ = 0.2) at ρ = 0.8 and 0.5, and aimed at agents 1 and 4.
+    fn aware_attacks() -> Vec<(&'static str, Box<MakeAttack>)> {
+        vec![
+            ("aware", Box::new(|| Box::new(Aware::new(0.2, 0.8, 0.001)))),
+            (
+                "aware, ρ = 0.5",
+                Box::new(|| Box::new(Aware::new(0.2, 0.5, 0.001))),
+            ),
+            (
+                "aware at agents 1 and 4",
+                Box::new(|| Box::new(Aware::new(0.2, 0.8, 0.001).with_targets(vec![0, 3]))),
+            ),
+        ]
+    }
+
+    /// Each network sorts every 0–1 input of its size (so, by the 0–1 principle, every input),
+    /// and `sort_slot` sorts random slices of every length to 20 as `sort` does.
+    #[test]
+    fn sorting_networks_sort() {
+        for (n, network) in NETWORKS.iter().enumerate() {
+            for bits in 0u32..1 << n {
+                let mut v: Vec<u8> = (0..n).map(|k| (bits >> k & 1) as u8).collect();
+                for &(i, j) in network.iter() {
+                    if v[j] < v[i] {
+                        v.swap(i, j);
+                    }
+                }
+                assert!(
+                    v.windows(2).all(|w| w[0] <= w[1]),
+                    "network {n} on {bits:b}"
+                );
+            }
+        }
+        let mut state = 7u64;
+        for len in 0..=20 {
+            for _ in 0..50 {
+                let mut v: Vec<f64> = (0..len)
+                    .map(|_| {
+                        state = state
+                            .wrapping_mul(6_364_136_223_846_793_005)
+                            .wrapping_add(1);
+                        // Few distinct values, so that ties come up.
+                        ((state >> 60) as f64) * 0.25
+                    })
+                    .collect();
+                let mut want = v.clone();
+                want.sort_by(f64::total_cmp);
+                sort_slot(&mut v);
+                assert_eq!(v, want, "length {len}");
+            }
+        }
+    }
+
+    fn played() -> u64 {
+        SLOTS_PLAYED.with(|c| c.get())
+    }
+
+    /// The slot-by-slot frozen phase gives the in-order loop's outcome (windows, budgets, counts,
+    /// events, violations, traces) and the jammed times the attack saw: merged in time order,
+    /// as sorted runs, or not recorded; windows per slot, every 3 slots and every 1001.
+    #[test]
+    fn frozen_slot_by_slot_equals_in_order() {
+        let before = played();
+        let mut settled = 0;
+        for (name, make) in aware_attacks() {
+            for gamma in [1, 3, 1001] {
+                let sys = common_delta(30.0, gamma);
+                for seed in 1..=3 {
+                    let times = || RandomizedAttempts::new(seed, sys.deltas.clone());
+                    for trace in [false, true] {
+                        let runs = both(&sys, times(), make.as_ref(), &windows_to_horizon(trace));
+                        settled += usize::from(runs[0].0.contains("t_settle: Some"));
+                        let what = format!("{name}, γ = {gamma}, seed {seed}, trace {trace}");
+                        assert_same(&what, runs);
+                    }
+                    let opts = windows_to_horizon(false);
+                    let ([fast, plain], [a, b], _) =
+                        both_with_runs(&sys, times(), make.as_ref(), &opts);
+                    assert!(
+                        fast == plain,
+                        "{name}, γ = {gamma}, seed {seed}, runs: outcomes"
+                    );
+                    assert!(
+                        a == b,
+                        "{name}, γ = {gamma}, seed {seed}, runs: jammed times"
+                    );
+                    let runs = both_with(&sys, times(), make.as_ref(), &opts, false);
+                    assert_same(
+                        &format!("{name}, γ = {gamma}, seed {seed}, unrecorded"),
+                        runs,
+                    );
+                }
+            }
+        }
+        assert!(settled >= 30, "most runs settle ({settled})");
+        let played = played() - before;
+        assert!(played > 500_000, "the slot path was taken ({played} slots)");
+    }
+
+    /// Agent i's slot-k time (k + uᵢₖ) Δ with uᵢₖ ∈ (0.01, 0.99) from a fixed sequence, and
+    /// what the slot path must notice, planted while every attempt is jammed (t < 3) and after
+    /// the runs settle (t ≈ 14): a tie for a slot's first attempt (slots 1500, 18000); a tie
+    /// for the first attempt at a window start wγΔ (γ = 3: slots 1503, 19500); an attempt at
+    /// the horizon; an attempt of slot 1001 before the last of slot 1000 (back to the queue,
+    /// then quiet slots again); and, when `disorder`, the same at slots 21000 and 21001, after
+    /// which the frozen phase must stay with the queue. With `ends_at`, agent 2's list ends.
+    fn planted(disorder: bool, ends_at: Option<usize>) -> ExplicitAttempts<f64> {
+        let delta = 0.001;
+        let slots = 30_001;
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut times: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(slots)).collect();
+        for k in 0..slots {
+            for agent_times in times.iter_mut() {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                let u = 0.01 + 0.98 * ((state >> 11) as f64 / (1u64 << 53) as f64);
+                agent_times.push((k as f64 + u) * delta);
+            }
+        }
+        let mut tie = |k: usize, u: f64| {
+            times[0][k] = (k as f64 + u) * delta;
+            times[3][k] = (k as f64 + u) * delta;
+            times[5][k] = times[5][k].max(times[0][k]);
+        };
+        tie(1500, 0.2);
+        tie(1503, 0.0);
+        tie(18_000, 0.2);
+        tie(19_500, 0.0);
+        times[4][29_999] = 30.0;
+        let mut disorder_at = |k: usize| {
+            times[2][k] = (k as f64 + 1.5) * delta;
+            times[2][k + 1] = (k as f64 + 1.7) * delta;
+            times[4][k + 1] = (k as f64 + 1.2) * delta;
+        };
+        disorder_at(1000);
+        if disorder {
+            disorder_at(21_000);
+        }
+        if let Some(end) = ends_at {
+            times[2].truncate(end);
+        }
+        ExplicitAttempts::new(times)
+    }
+
+    /// With explicit attempt times carrying the planted cases of [`planted`], the slot path
+    /// gives the in-order loop's outcome and jammed times. It is taken, and left where it must
+    /// be: with the disorder, before slot 21000 (9000 slots fewer than without, to the last
+    /// slot 29999 before the horizon); where agent 2's list ends after slot 24999, before that
+    /// slot (5001 fewer). The runs before settling are the same in the three cases.
+    #[test]
+    fn planted_ties_windows_and_disorder_keep_the_in_order_outcome() {
+        let sys = common_delta(30.0, 3);
+        let make: Box<MakeAttack> = Box::new(|| Box::new(Aware::new(0.2, 0.8, 0.001)));
+        let mut slots = Vec::new();
+        for (what, disorder, ends_at) in [
+            ("ties and windows", false, None),
+            ("disorder", true, None),
+            ("a list that ends", false, Some(25_000)),
+        ] {
+            let before = played();
+            let opts = windows_to_horizon(false);
+            let runs = both(&sys, planted(disorder, ends_at), make.as_ref(), &opts);
+            assert!(
+                runs[0].0.contains("t_settle: Some(1"),
+                "{what}: settles after 10"
+            );
+            assert_same(what, runs);
+            let ([fast, plain], [a, b], _) =
+                both_with_runs(&sys, planted(disorder, ends_at), make.as_ref(), &opts);
+            assert!(fast == plain && a == b, "{what}, runs");
+            // Two fast runs.
+            slots.push((played() - before) / 2);
+        }
+        assert!(
+            slots[0] > 16_000,
+            "the slots after settling at least ({slots:?})"
+        );
+        // To t = 2.9, while the attack jams every slot: quiet slots 0 to 2899 but 1000 to 1002.
+        // The queue plays the disorder: agent 4's attempt of slot 1001 enters that slot before
+        // agent 2's late attempt of slot 1000, which is then answered by slot 1001's interval
+        // and gets through (the one success); slot 1001 is not aligned at its first attempt,
+        // and in slot 1002 agent 2's input is on.
+        let early = common_delta(2.9, 3);
+        for opts in [RunOptions::default(), windows_to_horizon(false)] {
+            let before = played();
+            let runs = both(&early, planted(false, None), make.as_ref(), &opts);
+            assert!(runs[0].0.contains("t_settle: None"), "no settling by 2.9");
+            assert!(
+                runs[0].0.contains("successes: [0, 0, 1, 0, 0, 0]"),
+                "one success"
+            );
+            assert_same("to 2.9", runs);
+            assert_eq!(
+                played() - before,
+                2897,
+                "quiet slots again after the disorder"
+            );
+        }
+        assert_eq!(slots[1], slots[0] - 9000, "left at the disorder");
+        assert_eq!(slots[2], slots[0] - 5001, "left where a list ends");
+    }
+
+    /// The same in exact rationals: Δ = 1/1000 (so slot times and window starts are exact),
+    /// ρ = 3/10, states that start near consensus (a short run), to the horizon 1.
+    #[test]
+    fn frozen_slot_by_slot_equals_in_order_exactly() {
+        let r = ratio;
+        let mut sys = exact_system(1, vec![r(1, 1000); 6], vec![r(100, 101_000); 6]);
+        sys.gammas = vec![3; 6];
+        sys.x0 = [6, -4, 2, 0, 4, -2].map(|p| r(p, 100)).to_vec();
+        let make = || -> Box<dyn Attack<BigRational>> {
+            Box::new(Aware::new(r(1, 5), r(3, 10), r(1, 1000)))
+        };
+        let before = played();
+        let times = RandomizedAttempts::new(5, sys.deltas.clone());
+        let runs = both(&sys, times, &make, &windows_to_horizon(false));
+        assert!(
+            runs[0].0.contains("t_settle: Some"),
+            "the exact run settles"
+        );
+        assert_same("exact aware", runs);
+        assert!(played() - before > 100, "the slot path was taken");
+    }
+}
