@@ -365,13 +365,15 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 #[cfg(test)]
 mod tests {
     use super::{sort_slot, NETWORKS, SLOTS_PLAYED};
-    use crate::attack::{Attack, Aware};
+    use crate::attack::{
+        Attack, AttemptContext, Aware, BudgetViolation, FrozenAnswers, SlotAnswers,
+    };
     use crate::protocol::{ExplicitAttempts, RandomizedAttempts};
     use crate::sim::engine::frozen::tests::{
         assert_same, both, both_with, both_with_runs, exact_system, ratio, system,
         windows_to_horizon, MakeAttack,
     };
-    use crate::sim::engine::{RunOptions, System};
+    use crate::sim::engine::{simulate_with, RunOptions, System};
     use num_rational::BigRational;
 
     /// The paper's six agents with the aware attack's common Δ = 1 ms, Tⁱ = Δ/1.01 and every
@@ -486,13 +488,16 @@ mod tests {
     /// Agent i's slot-k time (k + uᵢₖ) Δ with uᵢₖ ∈ (0.01, 0.99) from a fixed sequence, and
     /// what the slot path must notice, planted while every attempt is jammed (t < 3) and after
     /// the runs settle (t ≈ 14): a tie for a slot's first attempt (slots 1500, 18000); a tie
-    /// for the first attempt at a window start wγΔ (γ = 3: slots 1503, 19500); an attempt at
-    /// the horizon; an attempt of slot 1001 before the last of slot 1000 (back to the queue,
-    /// then quiet slots again); and, when `disorder`, the same at slots 21000 and 21001, after
-    /// which the frozen phase must stay with the queue. With `ends_at`, agent 2's list ends.
+    /// for the first attempt at a window start wγΔ (γ = 3: slots 1503, 19500; the budget
+    /// there reads the same before and after the slot's entry, since a = wγΔ); a slot's last
+    /// attempt after the slot's end but before the next slot (17002); attempts at the horizon
+    /// 30 and at 29.9995 with a later one in the same slot; an attempt of slot 1001 before the
+    /// last of slot 1000 (back to the queue, then quiet slots again); and, when `disorder`, the
+    /// same at slots 21000 and 21001, after which the frozen phase must stay with the queue.
+    /// With `ends_at`, agent 2's list ends.
     fn planted(disorder: bool, ends_at: Option<usize>) -> ExplicitAttempts<f64> {
         let delta = 0.001;
-        let slots = 30_001;
+        let slots = 30_002;
         let mut state = 0x9e37_79b9_7f4a_7c15_u64;
         let mut times: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(slots)).collect();
         for k in 0..slots {
@@ -514,6 +519,14 @@ mod tests {
         tie(18_000, 0.2);
         tie(19_500, 0.0);
         times[4][29_999] = 30.0;
+        // At the other horizon (29.9995, inside slot 29999), and a later attempt of the slot.
+        times[1][29_999] = 29.9995;
+        times[0][29_999] = 29.9998;
+        // Slot 17002's last attempt after the slot's end, before every attempt of slot 17003.
+        for agent_times in times.iter_mut() {
+            agent_times[17_003] = agent_times[17_003].max(17_003.1 * delta);
+        }
+        times[2][17_002] = 17_003.05 * delta;
         let mut disorder_at = |k: usize| {
             times[2][k] = (k as f64 + 1.5) * delta;
             times[2][k + 1] = (k as f64 + 1.7) * delta;
@@ -536,14 +549,15 @@ mod tests {
     /// slot (5001 fewer). The runs before settling are the same in the three cases.
     #[test]
     fn planted_ties_windows_and_disorder_keep_the_in_order_outcome() {
-        let sys = common_delta(30.0, 3);
         let make: Box<MakeAttack> = Box::new(|| Box::new(Aware::new(0.2, 0.8, 0.001)));
         let mut slots = Vec::new();
-        for (what, disorder, ends_at) in [
-            ("ties and windows", false, None),
-            ("disorder", true, None),
-            ("a list that ends", false, Some(25_000)),
+        for (what, disorder, ends_at, horizon) in [
+            ("ties and windows", false, None, 30.0),
+            ("disorder", true, None, 30.0),
+            ("a list that ends", false, Some(25_000), 30.0),
+            ("the horizon inside a slot", false, None, 29.9995),
         ] {
+            let sys = common_delta(horizon, 3);
             let before = played();
             let opts = windows_to_horizon(false);
             let runs = both(&sys, planted(disorder, ends_at), make.as_ref(), &opts);
@@ -607,5 +621,125 @@ mod tests {
         );
         assert_same("exact aware", runs);
         assert!(played() - before > 100, "the slot path was taken");
+    }
+
+    /// Tⁱ = 3Δ and 10Δ: hold expiries and ends of gⁱ are still queued at the switch; they are
+    /// counted once and dropped, also when the phase goes back to time order (disorder).
+    #[test]
+    fn long_holds_keep_the_in_order_outcome() {
+        let make: Box<MakeAttack> = Box::new(|| Box::new(Aware::new(0.2, 0.8, 0.001)));
+        for holds in [0.003, 0.01] {
+            let mut sys = common_delta(30.0, 3);
+            sys.holds = vec![holds; 6];
+            let before = played();
+            for disorder in [false, true] {
+                let opts = windows_to_horizon(false);
+                let runs = both(&sys, planted(disorder, None), make.as_ref(), &opts);
+                assert_same(&format!("Tⁱ = {holds}, disorder {disorder}"), runs);
+            }
+            for seed in 1..=3 {
+                let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+                let runs = both(&sys, times, make.as_ref(), &windows_to_horizon(false));
+                assert_same(&format!("Tⁱ = {holds}, seed {seed}"), runs);
+            }
+            assert!(
+                played() - before > 50_000,
+                "Tⁱ = {holds}: the slot path was taken"
+            );
+        }
+    }
+
+    /// [`RandomizedAttempts`]' `earliest_attempt` is no later than the draw it bounds, for
+    /// several Δⁱ.
+    #[test]
+    fn earliest_attempt_bounds_the_draws() {
+        use crate::protocol::AttemptTimes;
+        let deltas = vec![0.001, 0.0013, 0.0017];
+        let mut times = RandomizedAttempts::new(7, deltas.clone());
+        for k in 0..10_000u64 {
+            for i in 0..deltas.len() {
+                let e = times.earliest_attempt(i, k).expect("a bound");
+                let t = times.attempt(i, k).expect("an attempt");
+                assert!(
+                    e <= t,
+                    "agent {i}, slot {k}: earliest {e} after the attempt {t}"
+                );
+            }
+        }
+    }
+
+    /// The aware attack, logging each slot entry's (slot, agent): an attack may read ctx.agent.
+    struct Entrants {
+        inner: Aware<f64>,
+        log: Vec<(u64, usize)>,
+    }
+
+    impl Entrants {
+        fn note(&mut self, ctx: &AttemptContext<'_, f64>) {
+            if self.log.last().is_none_or(|&(k, _)| ctx.slot > k) {
+                self.log.push((ctx.slot, ctx.agent));
+            }
+        }
+    }
+
+    impl Attack<f64> for Entrants {
+        fn kind(&self) -> &'static str {
+            "aware, entries logged"
+        }
+        fn jammed(&mut self, t: &f64, ctx: &AttemptContext<'_, f64>) -> bool {
+            self.note(ctx);
+            self.inner.jammed(t, ctx)
+        }
+        fn budget(&mut self, t: &f64) -> f64 {
+            self.inner.budget(t)
+        }
+        fn take_violations(&mut self) -> Vec<BudgetViolation<f64>> {
+            self.inner.take_violations()
+        }
+        fn finish(&mut self, until: &f64) {
+            self.inner.finish(until)
+        }
+        fn record(&mut self) {
+            self.inner.record()
+        }
+        fn intervals(&mut self, until: &f64, cap: usize) -> Vec<(f64, f64)> {
+            self.inner.intervals(until, cap)
+        }
+        fn frozen_answers(&mut self) -> FrozenAnswers<'_, f64> {
+            FrozenAnswers::Slots(self)
+        }
+    }
+
+    impl SlotAnswers<f64> for Entrants {
+        fn jammed_interval(
+            &mut self,
+            t: &f64,
+            ctx: &AttemptContext<'_, f64>,
+        ) -> Option<(f64, f64)> {
+            self.note(ctx);
+            self.inner.jammed_interval(t, ctx)
+        }
+    }
+
+    /// Each slot is entered by the agent the queue would ask first: the first attempt, the
+    /// lowest agent on a tie (agents 1 and 4 at slots 1500 and 18000 of [`planted`]).
+    #[test]
+    fn slots_are_entered_as_in_order() {
+        let sys = common_delta(30.0, 3);
+        let logs = [true, false].map(|fast| {
+            let mut attack = Entrants {
+                inner: Aware::new(0.2, 0.8, 0.001),
+                log: Vec::new(),
+            };
+            let before = played();
+            let opts = windows_to_horizon(false);
+            simulate_with(&sys, planted(false, None), &mut attack, &opts, fast);
+            assert!(
+                !fast || played() - before > 10_000,
+                "the slot path was taken"
+            );
+            attack.log
+        });
+        assert!(logs[0] == logs[1], "the slot entries differ");
     }
 }
