@@ -221,30 +221,44 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let mut blocked = std::mem::take(&mut self.slot_blocked);
         let window_slot = EventKind::Window.slot(n, 0);
         let finished = loop {
-            // The slot's first attempt (lowest agent on a tie) and its last.
-            // (Which attempt is first or last is as random as the times: selected, not branched
-            // on.)
-            let mut first: Option<(&S, usize)> = None;
-            let mut last: Option<&S> = None;
+            // The slot's first attempt (lowest agent on a tie), its last, and the earliest an
+            // attempt of slot k + 1 can come (of the agents that draw), in one pass. Which
+            // attempt is first or last is as random as the times: selected on the values, not
+            // branched on.
+            let mut first: Option<(S, usize)> = None;
+            let mut last = S::zero();
+            let mut next_bound: Option<S> = None;
+            let mut bound_known = true;
             for (i, p) in self.pending.iter().enumerate() {
                 let Some(t) = p else { continue };
-                match (first, last) {
-                    (Some((f, fi)), Some(m)) => {
-                        let earlier = t < f;
-                        first = Some((
-                            std::hint::select_unpredictable(earlier, t, f),
-                            std::hint::select_unpredictable(earlier, i, fi),
-                        ));
-                        last = Some(std::hint::select_unpredictable(t > m, t, m));
-                    }
-                    _ => {
-                        first = Some((t, i));
-                        last = Some(t);
+                if *t <= horizon {
+                    match (self.times.earliest_attempt(i, k + 1), next_bound.take()) {
+                        (Some(e), Some(b)) => {
+                            next_bound = Some(std::hint::select_unpredictable(e < b, e, b));
+                        }
+                        (Some(e), None) => next_bound = Some(e),
+                        (None, b) => {
+                            next_bound = b;
+                            bound_known = false;
+                        }
                     }
                 }
+                first = Some(match first.take() {
+                    Some((f, fi)) => {
+                        let earlier = *t < f;
+                        last = std::hint::select_unpredictable(*t > last, t.clone(), last);
+                        (
+                            std::hint::select_unpredictable(earlier, t.clone(), f),
+                            std::hint::select_unpredictable(earlier, i, fi),
+                        )
+                    }
+                    None => {
+                        last = t.clone();
+                        (t.clone(), i)
+                    }
+                });
             }
-            let first = first.map(|(f, i)| (f.clone(), i));
-            let last = last.cloned();
+            let last = first.as_ref().map(|_| last);
             let limit = match &first {
                 Some((f, _)) if *f <= horizon => f.clone(),
                 _ => horizon.clone(),
@@ -268,12 +282,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 break false;
             }
             // Every attempt of slot k + 1 comes after this slot's last.
-            let ordered = self.pending.iter().enumerate().all(|(j, p)| match p {
-                Some(t) if *t <= horizon => {
-                    self.times.earliest_attempt(j, k + 1).is_some_and(|e| m < e)
-                }
-                _ => true,
-            });
+            let ordered = bound_known && next_bound.is_none_or(|b| m < b);
             if !ordered {
                 break false;
             }
