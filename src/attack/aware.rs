@@ -120,31 +120,42 @@ impl<S: Scalar> Aware<S> {
         } else {
             self.delta.clone()
         };
-        // End exactly at t̄ₖ when the budget allows it (no rounding in f64 either).
-        let end = if t_bar.clone() - start.clone() <= s {
-            t_bar.clone().max_of(start.clone())
-        } else {
-            start.clone() + s
-        };
+        // End exactly at t̄ₖ when the budget allows it (no rounding in f64 either). Whether it
+        // does is as random as t̄ₖ: both ends are computed and one is selected.
+        let fits = t_bar.clone() - start.clone() <= s;
+        let end = std::hint::select_unpredictable(
+            fits,
+            t_bar.clone().max_of(start.clone()),
+            start.clone() + s,
+        );
         (start, end)
     }
 }
 
-/// The running maximum of `from` and the `pending` times before `next`, in their order: a
-/// pending p replaces the current t̄ when p < next and p > t̄. The choice is a select, not a
-/// branch (which p is latest is as random as the attempt times), and only the result is cloned.
+/// The maximum of `from` and the `pending` times before `next` (what a running maximum in
+/// their order gives: a pending p replaces t̄ when p < next and p > t̄). The choice is a
+/// select, not a branch (which p is latest is as random as the attempt times), of the values:
+/// selecting references would make each step wait for a load through the previous one.
 #[inline]
 fn latest_before<'a, S: Scalar + 'a>(
     from: &'a S,
     pending: impl Iterator<Item = &'a S>,
     next: &S,
 ) -> S {
-    let mut t_bar = from;
-    for p in pending {
-        let take = (p < next) & (p > t_bar);
-        t_bar = std::hint::select_unpredictable(take, p, t_bar);
+    // Two running maxima, of the odd and the even entries (half the chain of dependent
+    // selects), then the larger: the maximum does not depend on the order, and a tie is the
+    // same value whichever side keeps it.
+    let (mut odd, mut even) = (from.clone(), from.clone());
+    let mut pending = pending;
+    while let Some(p) = pending.next() {
+        let take = (p < next) & (*p > odd);
+        odd = std::hint::select_unpredictable(take, p.clone(), odd);
+        let Some(q) = pending.next() else { break };
+        let take = (q < next) & (*q > even);
+        even = std::hint::select_unpredictable(take, q.clone(), even);
     }
-    t_bar.clone()
+    let later = even > odd;
+    std::hint::select_unpredictable(later, even, odd)
 }
 
 impl<S: Scalar> Attack<S> for Aware<S> {
