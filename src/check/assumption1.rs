@@ -356,8 +356,8 @@ impl<S: Scalar> Attack<S> for Recording<S> {
             }
         }
         self.blocked.extend_from_slice(times);
-        // A time-ordered time after these (none comes today: the agent-by-agent phase ends the
-        // run) would start a run of its own.
+        // A time-ordered time after these (the engine's queue after a stretch of slots played
+        // slot by slot) starts a run of its own.
         self.after_ahead = true;
     }
 }

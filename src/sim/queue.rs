@@ -905,6 +905,13 @@ impl<S: Scalar> EventQueue<S> {
         matches!(self, Self::Large(q) if q.hot.prefetch)
     }
 
+    /// Whether rescheduling every attempt slot at once costs O(n) (false for the calendar of
+    /// the large queue, where rescheduling a slot not in its front heap searches the days).
+    #[inline]
+    pub(crate) fn reschedules_cheaply(&self) -> bool {
+        !matches!(self, Self::Large(_))
+    }
+
     /// When [`Self::prefetches`], the hot slot most likely to hold the event after the head
     /// (the least child of the hot heap's head).
     #[inline(always)]

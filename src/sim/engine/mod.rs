@@ -289,7 +289,9 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         && (!opts.record_windows || opts.continue_after_settle);
     let blocked_ahead = skip_jammed && attack.wants_blocked();
     // Quiet slots (every uⁱ = 0) of an attack that decides at each slot's first attempt may be
-    // played slot by slot, when the times come from per-agent streams that ignore the outcome.
+    // played slot by slot, when the times come from per-agent streams that ignore the outcome
+    // and the queue takes every attempt back at O(n) (not the large queue's calendar: leaving a
+    // quiet stretch reschedules every agent).
     let quiet_slots = fast
         && times.streams_per_agent()
         && !times.uses_outcome()
@@ -352,6 +354,7 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         quiet_from: 0,
         slot_blocked: slots::Blocked::default(),
     };
+    e.quiet_slots &= e.queue.reschedules_cheaply();
     e.init();
     e.run();
     e.finish()

@@ -32,7 +32,9 @@
 //! queue's stale hold expiries, ends of gⁱ and crossings are counted as the in-order loop
 //! counts them and dropped; before quiet slots, its stale crossings (which it drops uncounted).
 //!
-//! It applies when every pending attempt is of one slot and, with windows recorded, every agent
+//! It applies below the large queue's size (from `queue::PREFETCH_FROM` attempt slots, where its
+//! calendar reschedules a slot in O(n), and going back to the queue reschedules every agent), when every
+//! pending attempt is of one slot and, with windows recorded, every agent
 //! has the same Δ and γ and its next window start at the same time (one sequence of window
 //! starts; the aware attack needs a common Δ anyway); quiet slots also need every uⁱ = 0 with
 //! ũₖ₋₁ = 0, no hold expiry or end of gⁱ queued and no check pending. Otherwise, and from the
@@ -156,8 +158,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     }
 
     /// Before settling, at the first attempt of slot k with every uⁱ = 0 (`Engine::run`): play
-    /// the quiet slots from k on (see the module docs) when they apply, and say whether the
-    /// queue was touched. Slot k is not tried again.
+    /// the quiet slots from k on (see the module docs) when they apply; true when they did (the
+    /// queue's head may then have changed). Slot k is not tried again.
     pub(super) fn play_quiet_slots(&mut self, k: u64) -> bool {
         self.quiet_from = k + 1;
         if !self.quiet_applies(k) {
@@ -750,5 +752,27 @@ mod tests {
             attack.log
         });
         assert!(logs[0] == logs[1], "the slot entries differ");
+    }
+
+    /// From 2¹⁶ agents (the large queue, whose calendar reschedules an attempt in O(n)) the
+    /// slot paths are off: a ring of 70 000 agents under the aware attack plays no slot slot by
+    /// slot, quiet or frozen, and gives the plain loop's outcome.
+    #[test]
+    fn large_systems_keep_the_queue() {
+        let n = 70_000;
+        let mut sys = common_delta(0.003, 3);
+        sys.graph = crate::graph::Graph::ring(n);
+        sys.x0 = (0..n)
+            .map(|i| [0.9, -0.4, 0.6, -0.8, 0.3, -0.1][i % 6])
+            .collect();
+        sys.deltas = vec![0.001; n];
+        sys.holds = vec![0.001 / 1.01; n];
+        sys.gammas = vec![3; n];
+        let make: Box<MakeAttack> = Box::new(|| Box::new(Aware::new(0.2, 0.8, 0.001)));
+        let before = played();
+        let times = RandomizedAttempts::new(1, sys.deltas.clone());
+        let runs = both(&sys, times, make.as_ref(), &windows_to_horizon(false));
+        assert_same("ring:70000", runs);
+        assert_eq!(played(), before, "no slot played slot by slot");
     }
 }
