@@ -20,9 +20,9 @@
 //! attempt of slot k before every attempt of slot k + 1 (`earliest` is
 //! [`AttemptTimes::earliest_attempt`], a bound computed without drawing), the queue asks the
 //! attack at f first, which enters slot k, and then the slot's other attempts, which change
-//! nothing and are answered a ≤ t ≤ e ([`SlotAnswers`]). Window starts ask b(W) in time order,
-//! and only their place among the slot entries matters: W ≤ f before slot k's entry, W > f
-//! after it. The draws come from per-agent streams that do not read the outcome, so index order
+//! nothing and are answered a ≤ t ≤ e ([`crate::attack::SlotAnswers`]). Window starts ask b(W)
+//! in time order, and only their place among the slot entries matters: W ≤ f before slot k's
+//! entry, W > f after it. The draws come from per-agent streams that do not read the outcome, so index order
 //! draws what time order draws. In a quiet slot an attempt changes nothing else: ũₖ = 0, and
 //! ûₖ = 0 since ũₖ₋₁ = 0 (eq:uhat-def), so no input, piece, hold or check changes, and no
 //! crossing is due with every aveⁱ constant. A slot left to the queue after its entry is played
@@ -32,11 +32,11 @@
 //! queue's stale hold expiries, ends of gⁱ and crossings are counted as the in-order loop
 //! counts them and dropped; before quiet slots, its stale crossings (which it drops uncounted).
 //!
-//! It applies below the large queue's size (from `queue::PREFETCH_FROM` attempt slots, where its
-//! calendar reschedules a slot in O(n), and going back to the queue reschedules every agent), when every
-//! pending attempt is of one slot and, with windows recorded, every agent
-//! has the same Δ and γ and its next window start at the same time (one sequence of window
-//! starts; the aware attack needs a common Δ anyway); quiet slots also need every uⁱ = 0 with
+//! It applies below the large queue's size (from `queue::PREFETCH_FROM` attempt slots, where
+//! its calendar reschedules a slot in O(n), and going back to the queue reschedules every
+//! agent), when every pending attempt is of one slot and, with windows recorded, every agent has
+//! the same Δ and γ and its next window start at the same time (one sequence of window starts;
+//! the aware attack needs a common Δ anyway). Quiet slots also need every uⁱ = 0 with
 //! ũₖ₋₁ = 0, no hold expiry or end of gⁱ queued and no check pending. Otherwise, and from the
 //! first slot that cannot be played, the queue takes over (quiet slots are tried again at a
 //! later slot).
