@@ -150,11 +150,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let fast = self.frozen_by_agent && self.times.streams_per_agent();
         match self.attack.frozen_answers() {
             FrozenAnswers::Pure(_) | FrozenAnswers::Steps(_) if fast => self.run_frozen_by_agent(),
-            FrozenAnswers::Slots(_)
-                if fast && !self.times.uses_outcome() && self.queue.reschedules_cheaply() =>
-            {
-                self.run_frozen_by_slot()
-            }
+            FrozenAnswers::Slots(_) if self.by_slot => self.run_frozen_by_slot(),
             _ => {
                 self.run_frozen_in_order(None);
             }

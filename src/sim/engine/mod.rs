@@ -225,8 +225,9 @@ struct Engine<'a, S: Scalar, A> {
     skipped_len: Vec<u8>,
     /// A lazily generated attack's intervals, answered by the engine (with `skip_jammed`).
     live: Option<live::LiveSteps<S>>,
-    /// May quiet slots be played slot by slot before settling (`slots`)?
-    quiet_slots: bool,
+    /// May the aware attack's slots be played slot by slot (`slots`): quiet ones before
+    /// settling, and every one after?
+    by_slot: bool,
     /// The first slot `slots::play_quiet_slots` may try next.
     quiet_from: u64,
     /// The slot-by-slot phases' buffer of jammed times.
@@ -288,11 +289,11 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         )
         && (!opts.record_windows || opts.continue_after_settle);
     let blocked_ahead = skip_jammed && attack.wants_blocked();
-    // Quiet slots (every uⁱ = 0) of an attack that decides at each slot's first attempt may be
-    // played slot by slot, when the times come from per-agent streams that ignore the outcome
-    // and the queue takes every attempt back at O(n) (not the large queue's calendar: leaving a
-    // quiet stretch reschedules every agent).
-    let quiet_slots = fast
+    // The slots of an attack that decides at each slot's first attempt may be played slot by
+    // slot (quiet ones before settling, every one after), when the times come from per-agent
+    // streams that ignore the outcome and the queue takes every attempt back at O(n) (not the
+    // large queue's calendar: leaving a stretch of slots reschedules every agent).
+    let by_slot = fast
         && times.streams_per_agent()
         && !times.uses_outcome()
         && !times.holds_until_next_attempt()
@@ -350,11 +351,11 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         },
         skipped_len: vec![0; if skip_jammed { n } else { 0 }],
         live,
-        quiet_slots,
+        by_slot,
         quiet_from: 0,
         slot_blocked: slots::Blocked::default(),
     };
-    e.quiet_slots &= e.queue.reschedules_cheaply();
+    e.by_slot &= e.queue.reschedules_cheaply();
     e.init();
     e.run();
     e.finish()
@@ -453,8 +454,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             if prefetching {
                 self.prefetch_next(&attempts);
             }
-            if self.quiet_slots && self.moving == 0 && slot >= attempts.start && slot < attempts.end
-            {
+            if self.by_slot && self.moving == 0 && slot >= attempts.start && slot < attempts.end {
                 let k = self.agents[slot - attempts.start].slot;
                 if k >= self.quiet_from && self.play_quiet_slots(k) {
                     head = self.queue.peek();
