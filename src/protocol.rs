@@ -82,6 +82,17 @@ pub trait AttemptTimes<S> {
         let _ = (agent, slot);
         None
     }
+    /// Pass over agent i's attempts of slots `slot .. slot + count` without computing their
+    /// times: leave its state as `count` calls of [`AttemptTimes::attempt`] for those slots
+    /// would, and return true, when the protocol can and every skipped attempt is certainly no
+    /// later than `until`; otherwise change nothing and return false. After settling, the
+    /// engine skips the attempts whose outcome no output reads (`engine::frozen`). Default:
+    /// false.
+    #[inline]
+    fn skip_attempts(&mut self, agent: usize, slot: u64, count: u64, until: &S) -> bool {
+        let _ = (agent, slot, count, until);
+        false
+    }
 }
 
 /// Def:Communication with slot lengths Δⁱ, one independent stream per agent.
@@ -128,6 +139,27 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     #[inline]
     fn earliest_attempt(&self, agent: usize, slot: u64) -> Option<S> {
         self.deltas.get(agent).map(|d| slot_time(slot, 0, d))
+    }
+    /// Each [`AttemptTimes::attempt`] takes one `next_u64` of agent i's ChaCha8 stream, which
+    /// is two 32-bit words of it whatever the position (`rand_core`'s `BlockRng`), so `count`
+    /// attempts are the stream moved on by 2·`count` words (`set_word_pos`: ChaCha is a
+    /// counter-mode generator, so this is the same state, reached without the draws). The
+    /// skipped attempt of slot j is at most [`slot_time`]`(j + 1, 0, Δⁱ)` (the bound of
+    /// [`AttemptTimes::earliest_attempt`], one slot on), so all of them are at most
+    /// `slot_time(slot + count, 0, Δⁱ)`, which must be ≤ `until`.
+    fn skip_attempts(&mut self, agent: usize, slot: u64, count: u64, until: &S) -> bool {
+        let (Some(rng), Some(delta)) = (self.rngs.get_mut(agent), self.deltas.get(agent)) else {
+            return false;
+        };
+        let Some(after) = slot.checked_add(count).filter(|s| *s < 1 << 53) else {
+            return false;
+        };
+        if count == 0 || slot_time(after, 0, delta) > *until {
+            return false;
+        }
+        let words = rng.get_word_pos() + 2 * u128::from(count);
+        rng.set_word_pos(words);
+        true
     }
 }
 
@@ -239,6 +271,7 @@ impl<S: Clone> AttemptTimes<S> for ExplicitAttempts<S> {
 mod tests {
     use super::*;
     use num_rational::BigRational;
+    use rand::RngCore;
 
     #[test]
     fn self_triggered_waits_by_the_rule() {
@@ -290,5 +323,53 @@ mod tests {
             assert!(y >= BigRational::new((k as i64).into(), 1000.into()));
             assert!(y < BigRational::new((k as i64 + 1).into(), 1000.into()));
         }
+    }
+
+    /// Skipping `count` attempts leaves the stream where drawing them leaves it, from every
+    /// position in the generator's 64-word buffer (odd ones included, though `attempt` only
+    /// reaches even ones) and across buffer refills; the times skipped are all ≤ `until`.
+    #[test]
+    fn skipping_attempts_is_drawing_them() {
+        let deltas = vec![0.0013, 0.001];
+        for start in 0..70u64 {
+            for count in [1u64, 2, 3, 31, 32, 33, 64, 100, 1001] {
+                let mut drawn = RandomizedAttempts::<f64>::new(5, deltas.clone());
+                let mut skipped = drawn.clone();
+                // An odd offset: one u32 taken from the stream first, in both.
+                if start % 2 == 1 {
+                    drawn.rngs[1].next_u32();
+                    skipped.rngs[1].next_u32();
+                }
+                for k in 0..start {
+                    assert_eq!(drawn.attempt(1, k), skipped.attempt(1, k));
+                }
+                let mut last = 0.0;
+                for k in start..start + count {
+                    last = drawn.attempt(1, k).unwrap();
+                }
+                let until = slot_time(start + count, 0, &0.001);
+                assert!(last <= until);
+                assert!(!skipped.skip_attempts(1, start, count, &(until - 1e-12)));
+                assert!(skipped.skip_attempts(1, start, count, &until));
+                for k in start + count..start + count + 70 {
+                    assert_eq!(
+                        drawn.attempt(1, k),
+                        skipped.attempt(1, k),
+                        "{start} {count} {k}"
+                    );
+                }
+                // The other agent's stream is untouched.
+                assert_eq!(drawn.attempt(0, 0), skipped.attempt(0, 0));
+            }
+        }
+        let mut p = RandomizedAttempts::<f64>::new(5, vec![0.001]);
+        assert!(!p.skip_attempts(0, 3, 0, &1.0), "nothing to skip");
+        assert!(!p.skip_attempts(1, 3, 2, &1.0), "no such agent");
+        assert!(
+            !p.skip_attempts(0, 1 << 53, 2, &f64::INFINITY),
+            "slots past 2⁵³"
+        );
+        let mut e = ExplicitAttempts::new(vec![vec![0.5, 0.7]]);
+        assert!(!AttemptTimes::<f64>::skip_attempts(&mut e, 0, 0, 1, &1.0));
     }
 }

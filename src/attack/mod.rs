@@ -217,6 +217,16 @@ pub trait Attack<S: Scalar>: Send {
     fn frozen_blocked(&mut self, times: &[S]) {
         let _ = times;
     }
+    /// Whether, after settling, [`Attack::frozen_blocked`] (or [`Attack::frozen_blocked_runs`])
+    /// must see the jammed time of every attempt, also of those whose outcome no output reads:
+    /// once a Δ̂ⁱ-window has a success, φ̂ⁱ = 1 whatever its next attempts give
+    /// (eq:phi_hat_def), and of them only the window's last one is recorded, so the engine
+    /// may pass over the others without answering them (`engine::frozen`). When false, the
+    /// jammed times handed over are those of the attempts the engine answered. Default: true
+    /// (every attempt answered).
+    fn wants_every_blocked(&self) -> bool {
+        true
+    }
     /// Whether the jammed times of [`Attack::wants_blocked`] may come as the agents' sorted
     /// runs ([`Attack::frozen_blocked_runs`]) instead of merged into time order. Default: false.
     fn takes_blocked_runs(&self) -> bool {

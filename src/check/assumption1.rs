@@ -212,7 +212,10 @@ pub fn uncovered_blocked<S: Scalar>(blocked: &[S], intervals: &[(S, S)], tol: &S
 }
 
 /// An attacker wrapper that records the times of blocked attempts and keeps the inner
-/// attacker's intervals (it asks for them from the start).
+/// attacker's intervals (it asks for them from the start). After settling, the attempts the
+/// engine passes over unanswered ([`Attack::wants_every_blocked`]: inside a Δ̂ⁱ-window that
+/// already has a success, before its last attempt) are not blocked attempts of the run: no
+/// output reads them, and no answer was given for them to cover.
 pub struct Recording<S: Scalar> {
     inner: Box<dyn Attack<S>>,
     /// Times at which an attempt was blocked: nondecreasing, unless runs are taken
@@ -342,6 +345,11 @@ impl<S: Scalar> Attack<S> for Recording<S> {
     }
     fn takes_blocked_runs(&self) -> bool {
         self.runs && !self.inner.wants_blocked()
+    }
+    /// The coverage check reads the jammed attempts the engine answered; after settling it
+    /// need not answer the ones no output reads (unless the inner attacker wants them).
+    fn wants_every_blocked(&self) -> bool {
+        self.inner.wants_blocked() && self.inner.wants_every_blocked()
     }
     fn blocked_ahead(&mut self, times: &[S]) {
         self.run_starts.push(self.blocked.len());
@@ -643,7 +651,8 @@ mod tests {
     /// A recording taking runs (`check`'s) holds the time-ordered recording's blocked times,
     /// each of its runs sorted (the engine takes jammed attempts ahead of the queue, the frozen
     /// phase hands the agents' runs), and the runs monitor finds them all covered, as the
-    /// merged monitor does on the time-ordered list.
+    /// merged monitor does on the time-ordered list. With windows, where the attempts no output
+    /// reads are passed over after settling, each recording holds a part of the full list.
     #[test]
     fn recorded_runs_are_sorted_and_hold_the_time_ordered_times(
     ) -> Result<(), crate::graph::GraphError> {
@@ -655,7 +664,13 @@ mod tests {
         let deltas: Vec<f64> = (1..=6).map(|i| 0.001 + 0.0001 * (i + 1) as f64).collect();
         let x0 = vec![0.9, -0.4, 0.6, -0.8, 0.3, -0.1];
         let sys = system(&edges, x0, deltas, 10.0)?;
-        let opts = to_the_horizon();
+        // Without windows every attempt after settling is answered; with them, the ones no
+        // output reads are passed over (`Attack::wants_every_blocked`), differently by the two
+        // recordings' paths, so each then holds a part of the full list.
+        let every = crate::sim::RunOptions {
+            record_windows: false,
+            ..to_the_horizon()
+        };
         type Make = Box<dyn Fn() -> Box<dyn Attack<f64>>>;
         let attacks: [(&str, Make); 4] = [
             (
@@ -675,54 +690,75 @@ mod tests {
             ),
             ("none", Box::new(|| Box::new(NoAttack::new(0.2)))),
         ];
+        // Whether the sorted `part` is a sub-multiset of the sorted `whole`.
+        let within = |part: &[f64], whole: &[f64]| {
+            let mut w = whole.iter();
+            part.iter().all(|t| w.any(|x| x == t))
+        };
         let mut runs_seen = 0;
+        let mut passed_over = 0;
         for (name, make) in &attacks {
             for seed in 1..=3 {
-                let times = || RandomizedAttempts::new(seed, sys.deltas.clone());
-                let mut ordered = Recording::new(make());
-                let mut taking = Recording::new(make()).taking_runs();
-                let a = simulate(&sys, times(), &mut ordered, &opts);
-                let b = simulate(&sys, times(), &mut taking, &opts);
-                assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name}: outcomes");
-                let mut from = 0;
-                for to in taking
-                    .run_starts()
-                    .iter()
-                    .copied()
-                    .chain([taking.blocked.len()])
-                {
-                    let run = &taking.blocked[from..to];
-                    assert!(
-                        run.windows(2).all(|w| w[0] <= w[1]),
-                        "{name}: a run out of order"
+                let mut full = Vec::new();
+                for (skips, opts) in [(false, every.clone()), (true, to_the_horizon())] {
+                    let name = format!("{name}, seed {seed}, windows {skips}");
+                    let times = || RandomizedAttempts::new(seed, sys.deltas.clone());
+                    let mut ordered = Recording::new(make());
+                    let mut taking = Recording::new(make()).taking_runs();
+                    let a = simulate(&sys, times(), &mut ordered, &opts);
+                    let b = simulate(&sys, times(), &mut taking, &opts);
+                    assert_eq!(format!("{a:?}"), format!("{b:?}"), "{name}: outcomes");
+                    let mut from = 0;
+                    for to in taking
+                        .run_starts()
+                        .iter()
+                        .copied()
+                        .chain([taking.blocked.len()])
+                    {
+                        let run = &taking.blocked[from..to];
+                        assert!(
+                            run.windows(2).all(|w| w[0] <= w[1]),
+                            "{name}: a run out of order"
+                        );
+                        from = to;
+                    }
+                    runs_seen += taking.run_starts().len();
+                    let mut sorted = taking.blocked.clone();
+                    sorted.sort_by(f64::total_cmp);
+                    if skips {
+                        assert!(within(&sorted, &full), "{name}: runs within the full list");
+                        assert!(
+                            within(&ordered.blocked, &full),
+                            "{name}: time-ordered list within the full list"
+                        );
+                        passed_over += full.len() - ordered.blocked.len();
+                    } else {
+                        assert!(sorted == ordered.blocked, "{name}: blocked times");
+                        full = sorted;
+                    }
+                    let iv = taking.intervals_until(&10.0, usize::MAX);
+                    let (_, uncovered) = monitor_runs(
+                        &iv,
+                        &taking.blocked,
+                        taking.run_starts(),
+                        None,
+                        &0.2,
+                        &0.8,
+                        &1e-9,
                     );
-                    from = to;
+                    assert_eq!(uncovered, 0, "{name}: the runs are covered");
+                    let (_, merged) = monitor(&iv, &ordered.blocked, &0.2, &0.8, &1e-9);
+                    assert!(
+                        merged.is_empty(),
+                        "{name}: the time-ordered list is covered"
+                    );
                 }
-                runs_seen += taking.run_starts().len();
-                let mut sorted = taking.blocked.clone();
-                sorted.sort_by(f64::total_cmp);
-                assert!(
-                    sorted == ordered.blocked,
-                    "{name}, seed {seed}: blocked times"
-                );
-                let iv = taking.intervals_until(&10.0, usize::MAX);
-                let (_, uncovered) = monitor_runs(
-                    &iv,
-                    &taking.blocked,
-                    taking.run_starts(),
-                    None,
-                    &0.2,
-                    &0.8,
-                    &1e-9,
-                );
-                assert_eq!(uncovered, 0, "{name}: the runs are covered");
-                let (_, merged) = monitor(&iv, &ordered.blocked, &0.2, &0.8, &1e-9);
-                assert!(
-                    merged.is_empty(),
-                    "{name}: the time-ordered list is covered"
-                );
             }
         }
+        assert!(
+            passed_over > 10_000,
+            "attempts were passed over ({passed_over})"
+        );
         assert!(
             runs_seen > 1000,
             "jammed attempts were taken ahead ({runs_seen} runs)"

@@ -19,6 +19,14 @@
 //!     the span's jammed times, merged into time order, to the attack (`Attack::frozen_blocked`)
 //! ```
 //!
+//! When windows are recorded, the attempts no output reads are passed over: once agent i's
+//! window has a success, φ̂ⁱ = 1 whatever its next attempts give (eq:phi_hat_def), and of them
+//! only the window's last is recorded, so the others are skipped in agent i's stream
+//! ([`AttemptTimes::skip_attempts`]) and only counted as events (not where the attack wants the
+//! jammed time of every attempt, [`crate::attack::Attack::wants_every_blocked`]). Under
+//! `paper-deterministic` (duty 0.8, γⁱ = 589 … 834) a window's first success comes after a few
+//! attempts, so most of the window is skipped.
+//!
 //! The outcome is the in-order loop's ([`Engine::run_frozen_in_order`]): each agent's draws come
 //! in the same order from its own stream, the answers are the same functions of t computed by
 //! the same formulas ([`crate::attack::Step`]), φ̂ⁱ and the budgets are per-agent lists, and
@@ -38,6 +46,12 @@ const CHUNK_STEPS: usize = 1024;
 const MAX_CHUNK_STEPS: usize = 1 << 16;
 /// A span covers this many Δⁱ of the slowest agent.
 const SPAN_SLOTS: i64 = 128;
+
+#[cfg(test)]
+thread_local! {
+    /// Attempts passed over unanswered on this thread (the tests check that the path is taken).
+    pub(super) static PASSED_OVER: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
 
 /// The answers of one chunk.
 enum Oracle<'s, S: Scalar> {
@@ -200,6 +214,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             .collect();
         let want_blocked = self.attack.wants_blocked();
         let runs_taken = self.attack.takes_blocked_runs();
+        // Attempts no output reads may be passed over (see `frozen_span`).
+        let may_skip = !want_blocked || !self.attack.wants_every_blocked();
         let max_steps = CHUNK_STEPS.max(n).min(MAX_CHUNK_STEPS);
         let mut steps: Vec<Step<S>> = Vec::with_capacity(max_steps + 1);
         let mut ends: Vec<S> = Vec::with_capacity(max_steps + 1 + LOOKAHEAD);
@@ -268,6 +284,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                     &mut window_cursors,
                     &mut next_window,
                     want_blocked.then_some((&mut blocked, &mut bounds)),
+                    may_skip,
                 );
                 if want_blocked && runs_taken {
                     if !blocked.is_empty() {
@@ -294,6 +311,14 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// Every agent's attempts and window starts at times ≤ `end` (and after the previous
     /// span), answered from `steps` (or the attack's closed forms); jammed times appended to
     /// `blocked`, one run per agent.
+    ///
+    /// With `may_skip`, the attempts whose outcome no output reads are passed over: once agent
+    /// i's current Δ̂ⁱ-window has a success, its φ̂ⁱ is 1 whatever the next attempts give
+    /// (eq:phi_hat_def), and of those only the window's last one is recorded
+    /// ([`crate::sim::window::Windows::last_phi`]); the counts stopped at settling. So the
+    /// attempts between are skipped ([`AttemptTimes::skip_attempts`]: agent i's stream as if
+    /// drawn, every one of them certainly ≤ the horizon, so each is still counted as an
+    /// event), and the window's last attempt is drawn and answered as usual.
     #[allow(clippy::too_many_arguments)]
     fn frozen_span(
         &mut self,
@@ -306,6 +331,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         window_cursors: &mut [usize],
         next_window: &mut [Option<S>],
         mut blocked: Option<(&mut Vec<S>, &mut Vec<usize>)>,
+        may_skip: bool,
     ) {
         let Engine {
             sys,
@@ -328,6 +354,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             _ => unreachable!("checked by run_frozen"),
         };
         let uses_outcome = times.uses_outcome();
+        let may_skip = may_skip && !uses_outcome && windows.is_some();
         let mut used = 0;
         for i in 0..agents.len() {
             let a = &mut agents[i];
@@ -349,6 +376,19 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 if let Some(w) = windows.as_mut() {
                     push_window_bit(a, w, sys.gammas[i], i, phi);
                 }
+                let mut k_next = k + 1;
+                // The window has its success and more than its last attempt left: pass over
+                // all but the last (they are events up to the horizon, nothing else).
+                if may_skip && a.phi_acc && a.window_left > 1 {
+                    let count = a.window_left - 1;
+                    if times.skip_attempts(i, k_next, count, &sys.horizon) {
+                        #[cfg(test)]
+                        PASSED_OVER.with(|c| c.set(c.get() + count));
+                        *events += count;
+                        a.window_left = 1;
+                        k_next += count;
+                    }
+                }
                 next = if uses_outcome {
                     let ave = S::affine(&a.ave, a.m, &t, &a.ave_t);
                     times.next_attempt(
@@ -363,9 +403,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                         },
                     )
                 } else {
-                    times.attempt(i, k + 1)
+                    times.attempt(i, k_next)
                 };
-                a.slot = k + 1;
+                a.slot = k_next;
                 pending[i] = next.clone();
             }
             if let Some((_, bounds)) = &mut blocked {
@@ -391,7 +431,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 
 #[cfg(test)]
 pub(super) mod tests {
-    use super::merge_runs;
+    use super::{merge_runs, PASSED_OVER};
     use crate::attack::{
         Attack, AttemptContext, Aware, BudgetViolation, FrozenAnswers, NoAttack, Periodic,
         RandomOnOff, Schedule,
@@ -415,6 +455,9 @@ pub(super) mod tests {
         /// Take them as sorted runs, unmerged (`Attack::takes_blocked_runs`), as `check`'s
         /// recording does: the engine then takes jammed attempts ahead of the queue too.
         runs: bool,
+        /// Want the jammed time of every attempt after settling (`Attack::wants_every_blocked`),
+        /// or only of those the engine answers, as `check`'s recording does.
+        every: bool,
     }
 
     impl<S: crate::exact::Scalar> Attack<S> for Blocked<'_, S> {
@@ -461,6 +504,9 @@ pub(super) mod tests {
         fn blocked_ahead(&mut self, times: &[S]) {
             self.times.extend_from_slice(times);
         }
+        fn wants_every_blocked(&self) -> bool {
+            self.every
+        }
     }
 
     /// The paper's six-agent example graph (fig. of the numerical section), with Δⁱ spread so
@@ -505,6 +551,7 @@ pub(super) mod tests {
                 times: Vec::new(),
                 record,
                 runs: false,
+                every: true,
             };
             let out: Outcome<S> = simulate_with(sys, times.clone(), &mut attack, opts, fast);
             (format!("{out:?}"), attack.times)
@@ -654,9 +701,13 @@ pub(super) mod tests {
         }
     }
 
-    /// The same in exact rationals (a schedule, so that the intervals are exact).
-    #[test]
-    fn frozen_by_agent_equals_in_order_exactly() {
+    /// Six agents to the horizon 4 in exact rationals, Δⁱ = (11 + i)/10⁴, under a schedule
+    /// jamming [5k, 5k + 3]/1000 (exact intervals).
+    #[allow(clippy::type_complexity)]
+    fn exact_schedule() -> (
+        System<BigRational>,
+        impl Fn() -> Box<dyn Attack<BigRational>>,
+    ) {
         let r = ratio;
         let sys = exact_system(
             4,
@@ -669,6 +720,13 @@ pub(super) mod tests {
         let make = move || -> Box<dyn Attack<BigRational>> {
             Box::new(Schedule::new(r(1, 5), r(4, 5), schedule.clone()))
         };
+        (sys, make)
+    }
+
+    /// The same in exact rationals (a schedule, so that the intervals are exact).
+    #[test]
+    fn frozen_by_agent_equals_in_order_exactly() {
+        let (sys, make) = exact_schedule();
         let times = RandomizedAttempts::new(3, sys.deltas.clone());
         let runs = both(&sys, times, &make, &windows_to_horizon(false));
         assert!(
@@ -676,6 +734,127 @@ pub(super) mod tests {
             "the exact run settles"
         );
         assert_same("exact schedule", runs);
+    }
+
+    fn passed_over() -> u64 {
+        PASSED_OVER.with(|c| c.get())
+    }
+
+    /// Both loops, the fast one with a recording that wants only the jammed times of the
+    /// attempts answered (`check`'s), merged or as runs: the outcomes and the jammed times,
+    /// sorted.
+    fn both_answered_only<A: AttemptTimes<f64> + Clone>(
+        sys: &System<f64>,
+        times: A,
+        make: &MakeAttack,
+        opts: &RunOptions,
+        runs: bool,
+    ) -> [(String, Vec<f64>); 2] {
+        [true, false].map(|fast| {
+            let mut inner = make();
+            let mut attack = Blocked {
+                inner: inner.as_mut(),
+                times: Vec::new(),
+                record: true,
+                runs,
+                every: !fast,
+            };
+            let out: Outcome<f64> = simulate_with(sys, times.clone(), &mut attack, opts, fast);
+            attack.times.sort_by(f64::total_cmp);
+            (format!("{out:?}"), attack.times)
+        })
+    }
+
+    /// After settling, the attempts no output reads (inside a window that has its success,
+    /// before the window's last attempt) are passed over, and the outcome is still the in-order
+    /// loop's: φ̂ⁱ, the last φ of each window, the budgets, the event count. For every attack
+    /// kind; with the horizon inside a window, at a slot's start and at a window's start; in
+    /// f64 and exactly. A recording that wants only the answered attempts gets a part of the
+    /// in-order jammed times; one that wants them all, a run without windows, and attempt
+    /// times that cannot be skipped (explicit, self-triggered) pass nothing over.
+    #[test]
+    fn attempts_no_output_reads_are_passed_over() {
+        let slot_start = crate::protocol::slot_time(24_000, 0, &system(30.0).deltas[0]);
+        // Agent 0 has γ = 7: slot 24003 starts a window.
+        let window_start = crate::protocol::slot_time(24_003, 0, &system(30.0).deltas[0]);
+        let no_windows = RunOptions {
+            record_windows: false,
+            ..windows_to_horizon(false)
+        };
+        for (name, make) in &attacks_of_every_kind() {
+            let answers_in_order = name.starts_with("aware");
+            let before = passed_over();
+            for horizon in [30.0, slot_start, window_start] {
+                let sys = system(horizon);
+                for seed in [1, 2] {
+                    let what = format!("{name}, seed {seed}, horizon {horizon}");
+                    let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+                    let opts = windows_to_horizon(seed == 2);
+                    let runs = both_with(&sys, times.clone(), make.as_ref(), &opts, false);
+                    assert!(runs[0].0.contains("t_settle: Some"), "{what}: settles");
+                    assert_same(&format!("{what}, not recorded"), runs);
+                    for runs in [false, true] {
+                        let [(fast, part), (plain, all)] =
+                            both_answered_only(&sys, times.clone(), make.as_ref(), &opts, runs);
+                        assert!(fast == plain, "{what}, runs {runs}: outcomes differ");
+                        let mut rest = all.iter();
+                        assert!(
+                            part.iter().all(|t| rest.any(|x| x == t)),
+                            "{what}, runs {runs}: the jammed times are in-order ones"
+                        );
+                        assert!(
+                            answers_in_order || all.is_empty() || part.len() < all.len(),
+                            "{what}, runs {runs}: attempts were passed over"
+                        );
+                    }
+                }
+            }
+            assert_eq!(
+                passed_over() > before,
+                !answers_in_order,
+                "{name}: attempts passed over where the answers are functions of t"
+            );
+            // Nothing is passed over: every jammed time wanted, no windows, explicit and
+            // self-triggered attempt times.
+            let before = passed_over();
+            let sys = system(30.0);
+            let times = RandomizedAttempts::new(3, sys.deltas.clone());
+            assert_same(
+                &format!("{name}, every jammed time"),
+                both(
+                    &sys,
+                    times.clone(),
+                    make.as_ref(),
+                    &windows_to_horizon(false),
+                ),
+            );
+            assert_same(
+                &format!("{name}, no windows"),
+                both_with(&sys, times, make.as_ref(), &no_windows, false),
+            );
+            let opts = windows_to_horizon(false);
+            assert_same(
+                &format!("{name}, explicit"),
+                both_with(&sys, explicit_attempts(), make.as_ref(), &opts, false),
+            );
+            let self_triggered = SelfTriggered::new(vec![0.0011; 6]);
+            assert_same(
+                &format!("{name}, self-triggered"),
+                both_with(&sys, self_triggered, make.as_ref(), &opts, false),
+            );
+            assert_eq!(passed_over(), before, "{name}: nothing passed over");
+        }
+        // Exactly: a schedule in rationals.
+        let (sys, make) = exact_schedule();
+        let before = passed_over();
+        let times = RandomizedAttempts::new(3, sys.deltas.clone());
+        let runs = both_with(&sys, times, &make, &windows_to_horizon(false), false);
+        assert!(
+            runs[0].0.contains("t_settle: Some"),
+            "the exact run settles"
+        );
+        assert_same("exact schedule", runs);
+        assert!(passed_over() > before, "exactly: attempts passed over");
     }
 
     /// Jammed attempts taken ahead of the queue (`control::skip_jammed`) give the in-order
@@ -809,6 +988,7 @@ pub(super) mod tests {
                 times: Vec::new(),
                 record: true,
                 runs: true,
+                every: true,
             };
             let out: Outcome<f64> = simulate_with(sys, times.clone(), &mut attack, opts, fast);
             (format!("{out:?}"), attack.times)
