@@ -221,7 +221,8 @@ pub trait Attack<S: Scalar>: Send {
     /// must see the jammed time of every attempt, also of those whose outcome no output reads:
     /// once a Δ̂ⁱ-window has a success, φ̂ⁱ = 1 whatever its next attempts give
     /// (eq:phi_hat_def), and of them only the window's last one is recorded, so the engine
-    /// may pass over the others without answering them (`engine::frozen`). When false, the
+    /// may pass over the others without answering them (`engine::frozen`; `engine::slots`
+    /// still draws them, for an attack that reads the pending attempts). When false, the
     /// jammed times handed over are those of the attempts the engine answered. Default: true
     /// (every attempt answered).
     fn wants_every_blocked(&self) -> bool {

@@ -736,14 +736,14 @@ pub(super) mod tests {
         assert_same("exact schedule", runs);
     }
 
-    fn passed_over() -> u64 {
+    pub(in crate::sim::engine) fn passed_over() -> u64 {
         PASSED_OVER.with(|c| c.get())
     }
 
     /// Both loops, the fast one with a recording that wants only the jammed times of the
     /// attempts answered (`check`'s), merged or as runs: the outcomes and the jammed times,
     /// sorted.
-    fn both_answered_only<A: AttemptTimes<f64> + Clone>(
+    pub(in crate::sim::engine) fn both_answered_only<A: AttemptTimes<f64> + Clone>(
         sys: &System<f64>,
         times: A,
         make: &MakeAttack,

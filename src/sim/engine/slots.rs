@@ -15,6 +15,8 @@
 //!   each agent with tₖⁱ ≤ horizon, in index order:
 //!     φ = ¬(a ≤ tₖⁱ ≤ e) into φ̂ⁱ,  tₖ₊₁ⁱ drawn from agent i's stream
 //!     quiet: the attempt and success counts, and (tₖ, ũₖ = 0) for eq:uhat-def
+//!     frozen: not answered if agent i's window has its success and this is not its last
+//!             attempt (φ̂ⁱ = 1 whatever φ is, eq:phi_hat_def; `frozen_span`)
 //! ```
 //! Why this is the in-order loop ([`Engine::run_frozen_in_order`], `Engine::run`): with every
 //! attempt of slot k before every attempt of slot k + 1 (`earliest` is
@@ -219,6 +221,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let n = self.agents.len();
         let horizon = self.sys.horizon.clone();
         let want_blocked = self.attack.wants_blocked();
+        // After settling, with windows, the attempts whose φ no output reads (a window that has
+        // its success, before its last attempt; `frozen_span`) are drawn, since the attack reads
+        // them, but not answered, unless the attack wants the jammed time of every attempt.
+        let pass_over = !quiet
+            && self.windows.is_some()
+            && (!want_blocked || !self.attack.wants_every_blocked());
         // The buffer is the engine's (quiet stretches can be short).
         let mut blocked = std::mem::take(&mut self.slot_blocked);
         let window_slot = EventKind::Window.slot(n, 0);
@@ -322,7 +330,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                     continue;
                 }
                 self.events += 1;
-                let jammed = jammed_at(&t);
+                let a = &self.agents[i];
+                let unread = pass_over & a.phi_acc & (a.window_left > 1);
+                // (an unread attempt goes into φ̂ⁱ as a success: φ̂ⁱ is 1 already, and the
+                // window does not close at it)
+                let jammed = !unread & jammed_at(&t);
+                #[cfg(test)]
+                super::frozen::PASSED_OVER.with(|c| c.set(c.get() + u64::from(unread)));
                 if quiet {
                     // `attempt` with ũₖ = ûₖ = 0 and uⁱ = 0 kept: the counters and tₖ, ũₖ.
                     let a = &mut self.agents[i];
@@ -381,8 +395,8 @@ mod tests {
     };
     use crate::protocol::{ExplicitAttempts, RandomizedAttempts};
     use crate::sim::engine::frozen::tests::{
-        assert_same, both, both_with, both_with_runs, exact_system, ratio, system,
-        windows_to_horizon, MakeAttack,
+        assert_same, both, both_answered_only, both_with, both_with_runs, exact_system,
+        passed_over, ratio, system, windows_to_horizon, MakeAttack,
     };
     use crate::sim::engine::{simulate_with, RunOptions, System};
     use num_rational::BigRational;
@@ -460,6 +474,7 @@ mod tests {
     #[test]
     fn frozen_slot_by_slot_equals_in_order() {
         let before = played();
+        let before_unread = passed_over();
         let mut settled = 0;
         for (name, make) in aware_attacks() {
             for gamma in [1, 3, 1001] {
@@ -488,12 +503,27 @@ mod tests {
                         &format!("{name}, γ = {gamma}, seed {seed}, unrecorded"),
                         runs,
                     );
+                    // A recording of the answered attempts only (`check`'s): the attempts
+                    // whose φ no output reads are drawn but not answered.
+                    for runs in [false, true] {
+                        let what = format!("{name}, γ = {gamma}, seed {seed}, answered, {runs}");
+                        let [(fast, part), (plain, all)] =
+                            both_answered_only(&sys, times(), make.as_ref(), &opts, runs);
+                        assert!(fast == plain, "{what}: outcomes");
+                        let mut rest = all.iter();
+                        assert!(
+                            part.iter().all(|t| rest.any(|x| x == t)),
+                            "{what}: the jammed times are in-order ones"
+                        );
+                    }
                 }
             }
         }
         assert!(settled >= 30, "most runs settle ({settled})");
         let played = played() - before;
         assert!(played > 500_000, "the slot path was taken ({played} slots)");
+        let unread = passed_over() - before_unread;
+        assert!(unread > 1_000_000, "attempts were left unread ({unread})");
     }
 
     /// Agent i's slot-k time (k + uᵢₖ) Δ with uᵢₖ ∈ (0.01, 0.99) from a fixed sequence, and
