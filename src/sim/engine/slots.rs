@@ -322,15 +322,31 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             #[cfg(test)]
             SLOTS_PLAYED.with(|c| c.set(c.get() + 1));
             let slot_start = blocked.used;
+            if want_blocked && blocked.times.len() < blocked.used + n {
+                // Room for every attempt of the slot (the entries past `used` are scratch).
+                blocked.times.resize(blocked.used + n.max(64), f.clone());
+            }
+            // Disjoint borrows, one entry of each per agent (no index checks in the loop).
+            let Engine {
+                agents,
+                pending,
+                times,
+                windows,
+                sys,
+                ..
+            } = &mut *self;
+            let (agents, pending, gammas) = (&mut agents[..n], &mut pending[..n], &sys.gammas[..n]);
+            let mut events = 0;
             for i in 0..n {
-                let Some(t) = self.pending[i].clone() else {
+                let (a, p, gamma) = (&mut agents[i], &mut pending[i], gammas[i]);
+                let Some(t) = p.take() else {
                     continue;
                 };
                 if t > horizon {
+                    *p = Some(t);
                     continue;
                 }
-                self.events += 1;
-                let a = &self.agents[i];
+                events += 1;
                 let unread = pass_over & a.phi_acc & (a.window_left > 1);
                 // (an unread attempt goes into φ̂ⁱ as a success: φ̂ⁱ is 1 already, and the
                 // window does not close at it)
@@ -339,25 +355,22 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 super::frozen::PASSED_OVER.with(|c| c.set(c.get() + u64::from(unread)));
                 if quiet {
                     // `attempt` with ũₖ = ûₖ = 0 and uⁱ = 0 kept: the counters and tₖ, ũₖ.
-                    let a = &mut self.agents[i];
                     a.attempts += 1;
                     a.successes += u64::from(!jammed);
                     a.prev = Some((t.clone(), 0));
                 }
-                if let Some(w) = &mut self.windows {
-                    push_window_bit(&mut self.agents[i], w, self.sys.gammas[i], i, !jammed);
+                if let Some(w) = windows {
+                    push_window_bit(a, w, gamma, i, !jammed);
                 }
                 if want_blocked {
                     // Written always, kept when jammed (as random as the attempt times).
-                    if blocked.used == blocked.times.len() {
-                        blocked.times.resize(blocked.used + n.max(64), t.clone());
-                    }
                     blocked.times[blocked.used] = t;
                     blocked.used += usize::from(jammed);
                 }
-                self.pending[i] = self.times.attempt(i, k + 1);
-                self.agents[i].slot = k + 1;
+                *p = times.attempt(i, k + 1);
+                a.slot = k + 1;
             }
+            self.events += events;
             if want_blocked {
                 sort_slot(&mut blocked.times[slot_start..blocked.used]);
                 if blocked.used >= SPAN_ATTEMPTS {
