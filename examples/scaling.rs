@@ -2,13 +2,14 @@
 //! loop with best-of-N timing in CPU time of the thread (criterion is too slow at n = 10⁶).
 //!
 //! ```text
-//! cargo run --release --example scaling -- [ATTEMPTS] [REPEATS] [FAMILY:N ...]
+//! cargo run --release --example scaling -- [ATTEMPTS] [REPEATS] [CASE ...]
+//!   CASE: ring:N, grid:RxC, regular:N,D,SEED (as --graph), grid:N (square), regular:N (D = 10)
 //! ```
 //! Per case: the whole run (set-up included) for ATTEMPTS total attempts (default 2·10⁶), and the
 //! marginal cost (run with 3·ATTEMPTS minus run with ATTEMPTS, over the extra attempts), which
 //! leaves out the O(n) set-up that dominates when each agent attempts only a few times.
 use jamcheck::attack::Periodic;
-use jamcheck::graph::Graph;
+use jamcheck::graph::{Graph, GraphSpec};
 use jamcheck::protocol::RandomizedAttempts;
 use jamcheck::sim::{simulate, RunOptions, System};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -62,10 +63,35 @@ fn time(sys: &System<f64>, repeats: usize) -> (f64, u64) {
     (best, attempts)
 }
 
+/// The graph of a case: what `--graph` takes (`ring:N`, `grid:RxC`, `regular:N,D,SEED`), and the
+/// shorthands `grid:N` (⌊√N⌉ × ⌊√N⌉) and `regular:N` (10-regular, seed 1).
+fn graph(case: &str) -> Result<Graph, String> {
+    let spec = match case.split_once(':') {
+        Some(("grid", n)) if !n.contains(['x', 'X']) => {
+            let side = n.parse::<f64>().map_or(0, |n| n.sqrt().round() as usize);
+            format!("grid:{side}x{side}")
+        }
+        Some(("regular", n)) if !n.contains(',') => format!("regular:{n},10,1"),
+        _ => case.to_string(),
+    };
+    spec.parse::<GraphSpec>()
+        .and_then(|g| g.build())
+        .map_err(|e| format!("case {case:?}: {e}"))
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let total: u64 = args.first().map_or(2_000_000, |a| a.parse().unwrap());
-    let repeats: usize = args.get(1).map_or(3, |a| a.parse().unwrap());
+    let count = |i: usize, default: u64, what: &str| -> u64 {
+        match args.get(i) {
+            None => default,
+            Some(a) => a.parse().ok().filter(|&v| v > 0).unwrap_or_else(|| {
+                eprintln!("error: {what} = {a:?} must be a positive integer");
+                std::process::exit(2)
+            }),
+        }
+    };
+    let total = count(0, 2_000_000, "ATTEMPTS");
+    let repeats = count(1, 3, "REPEATS") as usize;
     let cases: Vec<String> = if args.len() > 2 {
         args[2..].to_vec()
     } else {
@@ -75,30 +101,33 @@ fn main() {
             .chain(["regular:1000000".to_string()])
             .collect()
     };
+    let graphs: Vec<Graph> = cases
+        .iter()
+        .map(|c| graph(c))
+        .collect::<Result<_, _>>()
+        .unwrap_or_else(|e| {
+            eprintln!("error: {e}");
+            std::process::exit(2)
+        });
     println!(
         "# per-agent generator state: {} bytes (ChaCha8Rng)",
         std::mem::size_of::<rand_chacha::ChaCha8Rng>()
     );
+    println!("# marginal: \"settled\" when the run settles before ATTEMPTS (no extra attempts)");
     println!("family n attempts whole_ns_per_attempt marginal_ns_per_attempt (best of {repeats})");
-    for case in cases {
-        let (family, n) = case.split_once(':').unwrap();
-        let n: usize = n.parse().unwrap();
-        let graph = match family {
-            "ring" => Graph::ring(n),
-            "grid" => {
-                let side = (n as f64).sqrt().round() as usize;
-                Graph::grid(side, side)
-            }
-            "regular" => Graph::regular(n, 10, 1).unwrap(),
-            _ => panic!("{family}"),
-        };
+    for (case, graph) in cases.iter().zip(graphs) {
+        let family = case.split_once(':').map_or(case.as_str(), |(f, _)| f);
         let (t1, a1) = time(&system(graph.clone(), total), repeats);
         let (t3, a3) = time(&system(graph.clone(), 3 * total), repeats);
+        let marginal = if a3 > a1 {
+            format!("{:.0}", (t3 - t1) * 1e9 / (a3 - a1) as f64)
+        } else {
+            "settled".to_string()
+        };
         println!(
-            "{family} {} {a1} {:.0} {:.0}",
+            "{family} {} {a1} {:.0} {marginal}",
             graph.n(),
-            t1 * 1e9 / a1 as f64,
-            (t3 - t1) * 1e9 / (a3 - a1) as f64
+            t1 * 1e9 / a1.max(1) as f64,
         );
     }
 }
