@@ -76,6 +76,15 @@ impl<S> Default for Blocked<S> {
     }
 }
 
+/// What [`Engine::answer_slot`] needs of the slot being played.
+struct Slot<'a, S> {
+    k: u64,
+    horizon: &'a S,
+    /// The attack's interval for the slot, [a, e] (`SlotAnswers::jammed_interval`).
+    interval: &'a Option<(S, S)>,
+    want_blocked: bool,
+}
+
 /// Comparator networks that sort 2 to 8 elements (Knuth, TAOCP 5.3.4: the fewest
 /// comparators known; `sorting_networks_sort` checks each on every 0–1 input, which by the 0–1
 /// principle shows it sorts every input).
@@ -326,51 +335,18 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 // Room for every attempt of the slot (the entries past `used` are scratch).
                 blocked.times.resize(blocked.used + n.max(64), f.clone());
             }
-            // Disjoint borrows, one entry of each per agent (no index checks in the loop).
-            let Engine {
-                agents,
-                pending,
-                times,
-                windows,
-                sys,
-                ..
-            } = &mut *self;
-            let (agents, pending, gammas) = (&mut agents[..n], &mut pending[..n], &sys.gammas[..n]);
-            let mut events = 0;
-            for i in 0..n {
-                let (a, p, gamma) = (&mut agents[i], &mut pending[i], gammas[i]);
-                let Some(t) = p.take() else {
-                    continue;
-                };
-                if t > horizon {
-                    *p = Some(t);
-                    continue;
-                }
-                events += 1;
-                let unread = pass_over & a.phi_acc & (a.window_left > 1);
-                // (an unread attempt goes into φ̂ⁱ as a success: φ̂ⁱ is 1 already, and the
-                // window does not close at it)
-                let jammed = !unread & jammed_at(&t);
-                #[cfg(test)]
-                super::frozen::PASSED_OVER.with(|c| c.set(c.get() + u64::from(unread)));
-                if quiet {
-                    // `attempt` with ũₖ = ûₖ = 0 and uⁱ = 0 kept: the counters and tₖ, ũₖ.
-                    a.attempts += 1;
-                    a.successes += u64::from(!jammed);
-                    a.prev = Some((t.clone(), 0));
-                }
-                if let Some(w) = windows {
-                    push_window_bit(a, w, gamma, i, !jammed);
-                }
-                if want_blocked {
-                    // Written always, kept when jammed (as random as the attempt times).
-                    blocked.times[blocked.used] = t;
-                    blocked.used += usize::from(jammed);
-                }
-                *p = times.attempt(i, k + 1);
-                a.slot = k + 1;
-            }
-            self.events += events;
+            let slot = Slot {
+                k,
+                horizon: &horizon,
+                interval: &interval,
+                want_blocked,
+            };
+            // One loop per kind of slot, so that each leaves out what it does not do.
+            self.events += match (quiet, pass_over) {
+                (true, _) => self.answer_slot::<true, false>(&slot, &mut blocked),
+                (false, true) => self.answer_slot::<false, true>(&slot, &mut blocked),
+                (false, false) => self.answer_slot::<false, false>(&slot, &mut blocked),
+            };
             if want_blocked {
                 sort_slot(&mut blocked.times[slot_start..blocked.used]);
                 if blocked.used >= SPAN_ATTEMPTS {
@@ -384,6 +360,64 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         self.slot_blocked = blocked;
         (k, finished)
+    }
+
+    /// Slot k's attempts (those ≤ the horizon) answered a ≤ t ≤ e, in agent order: φ into
+    /// φ̂ⁱ, the jammed times into `blocked` (room for n more made by the caller), the next
+    /// attempt drawn; with `QUIET`, the counters and (tₖ, ũₖ = 0) too; with `PASS_OVER`, the
+    /// attempts no output reads are not answered. Returns the attempts played (events).
+    #[inline(always)]
+    fn answer_slot<const QUIET: bool, const PASS_OVER: bool>(
+        &mut self,
+        slot: &Slot<'_, S>,
+        blocked: &mut Blocked<S>,
+    ) -> u64 {
+        let n = self.agents.len();
+        let jammed_at = |t: &S| matches!(slot.interval, Some((a, e)) if a <= t && t <= e);
+        // Disjoint borrows, one entry of each per agent (no index checks in the loop).
+        let Engine {
+            agents,
+            pending,
+            times,
+            windows,
+            sys,
+            ..
+        } = self;
+        let (agents, pending, gammas) = (&mut agents[..n], &mut pending[..n], &sys.gammas[..n]);
+        let mut events = 0;
+        for i in 0..n {
+            let (a, p, gamma) = (&mut agents[i], &mut pending[i], gammas[i]);
+            let Some(t) = p.clone() else {
+                continue;
+            };
+            if t > *slot.horizon {
+                continue;
+            }
+            events += 1;
+            let unread = PASS_OVER && a.phi_acc && a.window_left > 1;
+            // (an unread attempt goes into φ̂ⁱ as a success: φ̂ⁱ is 1 already, and the window
+            // does not close at it)
+            let jammed = !unread & jammed_at(&t);
+            #[cfg(test)]
+            super::frozen::PASSED_OVER.with(|c| c.set(c.get() + u64::from(unread)));
+            if QUIET {
+                // `attempt` with ũₖ = ûₖ = 0 and uⁱ = 0 kept: the counters and tₖ, ũₖ.
+                a.attempts += 1;
+                a.successes += u64::from(!jammed);
+                a.prev = Some((t.clone(), 0));
+            }
+            if let Some(w) = windows {
+                push_window_bit(a, w, gamma, i, !jammed);
+            }
+            if slot.want_blocked {
+                // Written always, kept when jammed (as random as the attempt times).
+                blocked.times[blocked.used] = t;
+                blocked.used += usize::from(jammed);
+            }
+            *p = times.attempt(i, slot.k + 1);
+            a.slot = slot.k + 1;
+        }
+        events
     }
 
     /// The jammed times kept so far to the attack (one sorted run), and the buffer emptied.
