@@ -67,10 +67,13 @@ fn time(sys: &System<f64>, repeats: usize) -> (f64, u64) {
 /// shorthands `grid:N` (⌊√N⌉ × ⌊√N⌉) and `regular:N` (10-regular, seed 1).
 fn graph(case: &str) -> Result<Graph, String> {
     let spec = match case.split_once(':') {
-        Some(("grid", n)) if !n.contains(['x', 'X']) => {
-            let side = n.parse::<f64>().map_or(0, |n| n.sqrt().round() as usize);
-            format!("grid:{side}x{side}")
-        }
+        Some(("grid", n)) if !n.contains(['x', 'X']) => match n.parse::<u32>() {
+            Ok(n) => {
+                let side = f64::from(n).sqrt().round() as usize;
+                format!("grid:{side}x{side}")
+            }
+            Err(_) => return Err(format!("case {case:?}: grid:N needs an integer N")),
+        },
         Some(("regular", n)) if !n.contains(',') => format!("regular:{n},10,1"),
         _ => case.to_string(),
     };
@@ -90,7 +93,12 @@ fn main() {
             }),
         }
     };
+    // 3·ATTEMPTS attempts are run, at most 3·10¹²: hours at n = 10⁶, and no overflow.
     let total = count(0, 2_000_000, "ATTEMPTS");
+    if total > 1_000_000_000_000 {
+        eprintln!("error: ATTEMPTS = {total} must be at most 10^12");
+        std::process::exit(2)
+    }
     let repeats = count(1, 3, "REPEATS") as usize;
     let cases: Vec<String> = if args.len() > 2 {
         args[2..].to_vec()
@@ -113,16 +121,22 @@ fn main() {
         "# per-agent generator state: {} bytes (ChaCha8Rng)",
         std::mem::size_of::<rand_chacha::ChaCha8Rng>()
     );
-    println!("# marginal: \"settled\" when the run settles before ATTEMPTS (no extra attempts)");
+    println!(
+        "# marginal: \"settled\" when the run settles before ATTEMPTS (no extra attempts), \
+         \"below-resolution\" when the longer run took no more CPU time"
+    );
     println!("family n attempts whole_ns_per_attempt marginal_ns_per_attempt (best of {repeats})");
     for (case, graph) in cases.iter().zip(graphs) {
         let family = case.split_once(':').map_or(case.as_str(), |(f, _)| f);
         let (t1, a1) = time(&system(graph.clone(), total), repeats);
         let (t3, a3) = time(&system(graph.clone(), 3 * total), repeats);
-        let marginal = if a3 > a1 {
-            format!("{:.0}", (t3 - t1) * 1e9 / (a3 - a1) as f64)
-        } else {
+        let marginal = if a3 <= a1 {
             "settled".to_string()
+        } else if t3 <= t1 {
+            // The thread's CPU time moves by scheduler ticks: too short a run to tell.
+            "below-resolution".to_string()
+        } else {
+            format!("{:.0}", (t3 - t1) * 1e9 / (a3 - a1) as f64)
         };
         println!(
             "{family} {} {a1} {:.0} {marginal}",
