@@ -223,6 +223,23 @@ fn cross(o: (u64, u64), a: (u64, u64), p: (u64, u64)) -> i128 {
     (a.0 as i128 - ox) * (p.1 as i128 - oy) - (a.1 as i128 - oy) * (p.0 as i128 - ox)
 }
 
+/// [`cross`] in i64, exact when every coordinate is below 2³¹: each difference is then below
+/// 2³¹ in magnitude, each product below 2⁶², and their difference below 2⁶³.
+fn cross_small(o: (u64, u64), a: (u64, u64), p: (u64, u64)) -> i64 {
+    let (ox, oy) = (o.0 as i64, o.1 as i64);
+    (a.0 as i64 - ox) * (p.1 as i64 - oy) - (a.1 as i64 - oy) * (p.0 as i64 - ox)
+}
+
+/// The sign of [`cross`] (−1, 0, 1), in i64 below 2³¹ (`max` bounds every coordinate).
+#[inline]
+fn turn(o: (u64, u64), a: (u64, u64), p: (u64, u64), max: u64) -> i8 {
+    if max < 1 << 31 {
+        cross_small(o, a, p).signum() as i8
+    } else {
+        cross(o, a, p).signum() as i8
+    }
+}
+
 /// The running test of one claim: the lower and upper convex hulls of the path (n, sₙ).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct EProcess {
@@ -280,21 +297,25 @@ impl EProcess {
         self.n += 1;
         self.k += u64::from(success);
         let p = (self.n, self.k);
+        // Every vertex is (t, sₜ) with sₜ ≤ t ≤ n.
+        let max = self.n;
         while self.lower.len() >= 2
-            && cross(
+            && turn(
                 self.lower[self.lower.len() - 2],
                 self.lower[self.lower.len() - 1],
                 p,
+                max,
             ) <= 0
         {
             self.lower.pop();
         }
         self.lower.push(p);
         while self.upper.len() >= 2
-            && cross(
+            && turn(
                 self.upper[self.upper.len() - 2],
                 self.upper[self.upper.len() - 1],
                 p,
+                max,
             ) >= 0
         {
             self.upper.pop();
@@ -562,6 +583,42 @@ mod tests {
 
     fn c(p: i64, q: i64) -> Certified {
         Certified::exact(BigRational::new(p.into(), q.into()))
+    }
+
+    /// The i64 cross product is the i128 one wherever `turn` uses it (every coordinate below
+    /// 2³¹), at the extremes and on random points; past 2³¹ `turn` keeps the i128 one, where
+    /// i64 would overflow.
+    #[test]
+    fn small_cross_is_the_wide_one() {
+        let top = (1u64 << 31) - 1;
+        let extremes = [0, 1, top / 2, top - 1, top];
+        for &o0 in &extremes {
+            for &a0 in &extremes {
+                for &p1 in &extremes {
+                    for &a1 in &extremes {
+                        let (o, a, p) = ((o0, 0), (a0, a1), (top, p1));
+                        assert_eq!(cross_small(o, a, p) as i128, cross(o, a, p));
+                        assert_eq!(turn(o, a, p, top) as i128, cross(o, a, p).signum());
+                    }
+                }
+            }
+        }
+        let mut state = 11u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 33) & top
+        };
+        for _ in 0..100_000 {
+            let (o, a, p) = ((next(), next()), (next(), next()), (next(), next()));
+            assert_eq!(cross_small(o, a, p) as i128, cross(o, a, p));
+        }
+        // Past 2³¹ the i64 products would overflow (2³² · 2³² = 2⁶⁴); `turn` stays exact.
+        let big = 1u64 << 32;
+        let (o, a, p) = ((0, 0), (big, 0), (0, big));
+        assert_eq!(cross(o, a, p), 1i128 << 64);
+        assert_eq!(turn(o, a, p, big), 1);
     }
 
     /// The hull keeps exactly the lower/upper convex hull vertices of the path (brute force:
