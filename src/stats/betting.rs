@@ -619,6 +619,14 @@ mod tests {
         let (o, a, p) = ((0, 0), (big, 0), (0, big));
         assert_eq!(cross(o, a, p), 1i128 << 64);
         assert_eq!(turn(o, a, p, big), 1);
+        // From ⌈√(2⁶³)⌉ = 3037000500 on, c² overflows i64 (below it i64 is still exact, so a
+        // threshold up to there would be as right as 2³¹): a threshold past c turns the wrong
+        // way at one of these.
+        for c in [3_037_000_500u64, 3_500_000_000, (1 << 32) - 1] {
+            let (o, a, p) = ((0, 0), (c, 0), (0, c));
+            assert!(cross(o, a, p) > i128::from(i64::MAX));
+            assert_eq!(turn(o, a, p, c), 1, "{c}");
+        }
     }
 
     /// The hull keeps exactly the lower/upper convex hull vertices of the path (brute force:
