@@ -57,10 +57,10 @@ impl<S: Scalar> Aware<S> {
 
     /// Finish the current interval if it ends before `t` (at `t` when `inclusive`).
     fn pass(&mut self, t: &S, inclusive: bool) {
-        if let Some((a, e, _)) = &self.current {
+        if let Some((a, e, b_a)) = &self.current {
             if *e < *t || (inclusive && *e <= *t) {
-                let (a, e) = (a.clone(), e.clone());
-                let b = self.bucket.jam(&a, &e);
+                let (a, e, b_a) = (a.clone(), e.clone(), b_a.clone());
+                let b = self.bucket.jam_from(&b_a, &a, &e);
                 if b < -self.tol.clone() {
                     self.violations.push(BudgetViolation {
                         time: e,
@@ -89,9 +89,9 @@ impl<S: Scalar> Aware<S> {
     fn enter_slot(&mut self, t: &S, ctx: &AttemptContext<'_, S>) {
         let start = S::from_i64(ctx.slot as i64) * self.delta.clone();
         self.pass(&start, false);
-        if let Some((a, e, _)) = self.current.take() {
+        if let Some((a, e, b_a)) = self.current.take() {
             // A slot without attempts cannot happen with a common Δ; finish it anyway.
-            self.bucket.jam(&a, &e);
+            self.bucket.jam_from(&b_a, &a, &e);
         }
         let next = start.clone() + self.delta.clone();
         let t_bar = match &self.targets {
@@ -102,8 +102,10 @@ impl<S: Scalar> Aware<S> {
                 latest_before(&start, pending, &next)
             }
         };
-        let (a, e) = self.slot_interval(ctx.slot, &t_bar);
-        let b_a = self.bucket.at(&a);
+        // b(kΔ), once: the interval's start and its budget there.
+        let b_a = self.bucket.at(&start);
+        let e = self.interval_end(&start, &b_a, &t_bar);
+        let a = start;
         if self.recording {
             self.recorded.push((a.clone(), e.clone()));
         }
@@ -114,7 +116,16 @@ impl<S: Scalar> Aware<S> {
     /// The interval of slot k: [kΔ, kΔ + s̲ₖ] given t̄ₖ.
     pub fn slot_interval(&self, k: u64, t_bar: &S) -> (S, S) {
         let start = S::from_i64(k as i64) * self.delta.clone();
-        let b0 = self.bucket.at(&start).max_of(S::zero());
+        let b = self.bucket.at(&start);
+        let end = self.interval_end(&start, &b, t_bar);
+        (start, end)
+    }
+
+    /// kΔ + s̲ₖ, from kΔ, b(kΔ) and t̄ₖ ([`Aware::slot_interval`]'s end).
+    #[inline]
+    fn interval_end(&self, start: &S, b_start: &S, t_bar: &S) -> S {
+        let start = start.clone();
+        let b0 = b_start.clone().max_of(S::zero());
         let s = if self.one_minus_rho > S::zero() {
             (b0 / self.one_minus_rho.clone()).min_of(self.delta.clone())
         } else {
@@ -123,12 +134,11 @@ impl<S: Scalar> Aware<S> {
         // End exactly at t̄ₖ when the budget allows it (no rounding in f64 either). Whether it
         // does is as random as t̄ₖ: both ends are computed and one is selected.
         let fits = t_bar.clone() - start.clone() <= s;
-        let end = std::hint::select_unpredictable(
+        std::hint::select_unpredictable(
             fits,
             t_bar.clone().max_of(start.clone()),
             start.clone() + s,
-        );
-        (start, end)
+        )
     }
 }
 

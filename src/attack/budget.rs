@@ -74,7 +74,13 @@ impl<S: Scalar> Bucket<S> {
     /// Record the interval [a, end] (a ≥ the previous end); returns b(end).
     pub fn jam(&mut self, a: &S, end: &S) -> S {
         let b_a = self.at(a);
-        let b = self.during(&b_a, a, end);
+        self.jam_from(&b_a, a, end)
+    }
+
+    /// [`Bucket::jam`] with b(a) = `b_a` already known ([`Bucket::at`]`(a)` since the last
+    /// interval: the same value, not computed again).
+    pub fn jam_from(&mut self, b_a: &S, a: &S, end: &S) -> S {
+        let b = self.during(b_a, a, end);
         self.last_end = end.clone();
         self.b_end = b.clone();
         b
