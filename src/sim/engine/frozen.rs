@@ -215,7 +215,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let want_blocked = self.attack.wants_blocked();
         let runs_taken = self.attack.takes_blocked_runs();
         // Attempts no output reads may be passed over (see `frozen_span`).
-        let may_skip = !want_blocked || !self.attack.wants_every_blocked();
+        let may_skip = self.may_pass_over();
         let max_steps = CHUNK_STEPS.max(n).min(MAX_CHUNK_STEPS);
         let mut steps: Vec<Step<S>> = Vec::with_capacity(max_steps + 1);
         let mut ends: Vec<S> = Vec::with_capacity(max_steps + 1 + LOOKAHEAD);
@@ -308,6 +308,18 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
     }
 
+    /// Whether, after settling, the attempts no output reads may go unanswered: windows are
+    /// recorded (φ̂ⁱ = 1 once a window has its success, eq:phi_hat_def, and only its last φ is
+    /// kept), the attempt times do not read the outcome, and the attack does not want the
+    /// jammed time of every attempt ([`crate::attack::Attack::wants_every_blocked`]). The
+    /// agent-by-agent phase then skips them in the agents' streams (`frozen_span`), the
+    /// slot-by-slot one draws them without answering them (`engine::slots`).
+    pub(super) fn may_pass_over(&self) -> bool {
+        self.windows.is_some()
+            && !self.times.uses_outcome()
+            && (!self.attack.wants_blocked() || !self.attack.wants_every_blocked())
+    }
+
     /// Every agent's attempts and window starts at times ≤ `end` (and after the previous
     /// span), answered from `steps` (or the attack's closed forms); jammed times appended to
     /// `blocked`, one run per agent.
@@ -354,7 +366,6 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             _ => unreachable!("checked by run_frozen"),
         };
         let uses_outcome = times.uses_outcome();
-        let may_skip = may_skip && !uses_outcome && windows.is_some();
         let mut used = 0;
         for i in 0..agents.len() {
             let a = &mut agents[i];
@@ -736,6 +747,12 @@ pub(super) mod tests {
         assert_same("exact schedule", runs);
     }
 
+    /// Whether the sorted `part` is a sub-multiset of the sorted `whole`.
+    pub(in crate::sim::engine) fn within(part: &[f64], whole: &[f64]) -> bool {
+        let mut rest = whole.iter();
+        part.iter().all(|t| rest.any(|x| x == t))
+    }
+
     pub(in crate::sim::engine) fn passed_over() -> u64 {
         PASSED_OVER.with(|c| c.get())
     }
@@ -797,9 +814,8 @@ pub(super) mod tests {
                         let [(fast, part), (plain, all)] =
                             both_answered_only(&sys, times.clone(), make.as_ref(), &opts, runs);
                         assert!(fast == plain, "{what}, runs {runs}: outcomes differ");
-                        let mut rest = all.iter();
                         assert!(
-                            part.iter().all(|t| rest.any(|x| x == t)),
+                            within(&part, &all),
                             "{what}, runs {runs}: the jammed times are in-order ones"
                         );
                         assert!(

@@ -230,12 +230,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let n = self.agents.len();
         let horizon = self.sys.horizon.clone();
         let want_blocked = self.attack.wants_blocked();
-        // After settling, with windows, the attempts whose φ no output reads (a window that has
-        // its success, before its last attempt; `frozen_span`) are drawn, since the attack reads
-        // them, but not answered, unless the attack wants the jammed time of every attempt.
-        let pass_over = !quiet
-            && self.windows.is_some()
-            && (!want_blocked || !self.attack.wants_every_blocked());
+        // After settling, the attempts whose φ no output reads are drawn, since the attack reads
+        // them, but not answered (`Engine::may_pass_over`).
+        let pass_over = !quiet && self.may_pass_over();
         // The buffer is the engine's (quiet stretches can be short).
         let mut blocked = std::mem::take(&mut self.slot_blocked);
         let window_slot = EventKind::Window.slot(n, 0);
@@ -443,7 +440,7 @@ mod tests {
     use crate::protocol::{ExplicitAttempts, RandomizedAttempts};
     use crate::sim::engine::frozen::tests::{
         assert_same, both, both_answered_only, both_with, both_with_runs, exact_system,
-        passed_over, ratio, system, windows_to_horizon, MakeAttack,
+        passed_over, ratio, system, windows_to_horizon, within, MakeAttack,
     };
     use crate::sim::engine::{simulate_with, RunOptions, System};
     use num_rational::BigRational;
@@ -557,9 +554,8 @@ mod tests {
                         let [(fast, part), (plain, all)] =
                             both_answered_only(&sys, times(), make.as_ref(), &opts, runs);
                         assert!(fast == plain, "{what}: outcomes");
-                        let mut rest = all.iter();
                         assert!(
-                            part.iter().all(|t| rest.any(|x| x == t)),
+                            within(&part, &all),
                             "{what}: the jammed times are in-order ones"
                         );
                     }
