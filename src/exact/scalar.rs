@@ -183,6 +183,24 @@ impl Scalar for f64 {
         best
     }
     #[inline]
+    fn argmin_present(keys: &[Self], present: u64) -> usize {
+        // The same visit as the default, with the comparison selected rather than branched on
+        // (which of the few present slots holds the least time is as random as the times).
+        let mut bits = present;
+        let mut best = bits.trailing_zeros() as usize;
+        let mut best_key = keys[best];
+        bits &= bits - 1;
+        while bits != 0 {
+            let s = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let k = keys[s];
+            let less = k < best_key;
+            best = std::hint::select_unpredictable(less, s, best);
+            best_key = std::hint::select_unpredictable(less, k, best_key);
+        }
+        best
+    }
+    #[inline]
     fn to_f64(&self) -> f64 {
         *self
     }
@@ -201,6 +219,12 @@ impl Scalar for f64 {
         } else {
             self.floor() as i64
         }
+    }
+    /// The default's `total_cmp(&0) == Equal`, which holds exactly for ±0.0 (`==`; NaN is
+    /// not 0), without the ordering.
+    #[inline]
+    fn is_zero_value(&self) -> bool {
+        *self == 0.0
     }
     #[inline]
     fn total_cmp(&self, other: &Self) -> Ordering {
@@ -306,5 +330,72 @@ mod tests {
             -2
         );
         assert_eq!(Scalar::total_cmp(&-0.0f64, &0.0), Ordering::Equal);
+    }
+
+    /// f64's `is_zero_value` is the trait's definition, `total_cmp(&0) == Equal`.
+    #[test]
+    fn f64_zero_test_is_the_total_order_one() {
+        let specials = [
+            0.0,
+            -0.0,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            f64::from_bits(1 | 1 << 63),
+            1.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+        ];
+        for x in specials {
+            let by_order = Scalar::total_cmp(&x, &0.0) == Ordering::Equal;
+            assert_eq!(Scalar::is_zero_value(&x), by_order, "{x:?}");
+        }
+    }
+
+    /// f64's branch-free `argmin_present` picks what a plain scan of the present slots picks:
+    /// the first slot of a least key (ties by slot order), on keys with many ties.
+    #[test]
+    fn f64_argmin_present_is_the_first_least_present_key() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..20_000 {
+            let len = 1 + (next() % 64) as usize;
+            let keys: Vec<f64> = (0..len)
+                .map(|_| match next() % 5 {
+                    0 => f64::INFINITY,
+                    1 => -0.0,
+                    2 => 0.0,
+                    _ => (next() % 7) as f64 * 0.25,
+                })
+                .collect();
+            let mask = if len == 64 {
+                u64::MAX
+            } else {
+                (1u64 << len) - 1
+            };
+            let present = next() & mask;
+            if present == 0 {
+                continue;
+            }
+            let mut want = None::<usize>;
+            for s in (0..len).filter(|s| present >> s & 1 == 1) {
+                if want.is_none_or(|w| keys[s] < keys[w]) {
+                    want = Some(s);
+                }
+            }
+            assert_eq!(
+                <f64 as Scalar>::argmin_present(&keys, present),
+                want.unwrap(),
+                "{keys:?} {present:#b}"
+            );
+        }
     }
 }
