@@ -147,6 +147,47 @@ pub trait PureAnswers<S> {
     fn jammed_at(&self, t: &S) -> bool;
     /// b(t) (what [`Attack::budget`] answers).
     fn budget_at(&self, t: &S) -> S;
+    /// [`PureAnswers::jammed_at`] as plain data, when it is one of the [`JamForm`]s: the engine
+    /// may then evaluate it in its own loop, without a call through the attacker. Default: none.
+    fn jam_form(&self) -> Option<JamForm<S>> {
+        None
+    }
+}
+
+/// A closed form of "is an attempt at t jammed?", as data the engine can hold and evaluate
+/// inline ([`PureAnswers::jam_form`], [`Attack::jam_form`]). The attackers that hand one out
+/// answer through [`JamForm::jammed`] themselves, so there is one formula, not two.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JamForm<S> {
+    /// Never jammed ([`NoAttack`]).
+    Never,
+    /// eq:example_attacks ([`Periodic`]): jammed iff frac(σt) ≥ 1 − ρ, or σt ∈ ℕ with σt ≥ 1.
+    Periodic {
+        /// σ.
+        sigma: S,
+        /// 1 − ρ, the off part of each period.
+        off: S,
+    },
+}
+
+impl<S: Scalar> JamForm<S> {
+    /// Whether an attempt at t is jammed.
+    #[inline(always)]
+    pub fn jammed(&self, t: &S) -> bool {
+        match self {
+            Self::Never => false,
+            Self::Periodic { sigma, off } => Self::periodic_jammed(sigma, off, t),
+        }
+    }
+
+    /// [`JamForm::Periodic`]'s answer.
+    #[inline(always)]
+    pub(crate) fn periodic_jammed(sigma: &S, off: &S, t: &S) -> bool {
+        let (k, f) = periodic::phase(sigma, t);
+        // Both sides evaluated (no short circuit): whether an attempt falls in a jam is as
+        // random as its time, so a branch here would be mispredicted.
+        (f >= *off) | (f.is_zero_value() & (k >= 1))
+    }
 }
 
 /// A lazily generated attack that hands its intervals over in chunks ([`FrozenAnswers::Steps`]).
@@ -206,6 +247,12 @@ pub trait Attack<S: Scalar>: Send {
     /// [`FrozenAnswers::InOrder`], always correct.
     fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
         FrozenAnswers::InOrder
+    }
+    /// [`Attack::jammed`] as a [`JamForm`], for an attacker whose `jammed(t, ctx)` is exactly
+    /// `form.jammed(t)` with no effect on the attacker (nothing recorded, no state): the engine
+    /// may then answer the attempts itself. Default: none (a wrapper that records must keep it).
+    fn jam_form(&self) -> Option<JamForm<S>> {
+        None
     }
     /// Whether [`Attack::frozen_blocked`] is wanted: the engine then collects the times of the
     /// jammed attempts it answers from [`FrozenAnswers`] (without calling [`Attack::jammed`]).

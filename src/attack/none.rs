@@ -1,5 +1,5 @@
 //! No jamming: every attempt succeeds; the budget stays at κ.
-use super::{Attack, AttemptContext, BudgetViolation, FrozenAnswers, PureAnswers};
+use super::{Attack, AttemptContext, BudgetViolation, FrozenAnswers, JamForm, PureAnswers};
 use crate::exact::Scalar;
 
 /// The attacker that never jams.
@@ -22,6 +22,9 @@ impl<S: Scalar> Attack<S> for NoAttack<S> {
     fn jammed(&mut self, _: &S, _: &AttemptContext<'_, S>) -> bool {
         false
     }
+    fn jam_form(&self) -> Option<JamForm<S>> {
+        Some(JamForm::Never)
+    }
     fn budget(&mut self, _: &S) -> S {
         self.kappa.clone()
     }
@@ -41,6 +44,9 @@ impl<S: Scalar> Attack<S> for NoAttack<S> {
 impl<S: Scalar> PureAnswers<S> for NoAttack<S> {
     fn jammed_at(&self, _: &S) -> bool {
         false
+    }
+    fn jam_form(&self) -> Option<JamForm<S>> {
+        Some(JamForm::Never)
     }
     fn budget_at(&self, _: &S) -> S {
         self.kappa.clone()

@@ -12,7 +12,7 @@
 //! restores exactly that, so the budget is periodic and Assumption 1 holds iff
 //! κ ≥ ρ(1 − ρ)/σ ([`Periodic::minimal_kappa`]). With ρ ≥ 1 the attack jams all the time and
 //! the bucket never drains (b = κ).
-use super::{Attack, AttemptContext, BudgetViolation, FrozenAnswers, PureAnswers};
+use super::{Attack, AttemptContext, BudgetViolation, FrozenAnswers, JamForm, PureAnswers};
 use crate::exact::{tolerance, Scalar};
 use num_rational::BigRational;
 use num_traits::One;
@@ -60,10 +60,24 @@ impl<S: Scalar> Periodic<S> {
     /// (k, frac(σt)) with k = ⌊σt⌋.
     #[inline]
     fn phase(&self, t: &S) -> (i64, S) {
-        let y = t.clone() * self.sigma.clone();
-        let k = y.floor_i64();
-        (k, y - S::from_i64(k))
+        phase(&self.sigma, t)
     }
+
+    /// "Jammed at t?" as data ([`JamForm::Periodic`]).
+    fn form(&self) -> JamForm<S> {
+        JamForm::Periodic {
+            sigma: self.sigma.clone(),
+            off: self.off.clone(),
+        }
+    }
+}
+
+/// (k, frac(σt)) with k = ⌊σt⌋.
+#[inline(always)]
+pub(super) fn phase<S: Scalar>(sigma: &S, t: &S) -> (i64, S) {
+    let y = t.clone() * sigma.clone();
+    let k = y.floor_i64();
+    (k, y - S::from_i64(k))
 }
 
 impl<S: Scalar> Attack<S> for Periodic<S> {
@@ -73,6 +87,10 @@ impl<S: Scalar> Attack<S> for Periodic<S> {
     #[inline]
     fn jammed(&mut self, t: &S, _: &AttemptContext<'_, S>) -> bool {
         self.jammed_at(t)
+    }
+    /// `jammed` reads t alone and changes nothing.
+    fn jam_form(&self) -> Option<JamForm<S>> {
+        Some(self.form())
     }
     fn budget(&mut self, t: &S) -> S {
         self.budget_at(t)
@@ -109,8 +127,10 @@ impl<S: Scalar> Attack<S> for Periodic<S> {
 impl<S: Scalar> PureAnswers<S> for Periodic<S> {
     #[inline]
     fn jammed_at(&self, t: &S) -> bool {
-        let (k, f) = self.phase(t);
-        f >= self.off || (f.is_zero_value() && k >= 1)
+        JamForm::periodic_jammed(&self.sigma, &self.off, t)
+    }
+    fn jam_form(&self) -> Option<JamForm<S>> {
+        Some(self.form())
     }
     fn budget_at(&self, t: &S) -> S {
         if self.rho >= S::one() {
@@ -177,5 +197,48 @@ mod tests {
         assert_eq!(v.len(), 1);
         assert_eq!(v[0].budget, r(-1, 125));
         assert_eq!(p.intervals(&r(1, 5), 10).len(), 2);
+    }
+
+    /// The form handed to the engine (Attack::jam_form, PureAnswers::jam_form) answers the
+    /// hand-derived membership of [k/10 + 1/50, (k + 1)/10] (ρ = 4/5, σ = 10), as `jammed` does,
+    /// in rationals and in f64; the attacker without jamming hands out `Never`.
+    #[test]
+    fn the_form_answers_the_intervals() {
+        let mut p = Periodic::<BigRational>::new(r(2, 1), r(4, 5), r(10, 1));
+        let form = Attack::jam_form(&p).expect("periodic has a form");
+        assert_eq!(PureAnswers::jam_form(&p), Some(form.clone()));
+        let ctx = AttemptContext {
+            agent: 0,
+            slot: 0,
+            pending: &[],
+        };
+        // (t in thousandths, jammed by hand): closed intervals, t = 0 is no interval's end.
+        let by_hand = [
+            (0, false),
+            (10, false),
+            (19, false),
+            (20, true),
+            (55, true),
+            (100, true),
+            (101, false),
+            (119, false),
+            (120, true),
+            (200, true),
+            (1_000, true),
+            (1_001, false),
+        ];
+        for (t, want) in by_hand {
+            let t = r(t, 1000);
+            assert_eq!(form.jammed(&t), want, "t = {t}");
+            assert_eq!(p.jammed(&t, &ctx), want, "t = {t}");
+        }
+        let pf = Periodic::<f64>::new(2.0, 0.8, 10.0);
+        let ff = Attack::jam_form(&pf).expect("periodic has a form");
+        for (t, want) in [(0.01, false), (0.05, true), (0.101, false), (0.15, true)] {
+            assert_eq!(ff.jammed(&t), want, "t = {t}");
+        }
+        let none = crate::attack::NoAttack::<f64>::new(1.0);
+        assert_eq!(Attack::jam_form(&none), Some(JamForm::Never));
+        assert!(!JamForm::<f64>::Never.jammed(&0.5));
     }
 }

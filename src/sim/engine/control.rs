@@ -14,7 +14,6 @@
 //! ûₖ = ũₖ if ũₖ ≠ 0;  ũₖ₋₁ if ũₖ = 0, tₖ < tₖ₋₁ + T;  0 otherwise   (eq:uhat-def)
 //! t̃ₖ = tₖ + T if ũₖ ≠ 0;  tₖ₋₁ + T if ũₖ = 0, tₖ < tₖ₋₁ + T;  tₖ + T otherwise (eq:ttilde-def)
 //! ```
-use super::live::Ahead;
 use super::{Agent, Engine, EventKind, System, SKIP_CAP};
 use crate::attack::{AttemptContext, FrozenAnswers};
 use crate::exact::Scalar;
@@ -130,35 +129,35 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             skipped_len,
             live,
             blocked_ahead,
+            ahead_form,
             ..
         } = self;
-        let mut answers = match (attack.frozen_answers(), live.as_mut()) {
-            (FrozenAnswers::Pure(p), _) => Ahead::Pure(p),
-            (FrozenAnswers::Steps(src), Some(live)) => Ahead::Steps {
-                c: live.cursor(),
-                src,
-                live,
-                horizon: &sys.horizon,
-            },
-            _ => return,
-        };
         let a = &mut agents[i];
         let kept = &mut skipped[i * SKIP_CAP..(i + 1) * SKIP_CAP];
-        let mut len = 0;
-        while len < SKIP_CAP {
-            let Some(t) = pending[i].take_if(|t| *t <= sys.horizon && answers.jammed(t)) else {
-                break;
-            };
-            a.attempts += 1;
-            if let Some(w) = windows.as_mut() {
-                push_window_bit(a, w, sys.gammas[i], i, false);
-            }
-            let k = a.slot;
-            pending[i] = times.attempt(i, k + 1);
-            a.slot = k + 1;
-            kept[len] = t;
-            len += 1;
-        }
+        let mut w = windows.as_mut().map(|w| (w, sys.gammas[i]));
+        let ahead = Ahead {
+            i,
+            a: &mut *a,
+            pending: &mut pending[i],
+            kept: &mut *kept,
+            windows: &mut w,
+            times: &mut *times,
+        };
+        // One loop per kind of answer, each with its test inlined.
+        let len = match ahead_form.as_ref() {
+            // (a closed form may be evaluated past the horizon: it reads t alone)
+            Some(form) => ahead.take(|t| (*t <= sys.horizon) & form.jammed(t)),
+            None => match (attack.frozen_answers(), live.as_mut()) {
+                (FrozenAnswers::Pure(p), _) => ahead.take(|t| *t <= sys.horizon && p.jammed_at(t)),
+                (FrozenAnswers::Steps(src), Some(live)) => {
+                    let mut c = live.cursor();
+                    ahead.take(|t| {
+                        *t <= sys.horizon && live.jammed_ahead(src, &sys.horizon, &mut c, t)
+                    })
+                }
+                _ => return,
+            },
+        };
         if len > 0 {
             // What the last of them leaves for the next attempt (eq:uhat-def).
             a.prev = Some((kept[len - 1].clone(), 0));
@@ -226,6 +225,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// The attack's answer for agent i's attempt k at t.
     #[inline(always)]
     fn jammed(&mut self, i: usize, k: u64, t: &S) -> bool {
+        if let Some(form) = &self.queue_form {
+            // The attacker's own answer, evaluated here (Attack::jam_form).
+            return form.jammed(t);
+        }
         if self.live.is_some() {
             if let (Some(live), FrozenAnswers::Steps(src)) =
                 (self.live.as_mut(), self.attack.frozen_answers())
@@ -300,9 +303,22 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         self.set_u(i, 0, t);
         self.sync_g_end(i);
-        // The jammed attempts after an expiry are not taken ahead here: that would move an
-        // attempt slot other than the queue's head, a search through the days of the large
-        // queue (10⁶ agents), for ≈ 3% fewer instructions on small systems.
+        // Now uⁱ = 0 with no hold pending, and agent i's queued attempt tₖ is after t (an
+        // expiry is queued only before it): its next attempts, while jammed, are taken ahead as
+        // after an attempt that leaves ûₖ = 0. Each of them has ũ = 0, and û = 0 because
+        // either tₖ₋₁ + Tⁱ ≤ t < tₖ (ũₖ₋₁ ≠ 0, whose hold just expired) or ũₖ₋₁ = 0
+        // (eq:uhat-def). This moves an attempt slot other than the queue's head: done only where
+        // that is cheap (not the large queue's calendar, whose days would be searched).
+        if self.skip_after_expiry {
+            self.skip_jammed(i);
+            if self.skipped_len[i] > 0 {
+                if self.pending[i].is_some() {
+                    self.queue_pending(i);
+                } else {
+                    self.cancel(EventKind::Attempt, i);
+                }
+            }
+        }
     }
 
     /// A successful attempt with |aveⁱ| ≥ ε: πⁱ = t, gⁱ = 1 on [t, t + Tⁱ).
@@ -345,6 +361,49 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         let next = window_time(self.sys, i, w + 1);
         self.push(next, EventKind::Window, i);
+    }
+}
+
+/// One agent's look ahead ([`Engine::skip_jammed`]): what its jammed attempts change.
+struct Ahead<'a, S, A> {
+    i: usize,
+    a: &'a mut Agent<S>,
+    pending: &'a mut Option<S>,
+    kept: &'a mut [S],
+    /// The windows and γⁱ, when recorded.
+    windows: &'a mut Option<(&'a mut Windows<S>, u64)>,
+    times: &'a mut A,
+}
+
+impl<S: Scalar, A: AttemptTimes<S>> Ahead<'_, S, A> {
+    /// Take agent i's pending attempts while `jammed` says so, at most [`SKIP_CAP`] (their
+    /// times go into `kept`); how many were taken.
+    #[inline(always)]
+    fn take(self, mut jammed: impl FnMut(&S) -> bool) -> usize {
+        let Ahead {
+            i,
+            a,
+            pending,
+            kept,
+            windows,
+            times,
+        } = self;
+        let mut len = 0;
+        while len < SKIP_CAP {
+            let Some(t) = pending.take_if(|t| jammed(t)) else {
+                break;
+            };
+            a.attempts += 1;
+            if let Some((w, gamma)) = windows.as_mut() {
+                push_window_bit(a, w, *gamma, i, false);
+            }
+            let k = a.slot;
+            *pending = times.attempt(i, k + 1);
+            a.slot = k + 1;
+            kept[len] = t;
+            len += 1;
+        }
+        len
     }
 }
 

@@ -35,7 +35,7 @@
 use super::control::{push_window_bit, window_time};
 use super::live::{passed_ends, LOOKAHEAD};
 use super::{Engine, EventKind};
-use crate::attack::{Bucket, FrozenAnswers, PureAnswers, Step};
+use crate::attack::{Bucket, FrozenAnswers, JamForm, PureAnswers, Step};
 use crate::exact::Scalar;
 use crate::protocol::{AttemptOutcome, AttemptTimes};
 
@@ -63,7 +63,8 @@ enum Oracle<'s, S: Scalar> {
         starts: &'s [S],
         bucket: &'s Bucket<S>,
     },
-    Pure(&'s dyn PureAnswers<S>),
+    /// Closed forms, with "jammed at t?" as data when it is a [`JamForm`] (evaluated inline).
+    Pure(&'s dyn PureAnswers<S>, Option<JamForm<S>>),
 }
 
 impl<S: Scalar> Oracle<'_, S> {
@@ -86,7 +87,8 @@ impl<S: Scalar> Oracle<'_, S> {
                 // Step::jammed on the starts' copy.
                 starts[*c] <= *t
             }
-            Self::Pure(p) => p.jammed_at(t),
+            Self::Pure(_, Some(form)) => form.jammed(t),
+            Self::Pure(p, None) => p.jammed_at(t),
         }
     }
 
@@ -100,7 +102,7 @@ impl<S: Scalar> Oracle<'_, S> {
                 }
                 steps[*c].budget(bucket, t)
             }
-            Self::Pure(p) => p.budget_at(t),
+            Self::Pure(p, _) => p.budget_at(t),
         }
     }
 }
@@ -356,7 +358,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             ..
         } = self;
         let oracle = match (attack.frozen_answers(), bucket) {
-            (FrozenAnswers::Pure(p), _) => Oracle::Pure(p),
+            (FrozenAnswers::Pure(p), _) => Oracle::Pure(p, p.jam_form()),
             (FrozenAnswers::Steps(_), Some(bucket)) => Oracle::Steps {
                 steps,
                 ends,
@@ -444,7 +446,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 pub(super) mod tests {
     use super::{merge_runs, PASSED_OVER};
     use crate::attack::{
-        Attack, AttemptContext, Aware, BudgetViolation, FrozenAnswers, NoAttack, Periodic,
+        Attack, AttemptContext, Aware, BudgetViolation, FrozenAnswers, JamForm, NoAttack, Periodic,
         RandomOnOff, Schedule,
     };
     use crate::graph::Graph;
@@ -499,6 +501,15 @@ pub(super) mod tests {
         }
         fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
             self.inner.frozen_answers()
+        }
+        /// Only forwarding, `jammed` is the inner one's: so is its form (the engine then
+        /// answers in place of the attacker, which the in-order runs ask).
+        fn jam_form(&self) -> Option<JamForm<S>> {
+            if self.record {
+                None
+            } else {
+                self.inner.jam_form()
+            }
         }
         fn wants_blocked(&self) -> bool {
             self.record

@@ -11,7 +11,7 @@
 //! passes and records the intervals as the attacker's time-ordered queries up to their ends
 //! would: the run's violations and traces, cut at its end, are the same. After settling the
 //! frozen phase takes over the steps not yet passed ([`LiveSteps::take_rest`]).
-use crate::attack::{Bucket, PureAnswers, Step, StepSource};
+use crate::attack::{Bucket, Step, StepSource};
 use crate::exact::Scalar;
 
 /// The look ahead compares this many ends at once.
@@ -150,35 +150,6 @@ impl<S: Scalar> LiveSteps<S> {
     /// The bucket (κ and ρ for [`Step::budget`]).
     pub(super) fn bucket(&self) -> &Bucket<S> {
         &self.bucket
-    }
-}
-
-/// The answers to one agent's look ahead (`control::skip_jammed`).
-pub(super) enum Ahead<'a, S: Scalar> {
-    /// Closed forms ([`crate::attack::FrozenAnswers::Pure`]).
-    Pure(&'a dyn PureAnswers<S>),
-    /// The engine's window of intervals, with the agent's cursor.
-    Steps {
-        src: &'a mut dyn StepSource<S>,
-        live: &'a mut LiveSteps<S>,
-        c: usize,
-        horizon: &'a S,
-    },
-}
-
-impl<S: Scalar> Ahead<'_, S> {
-    /// Whether an attempt at t is jammed (t nondecreasing over the calls).
-    #[inline]
-    pub(super) fn jammed(&mut self, t: &S) -> bool {
-        match self {
-            Self::Pure(p) => p.jammed_at(t),
-            Self::Steps {
-                src,
-                live,
-                c,
-                horizon,
-            } => live.jammed_ahead(*src, horizon, c, t),
-        }
     }
 }
 

@@ -35,7 +35,7 @@ use super::monitor::{Monitors, Record};
 use super::queue::EventQueue;
 use super::trace::Trace;
 use super::window::Windows;
-use crate::attack::{Attack, FrozenAnswers};
+use crate::attack::{Attack, FrozenAnswers, JamForm};
 use crate::exact::Scalar;
 use crate::graph::Graph;
 use crate::protocol::AttemptTimes;
@@ -217,6 +217,14 @@ struct Engine<'a, S: Scalar, A> {
     frozen_by_agent: bool,
     /// Are jammed attempts with uⁱ = 0 taken ahead of the queue (`control::skip_jammed`)?
     skip_jammed: bool,
+    /// [`Attack::jam_form`]: the attacker's `jammed` as data, answered by the engine.
+    queue_form: Option<JamForm<S>>,
+    /// The closed form of the answers taken ahead ([`crate::attack::PureAnswers::jam_form`]
+    /// of [`FrozenAnswers::Pure`]), when `skip_jammed`.
+    ahead_form: Option<JamForm<S>>,
+    /// Are they also taken ahead right after a hold expiry (`control::expiry`: where the
+    /// queue reschedules a slot other than its head cheaply)?
+    skip_after_expiry: bool,
     /// Does the attack want the jammed times of those attempts ([`Attack::blocked_ahead`])?
     blocked_ahead: bool,
     /// The times of each agent's last attempts taken ahead, [`SKIP_CAP`] per agent.
@@ -304,6 +312,12 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         }
         _ => None,
     };
+    // (the plain loop asks the attacker itself: the tests compare the two)
+    let queue_form = if fast { attack.jam_form() } else { None };
+    let ahead_form = match attack.frozen_answers() {
+        FrozenAnswers::Pure(p) if skip_jammed => p.jam_form(),
+        _ => None,
+    };
     let mut e = Engine {
         sys,
         opts,
@@ -343,6 +357,9 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         events: 0,
         frozen_by_agent: fast,
         skip_jammed,
+        skip_after_expiry: false,
+        queue_form,
+        ahead_form,
         blocked_ahead,
         skipped: if skip_jammed {
             vec![S::zero(); n * SKIP_CAP]
@@ -356,6 +373,7 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         slot_blocked: slots::Blocked::default(),
     };
     e.by_slot &= e.queue.reschedules_cheaply();
+    e.skip_after_expiry = e.skip_jammed && e.queue.reschedules_cheaply();
     e.init();
     e.run();
     e.finish()
