@@ -82,6 +82,14 @@ pub trait AttemptTimes<S> {
         let _ = (agent, slot);
         None
     }
+    /// A time no later than [`AttemptTimes::earliest_attempt`]`(i, slot)` of every agent i,
+    /// each of which is then `Some` (`None`: no such bound known): one comparison that may
+    /// spare the engine the per-agent bounds. Default: `None`.
+    #[inline]
+    fn earliest_attempt_of_all(&self, slot: u64) -> Option<S> {
+        let _ = slot;
+        None
+    }
     /// Pass over agent i's attempts of slots `slot .. slot + count` without computing their
     /// times: leave its state as `count` calls of [`AttemptTimes::attempt`] for those slots
     /// would, and return true, when the protocol can and every skipped attempt is certainly no
@@ -100,6 +108,8 @@ pub trait AttemptTimes<S> {
 pub struct RandomizedAttempts<S> {
     rngs: Vec<StreamRng>,
     deltas: Vec<S>,
+    /// minᵢ Δⁱ (none without agents).
+    least_delta: Option<S>,
 }
 
 impl<S: Scalar> RandomizedAttempts<S> {
@@ -107,6 +117,7 @@ impl<S: Scalar> RandomizedAttempts<S> {
     pub fn new(seed: u64, deltas: Vec<S>) -> Self {
         Self {
             rngs: (0..deltas.len()).map(|i| agent_rng(seed, i)).collect(),
+            least_delta: deltas.iter().cloned().reduce(|a, b| a.min_of(b)),
             deltas,
         }
     }
@@ -139,6 +150,13 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     #[inline]
     fn earliest_attempt(&self, agent: usize, slot: u64) -> Option<S> {
         self.deltas.get(agent).map(|d| slot_time(slot, 0, d))
+    }
+    /// kΔ with Δ = minᵢ Δⁱ, as [`slot_time`] computes it with u = 0: the product of the same
+    /// k + 0 ≥ 0 by a smaller Δ rounds to no more (exactly, in rationals), so it is at most
+    /// every agent's [`AttemptTimes::earliest_attempt`], each of which is known.
+    #[inline]
+    fn earliest_attempt_of_all(&self, slot: u64) -> Option<S> {
+        self.least_delta.as_ref().map(|d| slot_time(slot, 0, d))
     }
     /// Each [`AttemptTimes::attempt`] takes one `next_u64` of agent i's ChaCha8 stream, which
     /// is two 32-bit words of it whatever the position (`rand_core`'s `BlockRng`), so `count`

@@ -243,22 +243,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             // branched on.
             let mut first: Option<(S, usize)> = None;
             let mut last = S::zero();
-            let mut next_bound: Option<S> = None;
-            let mut bound_known = true;
             for (i, p) in self.pending.iter().enumerate() {
                 let Some(t) = p else { continue };
-                if *t <= horizon {
-                    match (self.times.earliest_attempt(i, k + 1), next_bound.take()) {
-                        (Some(e), Some(b)) => {
-                            next_bound = Some(std::hint::select_unpredictable(e < b, e, b));
-                        }
-                        (Some(e), None) => next_bound = Some(e),
-                        (None, b) => {
-                            next_bound = b;
-                            bound_known = false;
-                        }
-                    }
-                }
                 first = Some(match first.take() {
                     Some((f, fi)) => {
                         let earlier = *t < f;
@@ -297,8 +283,14 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             if quiet && m > horizon {
                 break false;
             }
-            // Every attempt of slot k + 1 comes after this slot's last.
-            let ordered = bound_known && next_bound.is_none_or(|b| m < b);
+            // Every attempt of slot k + 1 comes after this slot's last: known at once when the
+            // last is before a bound of every agent's earliest attempt of slot k + 1, else from
+            // the bounds of the agents that draw.
+            let ordered = self
+                .times
+                .earliest_attempt_of_all(k + 1)
+                .is_some_and(|b| m < b)
+                || self.next_slot_after(k, &m, &horizon);
             if !ordered {
                 break false;
             }
@@ -357,6 +349,26 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         self.slot_blocked = blocked;
         (k, finished)
+    }
+
+    /// Whether every attempt of slot k + 1 of the agents that draw one (a pending attempt
+    /// ≤ the horizon) comes after `last`, by their [`AttemptTimes::earliest_attempt`] bounds
+    /// (false when one is not known).
+    fn next_slot_after(&self, k: u64, last: &S, horizon: &S) -> bool {
+        let mut next_bound: Option<S> = None;
+        for (i, p) in self.pending.iter().enumerate() {
+            if !p.as_ref().is_some_and(|t| t <= horizon) {
+                continue;
+            }
+            let Some(e) = self.times.earliest_attempt(i, k + 1) else {
+                return false;
+            };
+            next_bound = Some(match next_bound {
+                Some(b) => std::hint::select_unpredictable(e < b, e, b),
+                None => e,
+            });
+        }
+        next_bound.is_none_or(|b| *last < b)
     }
 
     /// Slot k's attempts (those ≤ the horizon) answered a ≤ t ≤ e, in agent order: φ into
@@ -748,8 +760,35 @@ mod tests {
                     e <= t,
                     "agent {i}, slot {k}: earliest {e} after the attempt {t}"
                 );
+                let all = times.earliest_attempt_of_all(k).expect("a bound of all");
+                assert!(
+                    all <= e,
+                    "slot {k}: the bound of all {all} after agent {i}'s {e}"
+                );
             }
         }
+    }
+
+    /// Slot lengths that differ by a few parts in 10⁵, without windows: the agents' slot k
+    /// drift apart until the last attempt of a slot can come after the next slot's first,
+    /// where the slot path must leave; its outcome and jammed times are the in-order loop's.
+    #[test]
+    fn drifting_slots_keep_the_in_order_outcome() {
+        let make: Box<MakeAttack> = Box::new(|| Box::new(Aware::new(0.2, 0.8, 0.001)));
+        let mut sys = common_delta(30.0, 3);
+        sys.deltas = (0..6).map(|i| 0.001 * (1.0 + 1e-5 * i as f64)).collect();
+        let opts = RunOptions {
+            continue_after_settle: true,
+            ..RunOptions::default()
+        };
+        let before = played();
+        for seed in 1..=3 {
+            let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+            let runs = both(&sys, times, make.as_ref(), &opts);
+            assert!(runs[0].0.contains("t_settle: Some"), "seed {seed} settles");
+            assert_same(&format!("drifting slots, seed {seed}"), runs);
+        }
+        assert!(played() - before > 1_000, "the slot path was taken");
     }
 
     /// The aware attack, logging each slot entry's (slot, agent): an attack may read ctx.agent.
