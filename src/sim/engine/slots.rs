@@ -65,6 +65,11 @@ pub(super) struct Blocked<S> {
     /// `times[..used]` are kept; the rest is room for one more slot.
     times: Vec<S>,
     used: usize,
+    /// In a quiet run: the agents with mⁱ = 0 and |aveⁱ| ≥ ε at its start, whose success
+    /// changes an input at any slot of it, and those with a slope (which a quiet run does not
+    /// have: every uⁱ = 0), asked at each slot (reused buffers).
+    loud: Vec<usize>,
+    sloped: Vec<usize>,
 }
 
 impl<S> Default for Blocked<S> {
@@ -72,6 +77,8 @@ impl<S> Default for Blocked<S> {
         Self {
             times: Vec::new(),
             used: 0,
+            loud: Vec::new(),
+            sloped: Vec::new(),
         }
     }
 }
@@ -235,32 +242,43 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let pass_over = !quiet && self.may_pass_over();
         // The buffer is the engine's (quiet stretches can be short).
         let mut blocked = std::mem::take(&mut self.slot_blocked);
+        if quiet {
+            // Every uⁱ = 0 while the run is quiet, so every slope mⁱ = 0 and aveⁱ keeps its
+            // value: an agent with mⁱ = 0 and |aveⁱ| < ε now has it at every slot. Only the
+            // others are asked at each slot.
+            blocked.loud.clear();
+            blocked.sloped.clear();
+            for i in 0..n {
+                if self.agents[i].m != 0 {
+                    blocked.sloped.push(i);
+                } else if self.ave_at(i, &horizon).abs() >= self.sys.epsilon {
+                    blocked.loud.push(i);
+                }
+            }
+        }
         let window_slot = EventKind::Window.slot(n, 0);
         let finished = loop {
-            // The slot's first attempt (lowest agent on a tie), its last, and the earliest an
-            // attempt of slot k + 1 can come (of the agents that draw), in one pass. Which
+            // The slot's first attempt (lowest agent on a tie) and its last, in one pass. Which
             // attempt is first or last is as random as the times: selected on the values, not
             // branched on.
-            let mut first: Option<(S, usize)> = None;
-            let mut last = S::zero();
-            for (i, p) in self.pending.iter().enumerate() {
-                let Some(t) = p else { continue };
-                first = Some(match first.take() {
-                    Some((f, fi)) => {
+            let mut drawn = self
+                .pending
+                .iter()
+                .enumerate()
+                .filter_map(|(i, p)| p.as_ref().map(|t| (i, t)));
+            let (first, last) = match drawn.next() {
+                None => (None, None),
+                Some((i0, t0)) => {
+                    let (mut f, mut fi, mut m) = (t0.clone(), i0, t0.clone());
+                    for (i, t) in drawn {
                         let earlier = *t < f;
-                        last = std::hint::select_unpredictable(*t > last, t.clone(), last);
-                        (
-                            std::hint::select_unpredictable(earlier, t.clone(), f),
-                            std::hint::select_unpredictable(earlier, i, fi),
-                        )
+                        m = std::hint::select_unpredictable(*t > m, t.clone(), m);
+                        f = std::hint::select_unpredictable(earlier, t.clone(), f);
+                        fi = std::hint::select_unpredictable(earlier, i, fi);
                     }
-                    None => {
-                        last = t.clone();
-                        (t.clone(), i)
-                    }
-                });
-            }
-            let last = first.as_ref().map(|_| last);
+                    (Some((f, fi)), Some(m))
+                }
+            };
             let limit = match &first {
                 Some((f, _)) if *f <= horizon => f.clone(),
                 _ => horizon.clone(),
@@ -308,8 +326,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             // success with |aveⁱ| ≥ ε would (ũ ≠ 0, eq:utilde-def); the queue then plays it.
             if quiet {
                 let mut moves = false;
-                for (i, p) in self.pending.iter().enumerate() {
-                    if let Some(t) = p {
+                for &i in &blocked.loud {
+                    if let Some(t) = &self.pending[i] {
+                        moves |= !jammed_at(t);
+                    }
+                }
+                for &i in &blocked.sloped {
+                    if let Some(t) = &self.pending[i] {
                         moves |= !jammed_at(t) & (self.ave_at(i, t).abs() >= self.sys.epsilon);
                     }
                 }
@@ -393,13 +416,20 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             ..
         } = self;
         let (agents, pending, gammas) = (&mut agents[..n], &mut pending[..n], &sys.gammas[..n]);
+        // The slot's constants in locals, read once.
+        let (mut windows, horizon, next, want_blocked) = (
+            windows.as_mut(),
+            slot.horizon.clone(),
+            slot.k + 1,
+            slot.want_blocked,
+        );
         let mut events = 0;
         for i in 0..n {
             let (a, p, gamma) = (&mut agents[i], &mut pending[i], gammas[i]);
             let Some(t) = p.clone() else {
                 continue;
             };
-            if t > *slot.horizon {
+            if t > horizon {
                 continue;
             }
             events += 1;
@@ -415,16 +445,16 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 a.successes += u64::from(!jammed);
                 a.prev = Some((t.clone(), 0));
             }
-            if let Some(w) = windows {
+            if let Some(w) = windows.as_deref_mut() {
                 push_window_bit(a, w, gamma, i, !jammed);
             }
-            if slot.want_blocked {
+            if want_blocked {
                 // Written always, kept when jammed (as random as the attempt times).
                 blocked.times[blocked.used] = t;
                 blocked.used += usize::from(jammed);
             }
-            *p = times.attempt(i, slot.k + 1);
-            a.slot = slot.k + 1;
+            *p = times.attempt(i, next);
+            a.slot = next;
         }
         events
     }
