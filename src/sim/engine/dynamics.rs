@@ -53,7 +53,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     }
 
     /// [`Self::refresh_status`] with aveⁱ(t) already known (its slope mⁱ may have changed at t).
-    #[inline]
+    #[inline(always)]
     pub(super) fn refresh_status_at(&mut self, i: usize, ave: S, t: &S) {
         let eps = self.eps().clone();
         let m = self.agents[i].m;
