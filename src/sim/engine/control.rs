@@ -315,6 +315,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 if self.pending[i].is_some() {
                     self.queue_pending(i);
                 } else {
+                    #[cfg(test)]
+                    super::frozen::LISTS_ENDED_AHEAD.with(|c| c.set(c.get() + 1));
                     self.cancel(EventKind::Attempt, i);
                 }
             }

@@ -51,6 +51,9 @@ const SPAN_SLOTS: i64 = 128;
 thread_local! {
     /// Attempts passed over unanswered on this thread (the tests check that the path is taken).
     pub(super) static PASSED_OVER: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+    /// Look aheads after a hold expiry that used up the agent's attempts (its queued attempt
+    /// then cancelled), on this thread.
+    pub(super) static LISTS_ENDED_AHEAD: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
 /// The answers of one chunk.
@@ -444,7 +447,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 
 #[cfg(test)]
 pub(super) mod tests {
-    use super::{merge_runs, PASSED_OVER};
+    use super::{merge_runs, LISTS_ENDED_AHEAD, PASSED_OVER};
     use crate::attack::{
         Attack, AttemptContext, Aware, BudgetViolation, FrozenAnswers, JamForm, NoAttack, Periodic,
         RandomOnOff, Schedule,
@@ -766,6 +769,56 @@ pub(super) mod tests {
 
     pub(in crate::sim::engine) fn passed_over() -> u64 {
         PASSED_OVER.with(|c| c.get())
+    }
+
+    /// Explicit attempt lists of random lengths and gaps, which may end while an agent is
+    /// jammed right after a hold expiry (the look ahead then uses the list up and the agent's
+    /// queued attempt is cancelled): the fast loop gives the in-order outcome, with a periodic
+    /// and a random attack, stopping at settle or going on with windows.
+    #[test]
+    fn explicit_lists_ending_after_an_expiry() {
+        let sys = system(30.0);
+        let mut state = 0x1234_5678_9abc_def0u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let makes: [(&str, Box<MakeAttack>); 2] = [
+            (
+                "periodic",
+                Box::new(|| Box::new(Periodic::new(0.2, 0.8, 1000.0))),
+            ),
+            (
+                "random",
+                Box::new(|| Box::new(RandomOnOff::new(0.2, 0.8, 400.0, 0.8, 3))),
+            ),
+        ];
+        let before = LISTS_ENDED_AHEAD.with(|c| c.get());
+        for rep in 0..300 {
+            let lists: Vec<Vec<f64>> = (0..6)
+                .map(|_| {
+                    let len = 5 + (next() % 400) as usize;
+                    let mut t = 0.0;
+                    (0..len)
+                        .map(|_| {
+                            t += 0.0005 + (next() % 2000) as f64 * 1e-6;
+                            t
+                        })
+                        .collect()
+                })
+                .collect();
+            let times = ExplicitAttempts::new(lists);
+            for (name, make) in &makes {
+                for opts in [RunOptions::default(), windows_to_horizon(false)] {
+                    let runs = both_with(&sys, times.clone(), make.as_ref(), &opts, false);
+                    assert_same(&format!("list set {rep}, {name}"), runs);
+                }
+            }
+        }
+        let ended = LISTS_ENDED_AHEAD.with(|c| c.get()) - before;
+        assert!(ended > 100, "lists used up after an expiry ({ended})");
     }
 
     /// Both loops, the fast one with a recording that wants only the jammed times of the

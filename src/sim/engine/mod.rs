@@ -312,8 +312,13 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         }
         _ => None,
     };
-    // (the plain loop asks the attacker itself: the tests compare the two)
-    let queue_form = if fast { attack.jam_form() } else { None };
+    // (the plain loop asks the attacker itself: the tests compare the two; an attacker that
+    // wants the jammed times is asked too, should a recording wrapper pass a form on)
+    let queue_form = if fast && !attack.wants_blocked() {
+        attack.jam_form()
+    } else {
+        None
+    };
     let ahead_form = match attack.frozen_answers() {
         FrozenAnswers::Pure(p) if skip_jammed => p.jam_form(),
         _ => None,
