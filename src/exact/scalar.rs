@@ -359,13 +359,9 @@ mod tests {
     /// the first slot of a least key (ties by slot order), on keys with many ties.
     #[test]
     fn f64_argmin_present_is_the_first_least_present_key() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        use rand::{RngCore, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut next = move || rng.next_u64();
         for _ in 0..20_000 {
             let len = 1 + (next() % 64) as usize;
             let keys: Vec<f64> = (0..len)

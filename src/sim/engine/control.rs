@@ -134,13 +134,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } = self;
         let a = &mut agents[i];
         let kept = &mut skipped[i * SKIP_CAP..(i + 1) * SKIP_CAP];
-        let mut w = windows.as_mut().map(|w| (w, sys.gammas[i]));
         let ahead = Ahead {
             i,
             a: &mut *a,
             pending: &mut pending[i],
             kept: &mut *kept,
-            windows: &mut w,
+            windows: windows.as_mut().map(|w| (w, sys.gammas[i])),
             times: &mut *times,
         };
         // One loop per kind of answer, each with its test inlined.
@@ -373,7 +372,7 @@ struct Ahead<'a, S, A> {
     pending: &'a mut Option<S>,
     kept: &'a mut [S],
     /// The windows and γⁱ, when recorded.
-    windows: &'a mut Option<(&'a mut Windows<S>, u64)>,
+    windows: Option<(&'a mut Windows<S>, u64)>,
     times: &'a mut A,
 }
 
@@ -387,7 +386,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Ahead<'_, S, A> {
             a,
             pending,
             kept,
-            windows,
+            mut windows,
             times,
         } = self;
         let mut len = 0;

@@ -778,13 +778,9 @@ pub(super) mod tests {
     #[test]
     fn explicit_lists_ending_after_an_expiry() {
         let sys = system(30.0);
-        let mut state = 0x1234_5678_9abc_def0u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        use rand::{RngCore, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut next = move || rng.next_u64();
         let makes: [(&str, Box<MakeAttack>); 2] = [
             (
                 "periodic",

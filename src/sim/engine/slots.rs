@@ -65,11 +65,9 @@ pub(super) struct Blocked<S> {
     /// `times[..used]` are kept; the rest is room for one more slot.
     times: Vec<S>,
     used: usize,
-    /// In a quiet run: the agents with mⁱ = 0 and |aveⁱ| ≥ ε at its start, whose success
-    /// changes an input at any slot of it, and those with a slope (which a quiet run does not
-    /// have: every uⁱ = 0), asked at each slot (reused buffers).
+    /// In a quiet run: the agents with |aveⁱ| ≥ ε, whose success changes an input at any slot
+    /// of it (every slope mⁱ = 0, so aveⁱ is constant; a reused buffer).
     loud: Vec<usize>,
-    sloped: Vec<usize>,
 }
 
 impl<S> Default for Blocked<S> {
@@ -78,7 +76,6 @@ impl<S> Default for Blocked<S> {
             times: Vec::new(),
             used: 0,
             loud: Vec::new(),
-            sloped: Vec::new(),
         }
     }
 }
@@ -205,7 +202,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             && !self.frozen
             && self.t_settle.is_none()
             && self.agents.iter().all(|a| {
-                a.u == 0 && a.cross.is_none() && a.prev.as_ref().is_none_or(|(_, u)| *u == 0)
+                // (every uⁱ = 0 makes every mⁱ = 0; asked too, since `play_slots` relies on it)
+                a.u == 0
+                    && a.m == 0
+                    && a.cross.is_none()
+                    && a.prev.as_ref().is_none_or(|(_, u)| *u == 0)
             })
             && (0..n).all(|i| {
                 self.queue.key(EventKind::Expiry.slot(n, i)).is_none()
@@ -243,15 +244,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         // The buffer is the engine's (quiet stretches can be short).
         let mut blocked = std::mem::take(&mut self.slot_blocked);
         if quiet {
-            // Every uⁱ = 0 while the run is quiet, so every slope mⁱ = 0 and aveⁱ keeps its
-            // value: an agent with mⁱ = 0 and |aveⁱ| < ε now has it at every slot. Only the
-            // others are asked at each slot.
+            // A quiet run has every slope mⁱ = 0 (`quiet_applies`), so aveⁱ keeps its value: an
+            // agent with |aveⁱ| < ε now has it at every slot. Only the others are asked.
             blocked.loud.clear();
-            blocked.sloped.clear();
             for i in 0..n {
-                if self.agents[i].m != 0 {
-                    blocked.sloped.push(i);
-                } else if self.ave_at(i, &horizon).abs() >= self.sys.epsilon {
+                if self.ave_at(i, &horizon).abs() >= self.sys.epsilon {
                     blocked.loud.push(i);
                 }
             }
@@ -329,11 +326,6 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 for &i in &blocked.loud {
                     if let Some(t) = &self.pending[i] {
                         moves |= !jammed_at(t);
-                    }
-                }
-                for &i in &blocked.sloped {
-                    if let Some(t) = &self.pending[i] {
-                        moves |= !jammed_at(t) & (self.ave_at(i, t).abs() >= self.sys.epsilon);
                     }
                 }
                 if moves {
