@@ -23,8 +23,12 @@ fn cpu_seconds() -> f64 {
 }
 
 fn system(graph: Graph, horizon_attempts: u64) -> System<f64> {
+    system_seeded(graph, horizon_attempts, 42)
+}
+
+fn system_seeded(graph: Graph, horizon_attempts: u64, seed: u64) -> System<f64> {
     let n = graph.n();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(42);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let x0: Vec<f64> = (0..n)
         .map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0)
         .collect();
@@ -41,6 +45,10 @@ fn system(graph: Graph, horizon_attempts: u64) -> System<f64> {
         horizon: horizon_attempts as f64 * delta / n as f64,
     }
 }
+
+/// The slots of every agent between which `equal_slots` measures.
+const EARLY: u64 = 2;
+const LATE: u64 = 6;
 
 /// (best seconds, attempts) over `repeats` runs.
 fn time(sys: &System<f64>, repeats: usize) -> (f64, u64) {
@@ -59,6 +67,36 @@ fn time(sys: &System<f64>, repeats: usize) -> (f64, u64) {
         best = best.min(cpu_seconds() - start);
         attempts = o.attempts.iter().sum();
         std::hint::black_box(o);
+    }
+    (best, attempts)
+}
+
+/// (best seconds, attempts) of `runs` runs to the horizon `slots`·Δ (seeds 0, 1, …, for x(0)
+/// and the attempt times), over `repeats` tries.
+fn time_slots(graph: &Graph, slots: u64, runs: u64, repeats: usize) -> (f64, u64) {
+    let n = graph.n() as u64;
+    let systems: Vec<System<f64>> = (0..runs)
+        .map(|r| system_seeded(graph.clone(), slots * n, r))
+        .collect();
+    let opts = RunOptions::default();
+    let mut best = f64::INFINITY;
+    let mut attempts = 0;
+    for _ in 0..repeats {
+        let mut total = 0;
+        let start = cpu_seconds();
+        for (r, sys) in systems.iter().enumerate() {
+            let mut attack = Periodic::new(0.2, 0.8, 100_000.0);
+            let o = simulate(
+                sys,
+                RandomizedAttempts::new(r as u64, sys.deltas.clone()),
+                &mut attack,
+                &opts,
+            );
+            total += o.attempts.iter().sum::<u64>();
+            std::hint::black_box(o);
+        }
+        best = best.min(cpu_seconds() - start);
+        attempts = total;
     }
     (best, attempts)
 }
@@ -125,7 +163,16 @@ fn main() {
         "# marginal: \"settled\" when the run settles before ATTEMPTS (no extra attempts), \
          \"below-resolution\" when the longer run took no more CPU time"
     );
-    println!("family n attempts whole_ns_per_attempt marginal_ns_per_attempt (best of {repeats})");
+    println!(
+        "# equal_slots: the cost per attempt of slots {EARLY}..{LATE} of every agent (runs to \
+         {LATE}·Δ minus runs to {EARLY}·Δ), as many runs (seeds 0, 1, …) as make ≈ ATTEMPTS: \
+         every n in the same phase of the dynamics (the marginal compares a settled small \
+         system with a large one still converging)"
+    );
+    println!(
+        "family n attempts whole_ns_per_attempt marginal_ns_per_attempt equal_slots_ns_per_attempt \
+         (best of {repeats})"
+    );
     for (case, graph) in cases.iter().zip(graphs) {
         let family = case.split_once(':').map_or(case.as_str(), |(f, _)| f);
         let (t1, a1) = time(&system(graph.clone(), total), repeats);
@@ -138,8 +185,18 @@ fn main() {
         } else {
             format!("{:.0}", (t3 - t1) * 1e9 / (a3 - a1) as f64)
         };
+        let runs = (total / (LATE * graph.n() as u64)).max(1);
+        let (s1, b1) = time_slots(&graph, EARLY, runs, repeats);
+        let (s2, b2) = time_slots(&graph, LATE, runs, repeats);
+        let equal = if b2 <= b1 {
+            "settled".to_string()
+        } else if s2 <= s1 {
+            "below-resolution".to_string()
+        } else {
+            format!("{:.0}", (s2 - s1) * 1e9 / (b2 - b1) as f64)
+        };
         println!(
-            "{family} {} {a1} {:.0} {marginal}",
+            "{family} {} {a1} {:.0} {marginal} {equal}",
             graph.n(),
             t1 * 1e9 / a1.max(1) as f64,
         );

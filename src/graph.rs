@@ -310,6 +310,27 @@ impl Graph {
         &self.targets[self.offsets[i]..self.offsets[i + 1]]
     }
 
+    /// Request agent i's entry of the row index (a hint: [`crate::prefetch`]).
+    #[inline(always)]
+    pub(crate) fn prefetch_offsets(&self, i: usize) {
+        if let Some(o) = self.offsets.get(i + 1) {
+            crate::prefetch::prefetch(o);
+        }
+    }
+
+    /// Request agent i's row of neighbours (a hint; it reads the row index).
+    #[inline(always)]
+    pub(crate) fn prefetch_row(&self, i: usize) {
+        if let (Some(&a), Some(&b)) = (self.offsets.get(i), self.offsets.get(i + 1)) {
+            if let Some(first) = self.targets.get(a) {
+                crate::prefetch::prefetch(first);
+            }
+            if let Some(last) = self.targets.get(b.wrapping_sub(1)) {
+                crate::prefetch::prefetch(last);
+            }
+        }
+    }
+
     /// The edges, 0-based, in input order.
     pub fn edges(&self) -> &[(u32, u32)] {
         &self.edges

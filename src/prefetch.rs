@@ -2,9 +2,10 @@
 //!
 //! At n = 10⁶ every attempt belongs to an agent whose state (its `Agent` record, pending
 //! attempt, generator and Δⁱ) was last touched about n events ago, so each of those reads is a
-//! miss to memory, and they used to be taken one after the other. The engine requests the state
-//! of the agent whose attempt is next (the least child of the calendar's front heap: the head
-//! itself is rescheduled a slot later) while this event runs.
+//! miss to memory, and they used to be taken one after the other. The calendar's current day is
+//! sorted, so the engine knows the attempts of the next events and requests their agents' state
+//! several events ahead (their records, generators, and the records of their neighbours, whose
+//! slopes a success changes), so that many of these misses are in flight at once.
 //!
 //! Only from 2¹⁶ attempt slots on (`sim::queue`), where the data is beyond a core's
 //! caches. A prefetch changes no value, so no output depends on it.

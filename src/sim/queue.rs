@@ -8,11 +8,11 @@
 //! - beyond that, an indexed 4-ary heap (O(log n) per operation, with half the levels of a
 //!   binary heap);
 //! - from [`PREFETCH_FROM`] attempt slots, where the heap no longer fits a core's caches, the
-//!   attempts go to a calendar queue ([`Calendar`]: days of ≈ 1024 entries; the current day in
-//!   a small 4-ary heap without a position index, [`RootHeap`], the next days in unsorted
-//!   buckets, later times in an overflow heap), so that an attempt rescheduled a slot ahead is
-//!   an append, not a sift through ≈ 10 levels of a 10⁶-entry heap; the rest go to the indexed
-//!   heap.
+//!   attempts go to a calendar queue ([`Calendar`]: days of ≈ 1024 entries; the current day
+//!   sorted once, [`SortedDay`], the next days in unsorted buckets, later times in an overflow
+//!   heap without a position index, [`RootHeap`]), so that an attempt rescheduled a slot ahead
+//!   is an append, not a sift through ≈ 10 levels of a 10⁶-entry heap, and taking the head is a
+//!   pop; the rest go to the indexed heap.
 //!
 //! Every layout pops the same sequence: (time, slot) is a strict total order, so the head is
 //! unique (`large_queue_agrees_with_the_indexed_heap` checks it under random operations).
@@ -179,7 +179,7 @@ impl Presence {
 }
 
 /// A 4-ary min-heap of (time, slot) without a position index, for slots that are rescheduled or
-/// removed while they are the head (the engine's attempts: tₖ₊₁ replaces tₖ at the top). Other
+/// removed while they are the head (the calendar's overflow: entries leave it from the top). Other
 /// updates stay correct but cost a linear search; a bit set records which slots are present,
 /// so that a first insertion needs no search. Four children share one 64-byte line for f64
 /// keys, so a sift down touches one line per level, over half the levels of a binary heap.
@@ -333,29 +333,180 @@ impl<S: Scalar> RootHeap<S> {
         Some((top.0, top.1 as usize))
     }
 
-    /// Whether the heap is empty.
-    #[inline(always)]
-    pub(crate) fn is_empty(&self) -> bool {
-        self.heap.is_empty()
-    }
-
     /// The entry at position p.
     pub(crate) fn entry(&self, p: usize) -> Option<&(S, u32)> {
         self.heap.get(p)
     }
+}
 
-    /// The least child of the head: the next head once the head is rescheduled later than it
-    /// or popped (the usual case for attempts, whose next time lies a slot ahead).
-    #[inline(always)]
-    pub(crate) fn next_head(&self) -> Option<usize> {
-        let children = self.heap.get(1..self.heap.len().min(ARITY + 1))?;
-        let mut best = children.first()?;
-        for c in &children[1..] {
-            if less(c, best) {
-                best = c;
-            }
+/// The current day of a [`Calendar`]: its entries sorted latest first, so that the head is
+/// the last entry and taking it (the engine's attempt, rescheduled a slot ahead) is a pop.
+/// A day's entries come unsorted from their bucket and are sorted once, when the day becomes
+/// current; an entry filed into the current day later (an attempt drawn less than a day ahead,
+/// an overflow entry coming within reach) is put in its place by bisection. A bit set records
+/// which slots are here, so that a slot elsewhere is not searched for.
+///
+/// Against a heap of the day: no sift per event (a sift down through the ≈ 5 levels of a
+/// 1024-entry 4-ary heap cost ≈ 300 instructions), and the order of the next events is known,
+/// so their agents' state can be requested several events ahead ([`SortedDay::ahead`]).
+#[derive(Debug, Clone)]
+pub(crate) struct SortedDay<S> {
+    /// (time, slot), in decreasing (time, slot) order.
+    desc: Vec<(S, u32)>,
+    /// Bit `slot` (local) set when the slot is in the day.
+    present: Presence,
+    /// [`SortedDay::load`]'s buffers (kept, so that a day's sort allocates nothing once the
+    /// days have reached their size): the entries in increasing order, and per entry its part
+    /// of the day, then per part its count.
+    sorted: Vec<(S, u32)>,
+    parts: Vec<u32>,
+    counts: Vec<u32>,
+}
+
+/// Sort into increasing (time, slot) order by insertion: O(n + inversions).
+fn insertion_sort<S: Scalar>(v: &mut [(S, u32)]) {
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 && less(&v[j], &v[j - 1]) {
+            v.swap(j, j - 1);
+            j -= 1;
         }
-        Some(best.1 as usize)
+    }
+}
+
+/// (time, slot) in the queue's strict order (times are never NaN).
+#[inline(always)]
+fn order<S: Scalar>(a: &(S, u32), b: &(S, u32)) -> std::cmp::Ordering {
+    a.0.partial_cmp(&b.0)
+        .unwrap_or(std::cmp::Ordering::Equal)
+        .then(a.1.cmp(&b.1))
+}
+
+impl<S: Scalar> SortedDay<S> {
+    pub(crate) fn new(slots: usize) -> Self {
+        Self {
+            desc: Vec::with_capacity(4 * PER_DAY as usize),
+            present: Presence::new(slots),
+            sorted: Vec::with_capacity(4 * PER_DAY as usize),
+            parts: Vec::with_capacity(4 * PER_DAY as usize),
+            counts: Vec::with_capacity(4 * PER_DAY as usize + 1),
+        }
+    }
+
+    /// The position of `slot`, if here (the head at once, others by a search).
+    pub(crate) fn position(&self, slot: usize) -> Option<usize> {
+        if !self.present.get(slot) {
+            return None;
+        }
+        match self.desc.last() {
+            Some(head) if head.1 as usize == slot => Some(self.desc.len() - 1),
+            _ => self.desc.iter().rposition(|e| e.1 as usize == slot),
+        }
+    }
+
+    /// Put `slot` (not here) at `t` in its place.
+    #[inline]
+    pub(crate) fn insert(&mut self, slot: usize, t: S) {
+        let key = (t, slot as u32);
+        // Entries after `key` in the queue's order come first.
+        let p = self.desc.partition_point(|e| less(&key, e));
+        self.desc.insert(p, key);
+        self.present.set(slot, true);
+    }
+
+    /// Take `slot` out, if here.
+    #[inline]
+    pub(crate) fn remove(&mut self, slot: usize) {
+        let Some(p) = self.position(slot) else {
+            return;
+        };
+        self.present.set(slot, false);
+        if p + 1 == self.desc.len() {
+            self.desc.pop();
+        } else {
+            self.desc.remove(p);
+        }
+    }
+
+    /// Make the day of `entries` (the day must be empty), sorted at once. `within` maps a
+    /// time of the day to [0, 1), non-decreasing in the time (the position in the day).
+    ///
+    /// In f64, a distribution sort: the day cut into as many parts as it has entries, a count
+    /// per part, the entries placed part by part, then an insertion sort. The insertion sort
+    /// alone makes the order right; the parts make it cheap: it only reorders within parts
+    /// (entries of an earlier part precede those of a later one, since `within` is
+    /// non-decreasing, and equal times share a part), so for times spread over the day it
+    /// costs O(1) per entry. Exact numbers keep a comparison sort (`within` is not evaluated).
+    pub(crate) fn load(
+        &mut self,
+        entries: impl Iterator<Item = (S, u32)>,
+        within: impl Fn(&S) -> f64,
+    ) {
+        debug_assert!(self.desc.is_empty());
+        self.desc.extend(entries);
+        for e in &self.desc {
+            self.present.set(e.1 as usize, true);
+        }
+        let n = self.desc.len();
+        if S::EXACT || n < 16 {
+            self.desc.sort_unstable_by(|a, b| order(b, a));
+            return;
+        }
+        let parts = n;
+        self.parts.clear();
+        self.counts.clear();
+        self.counts.resize(parts + 1, 0);
+        for e in &self.desc {
+            // (a NaN or out-of-range position saturates into the first or last part: the
+            // insertion sort below still orders whatever lands where)
+            let p = ((within(&e.0) * parts as f64) as usize).min(parts - 1);
+            self.parts.push(p as u32);
+            self.counts[p + 1] += 1;
+        }
+        for p in 1..=parts {
+            self.counts[p] += self.counts[p - 1];
+        }
+        self.sorted.clear();
+        self.sorted.resize(n, self.desc[0].clone());
+        for (e, &p) in self.desc.drain(..).zip(&self.parts) {
+            let at = &mut self.counts[p as usize];
+            self.sorted[*at as usize] = e;
+            *at += 1;
+        }
+        insertion_sort(&mut self.sorted);
+        self.desc.extend(self.sorted.drain(..).rev());
+    }
+
+    /// The earliest (time, slot).
+    #[inline(always)]
+    pub(crate) fn peek(&self) -> Option<(&S, usize)> {
+        self.desc.last().map(|(t, s)| (t, *s as usize))
+    }
+
+    /// Remove and return the earliest slot.
+    #[inline]
+    pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
+        let (t, slot) = self.desc.pop()?;
+        self.present.set(slot as usize, false);
+        Some((t, slot as usize))
+    }
+
+    /// Whether the day is empty.
+    #[inline(always)]
+    pub(crate) fn is_empty(&self) -> bool {
+        self.desc.is_empty()
+    }
+
+    /// The entry at position p.
+    pub(crate) fn entry(&self, p: usize) -> Option<&(S, u32)> {
+        self.desc.get(p)
+    }
+
+    /// The slot `d` entries after the head (`d = 0`: the head), if the day has it.
+    #[inline(always)]
+    pub(crate) fn ahead(&self, d: usize) -> Option<usize> {
+        let p = self.desc.len().checked_sub(d + 1)?;
+        self.desc.get(p).map(|e| e.1 as usize)
     }
 }
 
@@ -502,7 +653,7 @@ impl<S: Scalar> Split<S> {
     }
 }
 
-/// Where a [`Calendar`] holds a slot: the front heap, bucket b, the overflow heap (positions)
+/// Where a [`Calendar`] holds a slot: the current day, bucket b, the overflow heap (positions)
 /// or the keys waiting for the first look (index).
 #[derive(Debug, Clone, Copy)]
 enum Place {
@@ -512,7 +663,7 @@ enum Place {
     Waiting(usize),
 }
 
-/// Entries per day that [`Calendar`] aims at (its front heap stays in a core's caches).
+/// Entries per day that [`Calendar`] aims at (its current day stays in a core's caches).
 const PER_DAY: f64 = 1024.0;
 
 /// Days of buckets ahead of the current one.
@@ -520,15 +671,16 @@ const DAYS: usize = 4096;
 
 /// A calendar queue for the hot slots of a large system: time is cut into days of equal width
 /// (≈ [`PER_DAY`] entries each, fixed at the first look from the keys present); the current
-/// day's entries are in a small 4-ary heap (`front`), each of the next [`DAYS`] days' in an
+/// day's entries are sorted (`front`, a [`SortedDay`]), each of the next [`DAYS`] days' in an
 /// unsorted bucket that a new attempt is appended to, and later ones in an overflow heap. The
 /// day of a time is monotone in it, so every entry of an earlier day precedes every entry of a
-/// later one and the head is the front heap's: the (time, slot) order, and so the pops, are the
-/// indexed heap's. A rescheduled attempt (a slot ahead) is one append instead of a sift through
-/// ≈ 10 levels of a 10⁶-entry heap; only the front heap and the bucket ends are touched.
+/// later one and the head is the current day's first: the (time, slot) order, and so the pops,
+/// are the indexed heap's. A rescheduled attempt (a slot ahead) is one append instead of a sift
+/// through ≈ 10 levels of a 10⁶-entry heap; only the current day and the bucket ends are
+/// touched.
 #[derive(Debug, Clone)]
 pub(crate) struct Calendar<S> {
-    front: RootHeap<S>,
+    front: SortedDay<S>,
     buckets: Vec<Vec<(S, u32)>>,
     /// Entries in `buckets`.
     in_buckets: usize,
@@ -547,7 +699,7 @@ pub(crate) struct Calendar<S> {
 impl<S: Scalar> Calendar<S> {
     pub(crate) fn new(slots: usize) -> Self {
         Self {
-            front: RootHeap::new(slots),
+            front: SortedDay::new(slots),
             buckets: vec![Vec::new(); DAYS],
             in_buckets: 0,
             overflow: RootHeap::new(slots),
@@ -571,12 +723,20 @@ impl<S: Scalar> Calendar<S> {
         }
     }
 
+    /// Where in day `day` the time t lies, in [0, 1) for a time of that day: t·(1/width) − day,
+    /// non-decreasing in t (a product by a positive constant and a difference, each rounded
+    /// monotonically), as [`Self::day_of`] is.
+    #[inline(always)]
+    fn within(per_unit: f64, day: i64, t: &S) -> f64 {
+        t.to_f64() * per_unit - day as f64
+    }
+
     /// File an entry by its day (the width known).
     #[inline(always)]
     fn file(&mut self, per_unit: f64, t: S, slot: u32) {
         let d = Self::day_of(per_unit, &t);
         if d <= self.day {
-            self.front.set(slot as usize, t);
+            self.front.insert(slot as usize, t);
         } else if d - self.day <= DAYS as i64 {
             let b = d.rem_euclid(DAYS as i64) as usize;
             self.buckets[b].push((t, slot));
@@ -614,12 +774,21 @@ impl<S: Scalar> Calendar<S> {
         } else {
             0
         };
+        // The first day's entries are sorted at once, not put in place one by one.
+        let mut today = Vec::new();
         for (t, slot) in waiting {
-            self.file(per_unit, t, slot);
+            if Self::day_of(per_unit, &t) <= self.day {
+                today.push((t, slot));
+            } else {
+                self.file(per_unit, t, slot);
+            }
         }
+        let day = self.day;
+        self.front
+            .load(today.into_iter(), |t| Self::within(per_unit, day, t));
     }
 
-    /// Make the front heap hold the head (if any entry is queued).
+    /// Make the current day hold the head (if any entry is queued).
     #[inline]
     fn settle_front(&mut self) {
         if self.per_unit.is_none() {
@@ -641,9 +810,9 @@ impl<S: Scalar> Calendar<S> {
             let b = self.day.rem_euclid(DAYS as i64) as usize;
             let mut bucket = std::mem::take(&mut self.buckets[b]);
             self.in_buckets -= bucket.len();
-            for (t, slot) in bucket.drain(..) {
-                self.front.set(slot as usize, t);
-            }
+            let day = self.day;
+            self.front
+                .load(bucket.drain(..), |t| Self::within(per_unit, day, t));
             self.buckets[b] = bucket;
             // Overflow entries whose day is now within reach go to their buckets.
             while let Some((t, _)) = self.overflow.peek() {
@@ -680,8 +849,8 @@ impl<S: Scalar> Calendar<S> {
             .map(Place::Waiting)
     }
 
-    /// Take a queued `slot` out wherever it is (the usual case, the head of the front heap, is
-    /// found at once: [`RootHeap::position`] tries the head first).
+    /// Take a queued `slot` out wherever it is (the usual case, the head of the current day, is
+    /// found at once: [`SortedDay::position`] tries the head first).
     fn take(&mut self, slot: usize) {
         match self.locate(slot) {
             None => {}
@@ -741,11 +910,13 @@ impl<S: Scalar> Calendar<S> {
         Some((t, slot))
     }
 
-    /// The front heap's guess at the next head ([`RootHeap::next_head`]), when prefetching.
+    /// When prefetching, the slot `d` entries after the head in the current day
+    /// ([`SortedDay::ahead`]): the one due `d` events from now if the events before it are
+    /// attempts rescheduled beyond the day, the usual case.
     #[inline(always)]
-    pub(crate) fn next_head(&self) -> Option<usize> {
+    pub(crate) fn ahead(&self, d: usize) -> Option<usize> {
         if self.prefetch {
-            self.front.next_head()
+            self.front.ahead(d)
         } else {
             None
         }
@@ -906,19 +1077,19 @@ impl<S: Scalar> EventQueue<S> {
     }
 
     /// Whether rescheduling every attempt slot at once costs O(n) (false for the calendar of
-    /// the large queue, where rescheduling a slot not in its front heap searches the days).
+    /// the large queue, where rescheduling a slot not in its current day searches the days).
     #[inline]
     pub(crate) fn reschedules_cheaply(&self) -> bool {
         !matches!(self, Self::Large(_))
     }
 
-    /// When [`Self::prefetches`], the hot slot most likely to hold the event after the head
-    /// (the least child of the hot heap's head).
+    /// When [`Self::prefetches`], the hot slot `d` entries after the hot part's head
+    /// ([`Calendar::ahead`]).
     #[inline(always)]
-    pub(crate) fn next_candidates(&self) -> Option<usize> {
+    pub(crate) fn hot_ahead(&self, d: usize) -> Option<usize> {
         match self {
             Self::Split(_) | Self::Heap(_) => None,
-            Self::Large(q) => q.hot.next_head().map(|s| s + q.lo),
+            Self::Large(q) => q.hot.ahead(d).map(|s| s + q.lo),
         }
     }
 
@@ -1035,6 +1206,52 @@ mod tests {
                 assert_eq!(large.pop(), Some(p));
             }
             assert_eq!(large.pop(), None);
+        }
+    }
+
+    /// A day loaded from an unsorted bucket pops in (time, slot) order whatever its positions
+    /// in the day say: spread, all in one part, out of range or NaN (the insertion sort orders
+    /// what the parts leave), with ties between slots; entries put in later keep the order.
+    #[test]
+    fn sorted_day_pops_in_queue_order() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let positions: [fn(&f64) -> f64; 4] = [|t| *t, |_| 0.5, |t| 3.0 - 7.0 * t, |_| f64::NAN];
+        for (case, within) in positions.iter().enumerate() {
+            for len in [0, 1, 15, 16, 17, 1000, 3000] {
+                let slots = 4096;
+                let mut day = SortedDay::<f64>::new(slots);
+                let mut chosen: Vec<usize> = (0..slots).collect();
+                for k in 0..len {
+                    let j = rng.random_range(k..slots);
+                    chosen.swap(k, j);
+                }
+                // Times in [0, 1) on a coarse grid: many ties.
+                let entries: Vec<(f64, u32)> = chosen[..len]
+                    .iter()
+                    .map(|&s| (rng.random_range(0..200) as f64 / 200.0, s as u32))
+                    .collect();
+                day.load(entries.iter().cloned(), within);
+                let mut expected: Vec<(f64, usize)> =
+                    entries.iter().map(|&(t, s)| (t, s as usize)).collect();
+                // A few more put in place, one taken out.
+                for &s in &chosen[len..(len + 5).min(slots)] {
+                    let t = rng.random_range(0..200) as f64 / 200.0;
+                    day.insert(s, t);
+                    expected.push((t, s));
+                }
+                if let Some(&(_, s)) = expected.get(expected.len() / 2) {
+                    day.remove(s);
+                    assert_eq!(day.position(s), None);
+                    expected.retain(|e| e.1 != s);
+                }
+                expected.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                let mut popped = Vec::new();
+                while let Some(e) = day.pop() {
+                    popped.push(e);
+                }
+                assert_eq!(popped, expected, "positions {case}, {len} entries");
+            }
         }
     }
 

@@ -245,6 +245,10 @@ struct Engine<'a, S: Scalar, A> {
 /// The most jammed attempts one agent takes ahead of the queue at once.
 const SKIP_CAP: usize = 8;
 
+/// How many events ahead the engine requests an attempt's agent state on large systems
+/// (`Engine::prefetch_next`): about a memory latency's worth of events.
+const PREFETCH_AHEAD: usize = 8;
+
 /// Run the engine once.
 ///
 /// `times` gives the attempt times (the randomized protocol or explicit ones); `attack` answers
@@ -448,15 +452,53 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// On a large queue (from `queue::PREFETCH_FROM` attempt slots), request the state of the
     /// agent whose attempt most likely comes right after the head's event
     /// ([`crate::prefetch`]; no effect on any value).
+    ///
+    /// The calendar's day is sorted, so the attempt [`PREFETCH_AHEAD`] events from now is
+    /// known: requested that far ahead, several agents' state is in flight at once. (The first
+    /// ones of a day are requested late; the head's successor is requested too.)
+    ///
+    /// A success changes the neighbours' slopes (`set_u`), so their records are requested
+    /// too, in three stages: the row index [`PREFETCH_AHEAD`]·3 events ahead, the row
+    /// ·2, the neighbours' records at [`PREFETCH_AHEAD`] (each stage reads what the one
+    /// before requested).
     #[inline(always)]
     fn prefetch_next(&self, attempts: &std::ops::Range<usize>) {
-        if let Some(slot) = self.queue.next_candidates() {
-            if slot >= attempts.start && slot < attempts.end {
-                let j = slot - attempts.start;
-                crate::prefetch::prefetch(&self.agents[j]);
-                crate::prefetch::prefetch(&self.pending[j]);
-                self.times.prefetch(j);
+        let agent = |d: usize| {
+            self.queue
+                .hot_ahead(d)
+                .filter(|slot| *slot >= attempts.start && *slot < attempts.end)
+                .map(|slot| slot - attempts.start)
+        };
+        let graph = &self.sys.graph;
+        if let Some(j) = agent(1) {
+            self.prefetch_agent(j);
+        }
+        if let Some(j) = agent(PREFETCH_AHEAD) {
+            self.prefetch_agent(j);
+            for &k in graph.neighbors(j) {
+                if let Some(a) = self.agents.get(k as usize) {
+                    crate::prefetch::prefetch(a);
+                }
             }
+        }
+        if let Some(j) = agent(2 * PREFETCH_AHEAD) {
+            graph.prefetch_row(j);
+        }
+        if let Some(j) = agent(3 * PREFETCH_AHEAD) {
+            graph.prefetch_offsets(j);
+        }
+    }
+
+    /// Request what an attempt of agent j reads: its record, pending attempt, generator and
+    /// Δʲ, and the times it took ahead.
+    #[inline(always)]
+    fn prefetch_agent(&self, j: usize) {
+        crate::prefetch::prefetch(&self.agents[j]);
+        crate::prefetch::prefetch(&self.pending[j]);
+        self.times.prefetch(j);
+        if let Some(kept) = self.skipped.get(j * SKIP_CAP) {
+            crate::prefetch::prefetch(kept);
+            crate::prefetch::prefetch(&self.skipped_len[j]);
         }
     }
 
