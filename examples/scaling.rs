@@ -50,6 +50,9 @@ fn system_seeded(graph: Graph, horizon_attempts: u64, seed: u64) -> System<f64> 
 const EARLY: u64 = 2;
 const LATE: u64 = 6;
 
+/// The most runs (systems held at once) of an `equal_slots` measure.
+const MAX_RUNS: u64 = 10_000;
+
 /// (best seconds, attempts) over `repeats` runs.
 fn time(sys: &System<f64>, repeats: usize) -> (f64, u64) {
     let opts = RunOptions::default();
@@ -165,7 +168,8 @@ fn main() {
     );
     println!(
         "# equal_slots: the cost per attempt of slots {EARLY}..{LATE} of every agent (runs to \
-         {LATE}·Δ minus runs to {EARLY}·Δ), as many runs (seeds 0, 1, …) as make ≈ ATTEMPTS: \
+         {LATE}·Δ minus runs to {EARLY}·Δ), as many runs (seeds 0, 1, …, at most {MAX_RUNS}) as \
+         make ≈ ATTEMPTS: \
          every n in the same phase of the dynamics (the marginal compares a settled small \
          system with a large one still converging)"
     );
@@ -185,7 +189,8 @@ fn main() {
         } else {
             format!("{:.0}", (t3 - t1) * 1e9 / (a3 - a1) as f64)
         };
-        let runs = (total / (LATE * graph.n() as u64)).max(1);
+        // (at most MAX_RUNS systems are built at once: ATTEMPTS may be up to 10¹²)
+        let runs = (total / (LATE * graph.n() as u64)).clamp(1, MAX_RUNS);
         let (s1, b1) = time_slots(&graph, EARLY, runs, repeats);
         let (s2, b2) = time_slots(&graph, LATE, runs, repeats);
         let equal = if b2 <= b1 {

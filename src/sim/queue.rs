@@ -343,18 +343,24 @@ impl<S: Scalar> RootHeap<S> {
 /// the last entry and taking it (the engine's attempt, rescheduled a slot ahead) is a pop.
 /// A day's entries come unsorted from their bucket and are sorted once, when the day becomes
 /// current; an entry filed into the current day later (an attempt drawn less than a day ahead,
-/// an overflow entry coming within reach) is put in its place by bisection. A bit set records
-/// which slots are here, so that a slot elsewhere is not searched for.
+/// an overflow entry coming within reach) goes to a small heap beside it, and the head is the
+/// lesser of the two. A bit set records which slots are loaded, so that a slot elsewhere is
+/// not searched for.
 ///
 /// Against a heap of the day: no sift per event (a sift down through the ≈ 5 levels of a
 /// 1024-entry 4-ary heap cost ≈ 300 instructions), and the order of the next events is known,
-/// so their agents' state can be requested several events ahead ([`SortedDay::ahead`]).
+/// so their agents' state can be requested several events ahead ([`SortedDay::ahead`]; it
+/// reads the loaded entries only, a hint).
 #[derive(Debug, Clone)]
 pub(crate) struct SortedDay<S> {
-    /// (time, slot), in decreasing (time, slot) order.
+    /// (time, slot), in decreasing (time, slot) order: the day as loaded.
     desc: Vec<(S, u32)>,
-    /// Bit `slot` (local) set when the slot is in the day.
+    /// Bit `slot` (local) set when the slot is in `desc`.
     present: Presence,
+    /// The entries put in after the load, in a heap: O(log) each, however large the day (a
+    /// day holds every entry when the first times are all equal and the width falls back to
+    /// 1). The head is the lesser of the two heads.
+    late: RootHeap<S>,
     /// [`SortedDay::load`]'s buffers (kept, so that a day's sort allocates nothing once the
     /// days have reached their size): the entries in increasing order, and per entry its part
     /// of the day, then per part its count.
@@ -363,11 +369,18 @@ pub(crate) struct SortedDay<S> {
     counts: Vec<u32>,
 }
 
-/// Sort into increasing (time, slot) order by insertion: O(n + inversions).
-fn insertion_sort<S: Scalar>(v: &mut [(S, u32)]) {
+/// Sort into increasing (time, slot) order by insertion, O(n + inversions), as long as at most
+/// `budget` swaps do it; past that, a comparison sort finishes (O(n log n) whatever the input:
+/// many equal times in one part of the day). Either way the result is the one order.
+fn insertion_sort<S: Scalar>(v: &mut [(S, u32)], mut budget: usize) {
     for i in 1..v.len() {
         let mut j = i;
         while j > 0 && less(&v[j], &v[j - 1]) {
+            if budget == 0 {
+                v.sort_unstable_by(order);
+                return;
+            }
+            budget -= 1;
             v.swap(j, j - 1);
             j -= 1;
         }
@@ -387,14 +400,15 @@ impl<S: Scalar> SortedDay<S> {
         Self {
             desc: Vec::with_capacity(4 * PER_DAY as usize),
             present: Presence::new(slots),
+            late: RootHeap::new(slots),
             sorted: Vec::with_capacity(4 * PER_DAY as usize),
             parts: Vec::with_capacity(4 * PER_DAY as usize),
             counts: Vec::with_capacity(4 * PER_DAY as usize + 1),
         }
     }
 
-    /// The position of `slot`, if here (the head at once, others by a search).
-    pub(crate) fn position(&self, slot: usize) -> Option<usize> {
+    /// The position of `slot` in `desc`, if there (the head at once, others by a search).
+    fn position(&self, slot: usize) -> Option<usize> {
         if !self.present.get(slot) {
             return None;
         }
@@ -404,20 +418,34 @@ impl<S: Scalar> SortedDay<S> {
         }
     }
 
-    /// Put `slot` (not here) at `t` in its place.
-    #[inline]
-    pub(crate) fn insert(&mut self, slot: usize, t: S) {
-        let key = (t, slot as u32);
-        // Entries after `key` in the queue's order come first.
-        let p = self.desc.partition_point(|e| less(&key, e));
-        self.desc.insert(p, key);
-        self.present.set(slot, true);
+    /// Whether `slot` is in the day.
+    pub(crate) fn contains(&self, slot: usize) -> bool {
+        self.present.get(slot) || self.late.position(slot).is_some()
     }
 
-    /// Take `slot` out, if here.
+    /// The time `slot` is at, if in the day.
+    pub(crate) fn key(&self, slot: usize) -> Option<&S> {
+        match self.position(slot) {
+            Some(p) => self.desc.get(p).map(|e| &e.0),
+            None => self
+                .late
+                .position(slot)
+                .and_then(|p| self.late.entry(p))
+                .map(|e| &e.0),
+        }
+    }
+
+    /// Put `slot` (not in the day) at `t`.
+    #[inline]
+    pub(crate) fn insert(&mut self, slot: usize, t: S) {
+        self.late.set(slot, t);
+    }
+
+    /// Take `slot` out, if in the day.
     #[inline]
     pub(crate) fn remove(&mut self, slot: usize) {
         let Some(p) = self.position(slot) else {
+            self.late.remove(slot);
             return;
         };
         self.present.set(slot, false);
@@ -436,7 +464,9 @@ impl<S: Scalar> SortedDay<S> {
     /// alone makes the order right; the parts make it cheap: it only reorders within parts
     /// (entries of an earlier part precede those of a later one, since `within` is
     /// non-decreasing, and equal times share a part), so for times spread over the day it
-    /// costs O(1) per entry. Exact numbers keep a comparison sort (`within` is not evaluated).
+    /// costs O(1) per entry. Crowded parts (many equal times) would make it quadratic, so past
+    /// 8 swaps per entry a comparison sort finishes. Exact numbers keep a comparison sort
+    /// (`within` is not evaluated).
     pub(crate) fn load(
         &mut self,
         entries: impl Iterator<Item = (S, u32)>,
@@ -473,19 +503,36 @@ impl<S: Scalar> SortedDay<S> {
             self.sorted[*at as usize] = e;
             *at += 1;
         }
-        insertion_sort(&mut self.sorted);
+        insertion_sort(&mut self.sorted, 8 * n);
         self.desc.extend(self.sorted.drain(..).rev());
+    }
+
+    /// Whether the head is the late heap's (else `desc`'s, if any).
+    #[inline(always)]
+    fn late_first(&self) -> bool {
+        match (self.desc.last(), self.late.peek()) {
+            (_, None) => false,
+            (None, Some(_)) => true,
+            (Some(d), Some((t, s))) => t < &d.0 || (*t == d.0 && s < d.1 as usize),
+        }
     }
 
     /// The earliest (time, slot).
     #[inline(always)]
     pub(crate) fn peek(&self) -> Option<(&S, usize)> {
-        self.desc.last().map(|(t, s)| (t, *s as usize))
+        if self.late_first() {
+            self.late.peek()
+        } else {
+            self.desc.last().map(|(t, s)| (t, *s as usize))
+        }
     }
 
     /// Remove and return the earliest slot.
     #[inline]
     pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
+        if self.late_first() {
+            return self.late.pop();
+        }
         let (t, slot) = self.desc.pop()?;
         self.present.set(slot as usize, false);
         Some((t, slot as usize))
@@ -494,12 +541,7 @@ impl<S: Scalar> SortedDay<S> {
     /// Whether the day is empty.
     #[inline(always)]
     pub(crate) fn is_empty(&self) -> bool {
-        self.desc.is_empty()
-    }
-
-    /// The entry at position p.
-    pub(crate) fn entry(&self, p: usize) -> Option<&(S, u32)> {
-        self.desc.get(p)
+        self.desc.is_empty() && self.late.peek().is_none()
     }
 
     /// The slot `d` entries after the head (`d = 0`: the head), if the day has it.
@@ -657,7 +699,7 @@ impl<S: Scalar> Split<S> {
 /// or the keys waiting for the first look (index).
 #[derive(Debug, Clone, Copy)]
 enum Place {
-    Front(usize),
+    Front,
     Bucket(usize, usize),
     Overflow(usize),
     Waiting(usize),
@@ -832,8 +874,8 @@ impl<S: Scalar> Calendar<S> {
         if !self.present.get(slot) {
             return None;
         }
-        if let Some(p) = self.front.position(slot) {
-            return Some(Place::Front(p));
+        if self.front.contains(slot) {
+            return Some(Place::Front);
         }
         for (b, v) in self.buckets.iter().enumerate() {
             if let Some(p) = v.iter().position(|e| e.1 as usize == slot) {
@@ -854,7 +896,7 @@ impl<S: Scalar> Calendar<S> {
     fn take(&mut self, slot: usize) {
         match self.locate(slot) {
             None => {}
-            Some(Place::Front(_)) => self.front.remove(slot),
+            Some(Place::Front) => self.front.remove(slot),
             Some(Place::Bucket(b, p)) => {
                 self.buckets[b].swap_remove(p);
                 self.in_buckets -= 1;
@@ -886,7 +928,7 @@ impl<S: Scalar> Calendar<S> {
     /// The time `slot` is scheduled at, if it is.
     pub(crate) fn key(&self, slot: usize) -> Option<&S> {
         let entry = match self.locate(slot)? {
-            Place::Front(p) => self.front.entry(p),
+            Place::Front => return self.front.key(slot),
             Place::Bucket(b, p) => self.buckets[b].get(p),
             Place::Overflow(p) => self.overflow.entry(p),
             Place::Waiting(p) => self.waiting.get(p),
@@ -1242,7 +1284,7 @@ mod tests {
                 }
                 if let Some(&(_, s)) = expected.get(expected.len() / 2) {
                     day.remove(s);
-                    assert_eq!(day.position(s), None);
+                    assert!(!day.contains(s));
                     expected.retain(|e| e.1 != s);
                 }
                 expected.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
