@@ -1135,6 +1135,16 @@ impl<S: Scalar> EventQueue<S> {
         }
     }
 
+    /// When large, request the cold part's position entry of `slot` (a hint).
+    #[inline(always)]
+    pub(crate) fn prefetch_cold(&self, slot: usize) {
+        if let Self::Large(q) = self {
+            if let Some(p) = q.cold.pos.get(slot) {
+                crate::prefetch::prefetch(p);
+            }
+        }
+    }
+
     /// Cancel `slot` if scheduled.
     #[inline(always)]
     pub(crate) fn remove(&mut self, slot: usize) {

@@ -475,9 +475,15 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         if let Some(j) = agent(PREFETCH_AHEAD) {
             self.prefetch_agent(j);
+            let n = self.agents.len();
+            for kind in [EventKind::Expiry, EventKind::GEnd, EventKind::Cross] {
+                self.queue.prefetch_cold(kind.slot(n, j));
+            }
             for &k in graph.neighbors(j) {
                 if let Some(a) = self.agents.get(k as usize) {
                     crate::prefetch::prefetch(a);
+                    self.queue
+                        .prefetch_cold(EventKind::Cross.slot(n, k as usize));
                 }
             }
         }
