@@ -55,23 +55,7 @@ const MAX_RUNS: u64 = 10_000;
 
 /// (best seconds, attempts) over `repeats` runs.
 fn time(sys: &System<f64>, repeats: usize) -> (f64, u64) {
-    let opts = RunOptions::default();
-    let mut best = f64::INFINITY;
-    let mut attempts = 0;
-    for _ in 0..repeats {
-        let start = cpu_seconds();
-        let mut attack = Periodic::new(0.2, 0.8, 100_000.0);
-        let o = simulate(
-            sys,
-            RandomizedAttempts::new(1, sys.deltas.clone()),
-            &mut attack,
-            &opts,
-        );
-        best = best.min(cpu_seconds() - start);
-        attempts = o.attempts.iter().sum();
-        std::hint::black_box(o);
-    }
-    (best, attempts)
+    time_runs(&[(sys, 1)], repeats)
 }
 
 /// (best seconds, attempts) of `runs` runs to the horizon `slots`·Δ (seeds 0, 1, …, for x(0)
@@ -81,17 +65,24 @@ fn time_slots(graph: &Graph, slots: u64, runs: u64, repeats: usize) -> (f64, u64
     let systems: Vec<System<f64>> = (0..runs)
         .map(|r| system_seeded(graph.clone(), slots * n, r))
         .collect();
+    let runs: Vec<(&System<f64>, u64)> = systems.iter().zip(0..).collect();
+    time_runs(&runs, repeats)
+}
+
+/// (best seconds, total attempts) of every (system, attempt-time seed) run in turn, over
+/// `repeats` tries.
+fn time_runs(runs: &[(&System<f64>, u64)], repeats: usize) -> (f64, u64) {
     let opts = RunOptions::default();
     let mut best = f64::INFINITY;
     let mut attempts = 0;
     for _ in 0..repeats {
         let mut total = 0;
         let start = cpu_seconds();
-        for (r, sys) in systems.iter().enumerate() {
+        for &(sys, seed) in runs {
             let mut attack = Periodic::new(0.2, 0.8, 100_000.0);
             let o = simulate(
                 sys,
-                RandomizedAttempts::new(r as u64, sys.deltas.clone()),
+                RandomizedAttempts::new(seed, sys.deltas.clone()),
                 &mut attack,
                 &opts,
             );
