@@ -95,6 +95,18 @@ fn time_runs(runs: &[(&System<f64>, u64)], repeats: usize) -> (f64, u64) {
     (best, attempts)
 }
 
+/// ns per attempt of the longer (seconds, attempts) beyond the shorter, or why not.
+fn per_extra_attempt((t1, a1): (f64, u64), (t2, a2): (f64, u64)) -> String {
+    if a2 <= a1 {
+        "settled".to_string()
+    } else if t2 <= t1 {
+        // The thread's CPU time moves by scheduler ticks: too short a run to tell.
+        "below-resolution".to_string()
+    } else {
+        format!("{:.0}", (t2 - t1) * 1e9 / (a2 - a1) as f64)
+    }
+}
+
 /// The graph of a case: what `--graph` takes (`ring:N`, `grid:RxC`, `regular:N,D,SEED`), and the
 /// shorthands `grid:N` (⌊√N⌉ × ⌊√N⌉) and `regular:N` (10-regular, seed 1).
 fn graph(case: &str) -> Result<Graph, String> {
@@ -172,25 +184,12 @@ fn main() {
         let family = case.split_once(':').map_or(case.as_str(), |(f, _)| f);
         let (t1, a1) = time(&system(graph.clone(), total), repeats);
         let (t3, a3) = time(&system(graph.clone(), 3 * total), repeats);
-        let marginal = if a3 <= a1 {
-            "settled".to_string()
-        } else if t3 <= t1 {
-            // The thread's CPU time moves by scheduler ticks: too short a run to tell.
-            "below-resolution".to_string()
-        } else {
-            format!("{:.0}", (t3 - t1) * 1e9 / (a3 - a1) as f64)
-        };
+        let marginal = per_extra_attempt((t1, a1), (t3, a3));
         // (at most MAX_RUNS systems are built at once: ATTEMPTS may be up to 10¹²)
         let runs = (total / (LATE * graph.n() as u64)).clamp(1, MAX_RUNS);
         let (s1, b1) = time_slots(&graph, EARLY, runs, repeats);
         let (s2, b2) = time_slots(&graph, LATE, runs, repeats);
-        let equal = if b2 <= b1 {
-            "settled".to_string()
-        } else if s2 <= s1 {
-            "below-resolution".to_string()
-        } else {
-            format!("{:.0}", (s2 - s1) * 1e9 / (b2 - b1) as f64)
-        };
+        let equal = per_extra_attempt((s1, b1), (s2, b2));
         println!(
             "{family} {} {a1} {:.0} {marginal} {equal}",
             graph.n(),

@@ -472,7 +472,7 @@ impl<S: Scalar> SortedDay<S> {
         entries: impl Iterator<Item = (S, u32)>,
         within: impl Fn(&S) -> f64,
     ) {
-        debug_assert!(self.desc.is_empty());
+        debug_assert!(self.is_empty());
         self.desc.extend(entries);
         for e in &self.desc {
             self.present.set(e.1 as usize, true);
