@@ -296,6 +296,25 @@ fn cli_writes_json_csv_and_prints_one_json_object() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown experiment"));
 }
 
+/// `reproduce --help` names every experiment `all` runs (the list is written by hand in the
+/// argument's doc comment, so it could fall behind `Experiment::ALL`).
+#[test]
+fn reproduce_help_names_every_experiment() {
+    let out = Command::new(env!("CARGO_BIN_EXE_jamcheck"))
+        .args(["reproduce", "--help"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout);
+    let line = help
+        .lines()
+        .find(|l| l.contains("Which experiment"))
+        .expect("the EXPERIMENT argument's help line");
+    for e in Experiment::ALL {
+        assert!(line.contains(e.name()), "{} missing from: {line}", e.name());
+    }
+}
+
 /// The pinpoint attacker against the deterministic self-triggered protocol: every attempt is
 /// blocked, the budget monitor stays quiet, and the exact re-check of Assumption 1 on the
 /// intervals it produced holds; its frequency breaks eq:condition-for-duration-and-freq.

@@ -16,7 +16,7 @@ pub const MAX_RUNS: u64 = 1_000_000;
 /// Arguments of `jamcheck reproduce`.
 #[derive(Args, Debug)]
 pub struct ReproduceArgs {
-    /// Which experiment: table1, fig5, fig6, fig7, hold, baseline or all.
+    /// Which experiment: table1, fig5, fig6, fig7, hold, baseline, tightness, targeted or all.
     #[arg(default_value = "all")]
     experiment: String,
     /// Monte Carlo runs per Table 1 cell, 1 to 10^6 (fig7 and hold use min(runs, 10) seeds).
