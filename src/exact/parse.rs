@@ -234,7 +234,46 @@ fn parse_literal(s: &str, whole: &str) -> Result<BigRational, ParseNumberError> 
 }
 
 /// Render a rational as `"p/q"`, or `"n"` for integers (the JSON form of exact values).
+///
+/// A numerator and denominator that fit in 64 bits (every input of ordinary size) are written
+/// digit by digit from machine integers: the same decimal digits as `BigInt`'s formatting
+/// (`rational_string_agrees_with_the_bigint_digits`), without its general radix conversion and
+/// formatting machinery. A scenario of 10⁶ agents prints three such lists.
 pub fn rational_string(r: &BigRational) -> String {
+    use num_traits::ToPrimitive;
+    let (Some(p), Some(q)) = (r.numer().to_i64(), r.denom().to_u64()) else {
+        return bigint_rational_string(r);
+    };
+    let mut out = String::with_capacity(42);
+    if p < 0 {
+        out.push('-');
+    }
+    push_decimal(&mut out, p.unsigned_abs());
+    if q != 1 {
+        out.push('/');
+        push_decimal(&mut out, q);
+    }
+    out
+}
+
+/// Append the decimal digits of `v` (no sign, no leading zeros; "0" for 0).
+fn push_decimal(out: &mut String, mut v: u64) {
+    let mut digits = [0u8; 20];
+    let mut i = digits.len();
+    loop {
+        i -= 1;
+        digits[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    // ASCII digits: always UTF-8.
+    out.push_str(std::str::from_utf8(&digits[i..]).unwrap_or_default());
+}
+
+/// [`rational_string`] through `BigInt`'s own formatting, for any size.
+fn bigint_rational_string(r: &BigRational) -> String {
     if r.denom().is_one() {
         r.numer().to_string()
     } else {
@@ -245,6 +284,48 @@ pub fn rational_string(r: &BigRational) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The 64-bit path prints what `BigInt` prints, at the boundaries of both integer types
+    /// and on a spread of values (and the path for larger ones is `BigInt`'s itself).
+    #[test]
+    fn rational_string_agrees_with_the_bigint_digits() {
+        use num_bigint::BigInt;
+        let mut nums: Vec<BigInt> = [0i64, 1, -1, 7, -10, 999, i64::MAX, i64::MIN, i64::MIN + 1]
+            .into_iter()
+            .map(BigInt::from)
+            .collect();
+        nums.push(BigInt::from(i64::MAX) + 1); // past i64: the BigInt path
+        nums.push(BigInt::from(i64::MIN) - 1);
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..2000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let shift = (x % 64) as u32;
+            nums.push(BigInt::from((x as i64) >> shift));
+        }
+        let dens: Vec<BigInt> = [1u64, 2, 3, 10, 1000, u64::MAX, u64::MAX - 1, 1 << 63]
+            .into_iter()
+            .map(BigInt::from)
+            .chain([BigInt::from(u64::MAX) + 1])
+            .collect();
+        for p in &nums {
+            for q in &dens {
+                // Built raw (not reduced), as both paths print whatever the ratio holds.
+                let r = BigRational::new_raw(p.clone(), q.clone());
+                let want = if q == &BigInt::from(1) {
+                    format!("{p}")
+                } else {
+                    format!("{p}/{q}")
+                };
+                assert_eq!(rational_string(&r), want, "{p}/{q}");
+                assert_eq!(bigint_rational_string(&r), want);
+            }
+        }
+        assert_eq!(rational_string(&r(-3, 4)), "-3/4");
+        assert_eq!(rational_string(&r(6, 3)), "2");
+        assert_eq!(rational_string(&r(0, 5)), "0");
+    }
 
     fn r(p: i64, q: i64) -> BigRational {
         BigRational::new(p.into(), q.into())

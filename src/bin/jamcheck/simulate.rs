@@ -119,19 +119,40 @@ fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
 }
 
 /// `text` with every line but the first indented by `pad` spaces (to nest pretty JSON).
+///
+/// The lines are those of [`str::lines`] (split at `\n`, a `\r` before it dropped, no empty
+/// line after a final line ending), written into one buffer: a run of 10⁶ agents prints
+/// millions of lines, and one allocation per line had been a fifth of such a run's
+/// instructions, `str::lines`' search per line another 7%.
 fn nest(text: &str, pad: usize, first: bool) -> String {
-    let indent = " ".repeat(pad);
-    text.lines()
-        .enumerate()
-        .map(|(k, l)| {
-            if k == 0 && !first {
-                l.to_string()
-            } else {
-                format!("{indent}{l}")
-            }
-        })
-        .collect::<Vec<_>>()
-        .join("\n")
+    if text.is_empty() {
+        return String::new();
+    }
+    let bytes = text.as_bytes();
+    let ended = bytes.ends_with(b"\n");
+    let body = if ended {
+        &bytes[..bytes.len() - 1]
+    } else {
+        bytes
+    };
+    let lines = body.iter().filter(|&&b| b == b'\n').count() + 1;
+    let mut out = Vec::with_capacity(text.len() + pad * lines);
+    for (k, line) in body.split(|&b| b == b'\n').enumerate() {
+        // Every piece but the last was followed by a line feed; the last only if the text was.
+        let line = match line.strip_suffix(b"\r") {
+            Some(l) if k + 1 < lines || ended => l,
+            _ => line,
+        };
+        if k > 0 {
+            out.push(b'\n');
+        }
+        if k > 0 || first {
+            out.resize(out.len() + pad, b' ');
+        }
+        out.extend_from_slice(line);
+    }
+    // Only ASCII was inserted, at ASCII boundaries of valid UTF-8: the result is valid UTF-8.
+    String::from_utf8(out).unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned())
 }
 
 /// What the text summary needs of all runs (kept online: memory does not grow with --runs).
@@ -359,4 +380,61 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
 /// At most 80 characters of a user's input, for messages.
 fn quote(s: &str) -> String {
     jamcheck::exact::quote_input(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::nest;
+
+    /// The formula `nest` replaced: every line, indented (the first only when `first`), joined.
+    fn nest_by_lines(text: &str, pad: usize, first: bool) -> String {
+        let indent = " ".repeat(pad);
+        text.lines()
+            .enumerate()
+            .map(|(k, l)| {
+                if k == 0 && !first {
+                    l.to_string()
+                } else {
+                    format!("{indent}{l}")
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+
+    #[test]
+    fn nest_is_the_line_by_line_indentation() {
+        let pretty = serde_json::to_string_pretty(&serde_json::json!({
+            "runs": [{"a": [1, 2, 3], "b": "x\ny"}], "n": 6, "s": {}
+        }))
+        .unwrap();
+        let texts = [
+            "",
+            "\n",
+            "a",
+            "a\n",
+            "a\nb",
+            "a\r\nb\r\n",
+            "a\r",
+            "\r",
+            "\r\n",
+            "a\r\r\n",
+            "a\r\rb",
+            "é\n€\r\nü",
+            "\n\nx\n\n",
+            "{\n  \"k\": [\n    1\n  ]\n}",
+            pretty.as_str(),
+        ];
+        for text in texts {
+            for pad in [0, 1, 2, 4] {
+                for first in [false, true] {
+                    assert_eq!(
+                        nest(text, pad, first),
+                        nest_by_lines(text, pad, first),
+                        "{text:?} {pad} {first}"
+                    );
+                }
+            }
+        }
+    }
 }
