@@ -121,9 +121,9 @@ fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
 /// `text` with every line but the first indented by `pad` spaces (to nest pretty JSON).
 ///
 /// The lines are those of [`str::lines`] (split at `\n`, a `\r` before it dropped, no empty
-/// line after a final line ending), written into one buffer: a run of 10⁶ agents prints
-/// millions of lines, and one allocation per line had been a fifth of such a run's
-/// instructions, `str::lines`' search per line another 7%.
+/// line after a final line ending), found by one byte scan and written into one buffer: a run
+/// of 10⁶ agents prints millions of lines, and a string per line, then `str::lines`' search per
+/// line, had been a large part of such a run's instructions (README, Performance, round 11).
 fn nest(text: &str, pad: usize, first: bool) -> String {
     if text.is_empty() {
         return String::new();
