@@ -12,7 +12,10 @@
 //!   sorted once, [`SortedDay`], the next days in unsorted buckets, later times in an overflow
 //!   heap without a position index, [`RootHeap`]), so that an attempt rescheduled a slot ahead
 //!   is an append, not a sift through ≈ 10 levels of a 10⁶-entry heap, and taking the head is a
-//!   pop; the rest go to the indexed heap.
+//!   pop; the rest (window starts, hold expiries, ends of gⁱ, crossings) go to a calendar of
+//!   the same days with a position index ([`DayHeap`]: the current day in a small indexed
+//!   heap, the next days in buckets, later times in an indexed overflow heap), whose current
+//!   day follows the attempts' so that an expiry a few days ahead is filed in a bucket.
 //!
 //! Every layout pops the same sequence: (time, slot) is a strict total order, so the head is
 //! unique (`large_queue_agrees_with_the_indexed_heap` checks it under random operations).
@@ -22,7 +25,7 @@ const NONE: u32 = u32::MAX;
 
 #[derive(Debug, Clone)]
 pub(crate) struct Heap<S, const ARITY: usize = 4> {
-    /// (time, slot), an ARITY-ary min-heap (4, or 2 for the cold part of [`Large`]); keys
+    /// (time, slot), an ARITY-ary min-heap (4); keys
     /// inline so that sifting touches contiguous memory.
     heap: Vec<(S, u32)>,
     pos: Vec<u32>,
@@ -53,35 +56,14 @@ impl<S: Scalar, const ARITY: usize> Heap<S, ARITY> {
         }
     }
 
-    fn sift_up(&mut self, mut i: usize) {
-        while i > 0 {
-            let parent = (i - 1) / ARITY;
-            if !less(&self.heap[i], &self.heap[parent]) {
-                break;
-            }
-            self.heap.swap(i, parent);
-            self.pos[self.heap[i].1 as usize] = i as u32;
-            i = parent;
-        }
-        self.pos[self.heap[i].1 as usize] = i as u32;
+    fn sift_up(&mut self, i: usize) {
+        let pos = &mut self.pos;
+        sift_up::<S, ARITY>(&mut self.heap, i, |slot, i| pos[slot as usize] = i as u32);
     }
 
-    fn sift_down(&mut self, mut i: usize) {
-        let len = self.heap.len();
-        loop {
-            let first = ARITY * i + 1;
-            if first >= len {
-                break;
-            }
-            let c = least_child::<S, ARITY>(&self.heap, first, len);
-            if !less(&self.heap[c], &self.heap[i]) {
-                break;
-            }
-            self.heap.swap(i, c);
-            self.pos[self.heap[i].1 as usize] = i as u32;
-            i = c;
-        }
-        self.pos[self.heap[i].1 as usize] = i as u32;
+    fn sift_down(&mut self, i: usize) {
+        let pos = &mut self.pos;
+        sift_down::<S, ARITY>(&mut self.heap, i, |slot, i| pos[slot as usize] = i as u32);
     }
 
     /// Schedule (or reschedule) `slot` at `t`.
@@ -152,6 +134,50 @@ impl<S: Scalar, const ARITY: usize> Heap<S, ARITY> {
     }
 }
 
+/// Move the entry at `i` of an ARITY-ary min-heap up to its place, telling `place` the new
+/// position of every entry it moves (itself included): the sift of the indexed heaps.
+#[inline(always)]
+fn sift_up<S: Scalar, const ARITY: usize>(
+    heap: &mut [(S, u32)],
+    mut i: usize,
+    mut place: impl FnMut(u32, usize),
+) {
+    while i > 0 {
+        let parent = (i - 1) / ARITY;
+        if !less(&heap[i], &heap[parent]) {
+            break;
+        }
+        heap.swap(i, parent);
+        place(heap[i].1, i);
+        i = parent;
+    }
+    place(heap[i].1, i);
+}
+
+/// Move the entry at `i` of an ARITY-ary min-heap down to its place, as [`sift_up`].
+#[inline(always)]
+fn sift_down<S: Scalar, const ARITY: usize>(
+    heap: &mut [(S, u32)],
+    mut i: usize,
+    mut place: impl FnMut(u32, usize),
+) {
+    let len = heap.len();
+    loop {
+        let first = ARITY * i + 1;
+        if first >= len {
+            break;
+        }
+        let c = least_child::<S, ARITY>(heap, first, len);
+        if !less(&heap[c], &heap[i]) {
+            break;
+        }
+        heap.swap(i, c);
+        place(heap[i].1, i);
+        i = c;
+    }
+    place(heap[i].1, i);
+}
+
 /// One bit per slot: which slots are queued (1 bit where a position index takes 4 bytes, so
 /// that "is it queued?" usually stays in cache at n = 10⁶).
 #[derive(Debug, Clone)]
@@ -192,8 +218,10 @@ pub(crate) struct RootHeap<S> {
 
 /// Children per node of [`RootHeap`] and of the mid-size [`Heap`]: half the levels of a binary
 /// heap, and four f64 children fill one 64-byte line, so a sift down touches about one line per
-/// level. (The cold part of [`Large`] stays binary: at 10⁶ agents its sifts are bound by the
-/// position index's cache misses, and four children per level measured no faster.)
+/// level. (So are the heaps of [`Large`]'s cold part, [`TaggedHeap`]: 2.7% fewer instructions
+/// in the event loop than binary ones at ring:100000. When that part was one binary heap of
+/// every cold entry, four children per level measured no faster at 10⁶ agents: its sifts were
+/// bound by the position index's cache misses.)
 const ARITY: usize = 4;
 
 /// The least of the children `first..` of a node of an ARITY-ary heap (a full group of four: a
@@ -936,13 +964,6 @@ impl<S: Scalar> Calendar<S> {
         entry.map(|e| &e.0)
     }
 
-    /// The earliest (time, slot).
-    #[inline]
-    pub(crate) fn peek(&mut self) -> Option<(&S, usize)> {
-        self.settle_front();
-        self.front.peek()
-    }
-
     /// Remove and return the earliest slot.
     #[inline]
     pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
@@ -965,12 +986,346 @@ impl<S: Scalar> Calendar<S> {
     }
 }
 
-/// Any number of slots: the hot ones (attempts) in a [`Calendar`], the others in an indexed
-/// [`Heap`] (numbered globally).
+/// [`DayHeap::loc`] of a slot in the current day's heap (its index in the low 32 bits).
+const LOC_FRONT: u64 = (u32::MAX as u64 - 1) << 32;
+/// [`DayHeap::loc`] of a slot in the overflow heap.
+const LOC_FAR: u64 = (u32::MAX as u64 - 2) << 32;
+/// [`DayHeap::loc`] of a slot not queued.
+const LOC_NONE: u64 = u64::MAX;
+
+/// An indexed 4-ary min-heap over part of a shared position index: `loc[slot]` is `tag | i`
+/// for the entry at `heap[i]` ([`DayHeap`]'s current day and overflow).
+#[derive(Debug, Clone)]
+struct TaggedHeap<S> {
+    heap: Vec<(S, u32)>,
+    tag: u64,
+}
+
+impl<S: Scalar> TaggedHeap<S> {
+    fn new(tag: u64) -> Self {
+        Self {
+            heap: Vec::new(),
+            tag,
+        }
+    }
+
+    #[inline(always)]
+    fn place(&self, loc: &mut [u64], i: usize) {
+        loc[self.heap[i].1 as usize] = self.tag | i as u64;
+    }
+
+    fn sift_up(&mut self, loc: &mut [u64], i: usize) {
+        let tag = self.tag;
+        sift_up::<S, ARITY>(&mut self.heap, i, |slot, i| {
+            loc[slot as usize] = tag | i as u64
+        });
+    }
+
+    fn sift_down(&mut self, loc: &mut [u64], i: usize) {
+        let tag = self.tag;
+        sift_down::<S, ARITY>(&mut self.heap, i, |slot, i| {
+            loc[slot as usize] = tag | i as u64
+        });
+    }
+
+    /// Put a slot that is in no part at `t`.
+    fn push(&mut self, loc: &mut [u64], t: S, slot: u32) {
+        self.heap.push((t, slot));
+        let i = self.heap.len() - 1;
+        self.sift_up(loc, i);
+    }
+
+    /// Take out the entry at `i` (its slot's `loc` is left to the caller).
+    fn remove_at(&mut self, loc: &mut [u64], i: usize) -> Option<(S, u32)> {
+        let last = self.heap.pop()?;
+        if i >= self.heap.len() {
+            return Some(last);
+        }
+        let taken = std::mem::replace(&mut self.heap[i], last);
+        if i > 0 && less(&self.heap[i], &self.heap[(i - 1) / ARITY]) {
+            self.sift_up(loc, i);
+        } else {
+            self.sift_down(loc, i);
+        }
+        Some(taken)
+    }
+
+    #[inline(always)]
+    fn peek(&self) -> Option<&(S, u32)> {
+        self.heap.first()
+    }
+
+    /// Make a heap of the entries as they are (O(len)), every `loc` set.
+    fn heapify(&mut self, loc: &mut [u64]) {
+        let len = self.heap.len();
+        for i in 0..len {
+            self.place(loc, i);
+        }
+        for i in (0..len / 2).rev() {
+            self.sift_down(loc, i);
+        }
+    }
+}
+
+/// A calendar queue with a position index, for the cold slots of a large system (window
+/// starts, hold expiries, ends of gⁱ, crossings): rescheduled and cancelled anywhere, not only
+/// at the head, so every entry's place is kept (`loc`) and taking any slot out is O(1) in a
+/// bucket, O(log) in a heap. Time is cut into days of the hot [`Calendar`]'s width (fixed when
+/// that one fixes its own; until then everything is in the current day's heap, a plain indexed
+/// heap); the current day's entries are in a 4-ary heap (`front`), each of the next [`DAYS`]
+/// days' in an unsorted bucket, later ones in an overflow heap (`far`). The day of a time is
+/// monotone in it, so every entry outside `front` comes after every entry in it: the (time,
+/// slot) order, and so the pops, are the indexed heap's.
+///
+/// The current day is moved on by [`Large::head`] to the hot part's current day (never beyond
+/// it while an attempt is queued): were it moved on to its own first entry, a far crossing
+/// would bring every expiry filed before it into `front`. Against one heap of every cold entry
+/// (≈ 10⁶ at n = 10⁶): a pop sifts through the ≈ 5 levels of the current day's few hundred
+/// entries, which stay in cache, instead of ≈ 20 levels whose every step is a cache miss in
+/// the heap and another in its position index.
+#[derive(Debug, Clone)]
+pub(crate) struct DayHeap<S> {
+    front: TaggedHeap<S>,
+    buckets: Vec<Vec<(S, u32)>>,
+    /// Entries in `buckets`.
+    in_buckets: usize,
+    far: TaggedHeap<S>,
+    /// Per slot: [`LOC_NONE`], `LOC_FRONT | i`, `LOC_FAR | i`, or `b << 32 | p` for
+    /// `buckets[b][p]`.
+    loc: Vec<u64>,
+    /// 1 / day width, once known.
+    per_unit: Option<f64>,
+    /// The current day: `front` holds every entry of a day ≤ it, the buckets those of the next
+    /// [`DAYS`] days, `far` the later ones.
+    day: i64,
+}
+
+impl<S: Scalar> DayHeap<S> {
+    pub(crate) fn new(slots: usize) -> Self {
+        Self {
+            front: TaggedHeap::new(LOC_FRONT),
+            buckets: Vec::new(),
+            in_buckets: 0,
+            far: TaggedHeap::new(LOC_FAR),
+            loc: vec![LOC_NONE; slots],
+            per_unit: None,
+            day: 0,
+        }
+    }
+
+    /// Whether the width is fixed.
+    #[inline(always)]
+    fn calibrated(&self) -> bool {
+        self.per_unit.is_some()
+    }
+
+    /// Fix the day width (`per_unit` = 1 / width, finite and positive) and the current day, and
+    /// file the entries by their days.
+    fn calibrate(&mut self, per_unit: f64, day: i64) {
+        debug_assert!(self.per_unit.is_none() && self.in_buckets == 0 && self.far.heap.is_empty());
+        self.per_unit = Some(per_unit);
+        self.buckets = vec![Vec::new(); DAYS];
+        self.day = day;
+        let entries = std::mem::take(&mut self.front.heap);
+        for (t, slot) in entries {
+            let d = Calendar::<S>::day_of(per_unit, &t);
+            if d <= self.day {
+                self.front.heap.push((t, slot));
+            } else {
+                self.file_later(d, t, slot);
+            }
+        }
+        self.front.heapify(&mut self.loc);
+    }
+
+    /// File an entry of day `d` > the current day in its bucket or the overflow.
+    #[inline(always)]
+    fn file_later(&mut self, d: i64, t: S, slot: u32) {
+        if d.saturating_sub(self.day) <= DAYS as i64 {
+            let b = d.rem_euclid(DAYS as i64) as usize;
+            let bucket = &mut self.buckets[b];
+            self.loc[slot as usize] = (b as u64) << 32 | bucket.len() as u64;
+            bucket.push((t, slot));
+            self.in_buckets += 1;
+        } else {
+            self.far.push(&mut self.loc, t, slot);
+        }
+    }
+
+    /// File a slot that is in no part.
+    #[inline(always)]
+    fn file(&mut self, t: S, slot: u32) {
+        match self.per_unit {
+            Some(per_unit) => {
+                let d = Calendar::<S>::day_of(per_unit, &t);
+                if d <= self.day {
+                    self.front.push(&mut self.loc, t, slot);
+                } else {
+                    self.file_later(d, t, slot);
+                }
+            }
+            None => self.front.push(&mut self.loc, t, slot),
+        }
+    }
+
+    /// Take `slot` out wherever it is, returning its entry.
+    #[inline]
+    fn take(&mut self, slot: usize) -> Option<(S, u32)> {
+        let at = self.loc[slot];
+        if at == LOC_NONE {
+            return None;
+        }
+        self.loc[slot] = LOC_NONE;
+        let i = (at & u32::MAX as u64) as usize;
+        match at & !(u32::MAX as u64) {
+            LOC_FRONT => self.front.remove_at(&mut self.loc, i),
+            LOC_FAR => self.far.remove_at(&mut self.loc, i),
+            tag => {
+                let b = (tag >> 32) as usize;
+                let bucket = &mut self.buckets[b];
+                let taken = bucket.swap_remove(i);
+                if let Some(moved) = bucket.get(i) {
+                    self.loc[moved.1 as usize] = (b as u64) << 32 | i as u64;
+                }
+                self.in_buckets -= 1;
+                Some(taken)
+            }
+        }
+    }
+
+    /// Schedule (or reschedule) `slot` at `t`.
+    #[inline]
+    pub(crate) fn set(&mut self, slot: usize, t: S) {
+        self.take(slot);
+        self.file(t, slot as u32);
+    }
+
+    /// Cancel `slot` if scheduled.
+    #[inline]
+    pub(crate) fn remove(&mut self, slot: usize) {
+        self.take(slot);
+    }
+
+    /// The time `slot` is scheduled at, if it is.
+    pub(crate) fn key(&self, slot: usize) -> Option<&S> {
+        let at = self.loc[slot];
+        if at == LOC_NONE {
+            return None;
+        }
+        let i = (at & u32::MAX as u64) as usize;
+        let entry = match at & !(u32::MAX as u64) {
+            LOC_FRONT => self.front.heap.get(i),
+            LOC_FAR => self.far.heap.get(i),
+            tag => self.buckets[(tag >> 32) as usize].get(i),
+        };
+        entry.map(|e| &e.0)
+    }
+
+    /// Make the current day `day`, or the first day with an entry if `day` is `None`:
+    /// the buckets of the days passed are moved into the current day's heap, and overflow
+    /// entries that come within [`DAYS`] days into their buckets. The day never goes back: a
+    /// `day` before the current one changes nothing.
+    fn advance(&mut self, day: Option<i64>) {
+        let Some(per_unit) = self.per_unit else {
+            return;
+        };
+        loop {
+            let done = match day {
+                Some(target) => self.day >= target,
+                None => !self.front.heap.is_empty(),
+            };
+            if done {
+                return;
+            }
+            let mut next = self.day.saturating_add(1);
+            if self.in_buckets == 0 {
+                // Only the overflow holds later entries: pass over the empty days up to the
+                // one before its first (or to the target).
+                let Some((t, _)) = self.far.peek() else {
+                    if let Some(target) = day {
+                        self.day = target;
+                    }
+                    return;
+                };
+                let before_far = Calendar::<S>::day_of(per_unit, t).saturating_sub(1);
+                next = next.max(day.map_or(before_far, |target| before_far.min(target)));
+            }
+            self.day = next;
+            let b = self.day.rem_euclid(DAYS as i64) as usize;
+            let mut bucket = std::mem::take(&mut self.buckets[b]);
+            self.in_buckets -= bucket.len();
+            if bucket.len() > self.front.heap.len() {
+                self.front.heap.append(&mut bucket);
+                self.front.heapify(&mut self.loc);
+            } else {
+                for (t, slot) in bucket.drain(..) {
+                    self.front.push(&mut self.loc, t, slot);
+                }
+            }
+            self.buckets[b] = bucket;
+            // Overflow entries whose day is now within reach go to their buckets (or, of
+            // this day, to its heap).
+            while let Some((t, _)) = self.far.peek() {
+                let d = Calendar::<S>::day_of(per_unit, t);
+                if d.saturating_sub(self.day) > DAYS as i64 {
+                    break;
+                }
+                let Some((t, slot)) = self.far.remove_at(&mut self.loc, 0) else {
+                    break;
+                };
+                if d <= self.day {
+                    self.front.push(&mut self.loc, t, slot);
+                } else {
+                    self.file_later(d, t, slot);
+                }
+            }
+        }
+    }
+
+    /// The current day's earliest (time, slot): the head of the queue when the current day
+    /// holds an entry (every other is of a later day).
+    #[inline(always)]
+    fn front_peek(&self) -> Option<(&S, usize)> {
+        self.front.peek().map(|(t, s)| (t, *s as usize))
+    }
+
+    /// Remove and return the current day's earliest slot.
+    #[inline]
+    fn front_pop(&mut self) -> Option<(S, usize)> {
+        let (t, slot) = self.front.remove_at(&mut self.loc, 0)?;
+        self.loc[slot as usize] = LOC_NONE;
+        Some((t, slot as usize))
+    }
+
+    /// The earliest (time, slot).
+    #[cfg(test)]
+    pub(crate) fn peek(&mut self) -> Option<(&S, usize)> {
+        self.advance(None);
+        self.front_peek()
+    }
+
+    /// Remove and return the earliest slot.
+    #[cfg(test)]
+    pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
+        self.advance(None);
+        self.front_pop()
+    }
+
+    /// Request the position entry of `slot` (a hint).
+    #[inline(always)]
+    pub(crate) fn prefetch(&self, slot: usize) {
+        if let Some(p) = self.loc.get(slot) {
+            crate::prefetch::prefetch(p);
+        }
+    }
+}
+
+/// Any number of slots: the hot ones (attempts) in a [`Calendar`], the others in a
+/// [`DayHeap`] of the same day width (numbered globally).
 #[derive(Debug, Clone)]
 pub(crate) struct Large<S> {
     hot: Calendar<S>,
-    cold: Heap<S, 2>,
+    cold: DayHeap<S>,
     /// Bit `slot` set when a cold slot is queued: 1 bit against the heap's 4-byte position, so
     /// that the frequent "cancel if queued" and "when is it queued" of an absent slot (a hold
     /// expiry that was never scheduled) usually stay in cache at n = 10⁶.
@@ -983,7 +1338,7 @@ impl<S: Scalar> Large<S> {
     pub(crate) fn new(slots: usize, hot: std::ops::Range<usize>) -> Self {
         Self {
             hot: Calendar::new(hot.end - hot.start),
-            cold: Heap::new(slots),
+            cold: DayHeap::new(slots),
             cold_present: Presence::new(slots),
             lo: hot.start,
             hi: hot.end,
@@ -1036,8 +1391,24 @@ impl<S: Scalar> Large<S> {
     #[inline(never)]
     fn head(&mut self) -> Option<(&S, usize, bool)> {
         let lo = self.lo;
-        let hot = self.hot.peek();
-        let cold = self.cold.peek();
+        self.hot.settle_front();
+        let hot_day = self.hot.front.peek().map(|_| self.hot.day);
+        if !self.cold.calibrated() {
+            // The cold days are the hot ones' width and follow its current day, once that is
+            // fixed (at the hot part's first look).
+            if let (Some(per_unit), Some(day)) = (self.hot.per_unit, hot_day) {
+                self.cold.calibrate(per_unit, day);
+            }
+        }
+        // With a hot head, the cold part's current day is made the hot one's (never later), so
+        // that an expiry filed a few days ahead of now goes to a bucket, not to a heap of every
+        // day up to some far crossing. Every cold entry of a later day comes after the hot head
+        // (the day of a time is monotone in it, and the hot head's day is at most the hot
+        // current day), so only the cold current day competes. With no hot head, the cold part
+        // goes on to its first day with an entry.
+        self.cold.advance(hot_day);
+        let hot = self.hot.front.peek();
+        let cold = self.cold.front_peek();
         match (hot, cold) {
             (None, None) => None,
             (Some((t, h)), None) => Some((t, h + lo, true)),
@@ -1060,7 +1431,7 @@ impl<S: Scalar> Large<S> {
         if hot {
             self.hot.pop().map(|(t, s)| (t, s + self.lo))
         } else {
-            let popped = self.cold.pop();
+            let popped = self.cold.front_pop();
             if let Some((_, s)) = popped {
                 self.cold_present.set(s, false);
             }
@@ -1139,9 +1510,7 @@ impl<S: Scalar> EventQueue<S> {
     #[inline(always)]
     pub(crate) fn prefetch_cold(&self, slot: usize) {
         if let Self::Large(q) = self {
-            if let Some(p) = q.cold.pos.get(slot) {
-                crate::prefetch::prefetch(p);
-            }
+            q.cold.prefetch(slot);
         }
     }
 
@@ -1359,6 +1728,202 @@ mod tests {
             assert_eq!(large.pop(), Some(p));
         }
         assert_eq!(large.pop(), None);
+    }
+
+    /// The cold part of the large queue ([`DayHeap`]) as the engine uses it: attempts popped
+    /// and rescheduled up to a slot ahead; expiries a fraction of a slot ahead, rescheduled or
+    /// cancelled anywhere in the queue; crossings far ahead, at +∞, or before the current time
+    /// (a stale key); stretches with no attempt queued (the cold days go on alone, and the hot
+    /// ones then start behind them); ties. Against the indexed heap alone: the same keys, heads
+    /// and pops at every step.
+    #[test]
+    fn cold_days_follow_the_hot_day() {
+        use rand::{Rng, SeedableRng};
+        let n = PREFETCH_FROM;
+        let (slots, hot) = (5 * n, 3 * n..4 * n);
+        for seed in 0..3u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(100 + seed);
+            let mut large = Large::<f64>::new(slots, hot.clone());
+            let mut heap = Heap::<f64>::new(slots);
+            let slot_len = 1e-3;
+            let grid = |x: f64| (x * 1e7).round() * 1e-7;
+            // A few cold entries before any attempt (window starts at 0, crossings from 1 on),
+            // and for the first steps no other: the cold part then holds only far entries, as
+            // in the engine before the first success.
+            for i in 0..2000 {
+                let t = if i % 2 == 0 {
+                    0.0
+                } else {
+                    1.0 + rng.random_range(0..100) as f64
+                };
+                large.set(i, t);
+                heap.set(i, t);
+            }
+            let mut now = 0.0f64;
+            for step in 0..250_000u64 {
+                // Every 60 000 steps, 10 000 steps without attempts.
+                let attempts_on = step % 60_000 < 50_000;
+                if step % 60_000 == 50_000 {
+                    for s in hot.clone() {
+                        large.remove(s);
+                        heap.remove(s);
+                    }
+                }
+                if step % 60_000 == 0 {
+                    for s in hot.clone() {
+                        let t = grid(now + rng.random_range(0.0..slot_len));
+                        large.set(s, t);
+                        heap.set(s, t);
+                    }
+                }
+                let i = rng.random_range(0..n);
+                let op = match rng.random_range(0..12) {
+                    6 | 7 | 10 if step < 3000 => 9,
+                    op => op,
+                };
+                match op {
+                    0..=5 => match heap.peek().map(|(t, s)| (*t, s)) {
+                        Some((t, s)) if hot.contains(&s) && attempts_on => {
+                            now = t;
+                            let later = grid(t + rng.random_range(0.0..slot_len));
+                            large.set(s, later);
+                            heap.set(s, later);
+                        }
+                        Some(_) => {
+                            let popped = heap.pop();
+                            if let Some((t, _)) = popped {
+                                now = t;
+                            }
+                            assert_eq!(large.pop(), popped, "seed {seed} step {step}");
+                        }
+                        None => {}
+                    },
+                    6 | 7 => {
+                        // An expiry (slots n..2n) or an end of gⁱ (2n..3n) a fraction of a
+                        // slot ahead, on a grid coarse enough for ties.
+                        let s = n * rng.random_range(1..3) + i;
+                        let t = grid(now + rng.random_range(0.0..0.9 * slot_len));
+                        large.set(s, t);
+                        heap.set(s, t);
+                    }
+                    8 => {
+                        let s = n * rng.random_range(0..5) + i;
+                        if !hot.contains(&s) || attempts_on {
+                            large.remove(s);
+                            heap.remove(s);
+                        }
+                    }
+                    9 => {
+                        // A crossing (slots 4n..5n): far ahead, at +∞, or stale.
+                        let s = 4 * n + i;
+                        let t = match rng.random_range(0..4) {
+                            0 => f64::INFINITY,
+                            1 => now - rng.random_range(0.0..slot_len),
+                            _ => now + rng.random_range(0.0..50.0),
+                        };
+                        large.set(s, t);
+                        heap.set(s, t);
+                    }
+                    10 => {
+                        // A window start (slots 0..n) a few slots ahead.
+                        let t = grid(now + rng.random_range(0.0..8.0 * slot_len));
+                        large.set(i, t);
+                        heap.set(i, t);
+                    }
+                    _ => {
+                        let probe = rng.random_range(0..slots);
+                        assert_eq!(large.key(probe), heap.key(probe), "seed {seed} step {step}");
+                    }
+                }
+                let lh = large.head().map(|(t, s, _)| (*t, s));
+                assert_eq!(
+                    lh,
+                    heap.peek().map(|(t, s)| (*t, s)),
+                    "seed {seed} step {step}"
+                );
+                // The cost the design is for: while attempts are queued, the cold current day
+                // is the hot one, so its heap holds that day's few entries (and stale ones),
+                // not every expiry before some far crossing.
+                if attempts_on && step % 1000 == 999 {
+                    let front = large.cold.front.heap.len();
+                    assert!(
+                        front < 2000,
+                        "seed {seed} step {step}: {front} in the cold day"
+                    );
+                }
+            }
+            for s in 0..slots {
+                assert_eq!(large.key(s), heap.key(s), "seed {seed} slot {s}");
+            }
+            while let Some(p) = heap.pop() {
+                assert_eq!(large.pop(), Some(p), "seed {seed}");
+            }
+            assert_eq!(large.pop(), None);
+        }
+    }
+
+    /// [`DayHeap`] alone, its width fixed at a random step and its current day from then on
+    /// the first with an entry: the indexed heap's keys, heads and pops, with removals anywhere,
+    /// times before the current day, beyond its days and infinite.
+    #[test]
+    fn day_heap_agrees_with_the_indexed_heap() {
+        use rand::{Rng, SeedableRng};
+        let slots = 3000;
+        for seed in 0..6u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let mut days = DayHeap::<f64>::new(slots);
+            let mut heap = Heap::<f64>::new(slots);
+            let calibrate_at = rng.random_range(0..2000);
+            let per_unit = [1.0, 1e3, 1e6][seed as usize % 3];
+            let mut now = 0.0f64;
+            for step in 0..40_000 {
+                if step == calibrate_at {
+                    let day = Calendar::<f64>::day_of(per_unit, &now);
+                    days.calibrate(per_unit, day);
+                }
+                let s = rng.random_range(0..slots);
+                match rng.random_range(0..8) {
+                    0..=2 => {
+                        let popped = heap.pop();
+                        if let Some((t, _)) = popped {
+                            now = t;
+                        }
+                        assert_eq!(days.pop(), popped, "seed {seed} step {step}");
+                    }
+                    3 => {
+                        days.remove(s);
+                        heap.remove(s);
+                    }
+                    4 => {
+                        let t = match rng.random_range(0..4) {
+                            0 => f64::INFINITY,
+                            1 => now - rng.random_range(0.0..1.0),
+                            2 => now + rng.random_range(0.0..1e4),
+                            _ => -rng.random_range(0.0..1e3),
+                        };
+                        days.set(s, t);
+                        heap.set(s, t);
+                    }
+                    _ => {
+                        let t = now + (rng.random_range(0..1000) as f64) * 1e-5;
+                        days.set(s, t);
+                        heap.set(s, t);
+                    }
+                }
+                let probe = rng.random_range(0..slots);
+                assert_eq!(days.key(probe), heap.key(probe), "seed {seed} step {step}");
+                let dh = days.peek().map(|(t, s)| (*t, s));
+                assert_eq!(
+                    dh,
+                    heap.peek().map(|(t, s)| (*t, s)),
+                    "seed {seed} step {step}"
+                );
+            }
+            while let Some(p) = heap.pop() {
+                assert_eq!(days.pop(), Some(p), "seed {seed}");
+            }
+            assert_eq!(days.pop(), None);
+        }
     }
 
     /// The queue's specification, independently: the least (time, slot) of an ordered set.
