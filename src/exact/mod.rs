@@ -70,6 +70,7 @@ pub use parse::{
     parse_natural, parse_rational, quote_input, rational_string, ParseNumberError, MAX_DIGITS,
     MAX_EXPONENT, QUOTE_CHARS,
 };
+pub(crate) use parse::{push_decimal, push_rational};
 pub use scalar::Scalar;
 
 /// Equal numerators and denominators: the same rational, cheaply. Rationals are kept reduced,

@@ -240,24 +240,30 @@ fn parse_literal(s: &str, whole: &str) -> Result<BigRational, ParseNumberError> 
 /// (`rational_string_agrees_with_the_bigint_digits`), without its general radix conversion and
 /// formatting machinery. A scenario of 10⁶ agents prints three such lists.
 pub fn rational_string(r: &BigRational) -> String {
-    use num_traits::ToPrimitive;
-    let (Some(p), Some(q)) = (r.numer().to_i64(), r.denom().to_u64()) else {
-        return bigint_rational_string(r);
-    };
     let mut out = String::with_capacity(42);
-    if p < 0 {
-        out.push('-');
-    }
-    push_decimal(&mut out, p.unsigned_abs());
-    if q != 1 {
-        out.push('/');
-        push_decimal(&mut out, q);
-    }
+    push_rational(&mut out, r);
     out
 }
 
+/// Append [`rational_string`]`(r)` to `out`.
+pub(crate) fn push_rational(out: &mut String, r: &BigRational) {
+    use num_traits::ToPrimitive;
+    let (Some(p), Some(q)) = (r.numer().to_i64(), r.denom().to_u64()) else {
+        out.push_str(&bigint_rational_string(r));
+        return;
+    };
+    if p < 0 {
+        out.push('-');
+    }
+    push_decimal(out, p.unsigned_abs());
+    if q != 1 {
+        out.push('/');
+        push_decimal(out, q);
+    }
+}
+
 /// Append the decimal digits of `v` (no sign, no leading zeros; "0" for 0).
-fn push_decimal(out: &mut String, mut v: u64) {
+pub(crate) fn push_decimal(out: &mut String, mut v: u64) {
     let mut digits = [0u8; 20];
     let mut i = digits.len();
     loop {

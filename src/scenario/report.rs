@@ -1,13 +1,19 @@
 //! The JSON form of a [`Scenario`] (the `scenario` object of `jamcheck simulate --json`): every
 //! number as its exact string.
 use super::Scenario;
-use crate::exact::rational_string;
+use crate::exact::{push_decimal, push_rational, rational_string};
 use num_rational::BigRational;
 use serde_json::{json, Value};
 
 impl Scenario {
     /// The scenario as JSON, numbers exact.
     pub fn to_json(&self) -> Value {
+        self.json_with(|_, v| v())
+    }
+
+    /// [`Self::to_json`] with each per-agent or per-edge array (see [`Large`]) given by `large`
+    /// (its key and the array's value, made on demand).
+    fn json_with(&self, large: impl Fn(Large, &dyn Fn() -> Value) -> Value) -> Value {
         let s = self;
         let strs = |v: &[BigRational]| v.iter().map(rational_string).collect::<Vec<_>>();
         let mut attack = serde_json::Map::new();
@@ -18,17 +24,259 @@ impl Scenario {
         json!({
             "name": s.name(),
             "n": s.n(),
-            "edges": s.edges().iter().map(|(a, b)| [a, b]).collect::<Vec<_>>(),
-            "x0": strs(s.x0()),
+            "edges": large(Large::Edges, &|| json!(s.edges().iter().map(|(a, b)| [a, b]).collect::<Vec<_>>())),
+            "x0": large(Large::X0, &|| json!(strs(s.x0()))),
             "protocol": s.protocol().as_str(),
-            "delta": strs(s.deltas()),
-            "hold": strs(s.holds()),
+            "delta": large(Large::Delta, &|| json!(strs(s.deltas()))),
+            "hold": large(Large::Hold, &|| json!(strs(s.holds()))),
             "epsilon": rational_string(s.epsilon()),
-            "gamma": s.gammas(),
+            "gamma": large(Large::Gamma, &|| json!(s.gammas())),
             "attack": attack,
             "horizon": rational_string(s.horizon()),
             "outside_hypotheses": s.outside_hypotheses(),
             "outside_reasons": s.outside(),
         })
+    }
+
+    /// `serde_json::to_string_pretty(&self.to_json())` with every line after the first
+    /// indented by `pad` more spaces (the `scenario` object of `jamcheck simulate --json`):
+    /// the same bytes, with the per-agent and per-edge arrays written straight into the text
+    /// instead of built as JSON values, pretty printed and dropped (at 10⁶ agents, ≈ 4·10⁶
+    /// values and 6·10⁶ lines).
+    ///
+    /// The rest is pretty printed by serde_json with a placeholder string for each array; a
+    /// placeholder's line is found by its key and value at the start of a line (a JSON string
+    /// holds no unescaped quote and no line feed, so no string, the scenario's name included,
+    /// can hold that), and the array is written there at that line's indentation.
+    ///
+    /// # Errors
+    /// serde_json's, if it cannot print the value.
+    pub fn pretty_json(&self, pad: usize) -> Result<String, serde_json::Error> {
+        let small = self.json_with(|which, _| Value::String(which.placeholder()));
+        let text = serde_json::to_string_pretty(&small)?;
+        let indent = " ".repeat(pad);
+        // Placeholders in the order they appear (at most one each: a key is unique in its object).
+        let mut at: Vec<(usize, usize, Large)> = Large::ALL
+            .iter()
+            .filter_map(|&which| {
+                let line = format!("\"{}\": {}", which.key(), json!(which.placeholder()));
+                // (the first occurrence that starts its line after the indentation)
+                let (p, _) = text.match_indices(&line).find(|&(p, _)| {
+                    let line_start = text[..p].rfind('\n').map_or(0, |k| k + 1);
+                    text[line_start..p].bytes().all(|b| b == b' ')
+                })?;
+                Some((p, line.len(), which))
+            })
+            .collect();
+        if at.len() != Large::ALL.len() {
+            // (not reached: every placeholder is printed on a line of its own) The whole value,
+            // pretty printed.
+            let mut out = String::new();
+            push_nested(
+                &mut out,
+                &serde_json::to_string_pretty(&self.to_json())?,
+                &indent,
+            );
+            return Ok(out);
+        }
+        at.sort_unstable_by_key(|e| e.0);
+        let mut out = String::with_capacity(text.len() + self.n() * 64);
+        let mut from = 0;
+        for (p, len, which) in at {
+            let value_at = p + which.key().len() + 4;
+            let line_start = text[..p].rfind('\n').map_or(0, |k| k + 1);
+            push_nested(&mut out, &text[from..value_at], &indent);
+            let depth = pad + (p - line_start);
+            self.push_array(&mut out, which, depth);
+            from = p + len;
+        }
+        push_nested(&mut out, &text[from..], &indent);
+        Ok(out)
+    }
+
+    /// Append the pretty JSON of array `which` whose key is at `depth` spaces.
+    fn push_array(&self, out: &mut String, which: Large, depth: usize) {
+        // Digits, '-' and '/': nothing to escape.
+        let quoted = |out: &mut String, v: &BigRational, _: &str| {
+            out.push('"');
+            push_rational(out, v);
+            out.push('"');
+        };
+        match which {
+            Large::Edges => push_list(out, depth, self.edges(), |out, &(a, b), item| {
+                out.push_str("[\n  ");
+                out.push_str(item);
+                push_decimal(out, a as u64);
+                out.push_str(",\n  ");
+                out.push_str(item);
+                push_decimal(out, b as u64);
+                out.push('\n');
+                out.push_str(item);
+                out.push(']');
+            }),
+            Large::X0 => push_list(out, depth, self.x0(), quoted),
+            Large::Delta => push_list(out, depth, self.deltas(), quoted),
+            Large::Hold => push_list(out, depth, self.holds(), quoted),
+            Large::Gamma => push_list(out, depth, &self.gammas(), |out, &g, _| {
+                push_decimal(out, g)
+            }),
+        }
+    }
+}
+
+/// Append `items` as serde_json's pretty array whose key is at `depth` spaces: each item on a
+/// line of its own at `depth + 2` spaces (`write` is given that indentation), `[]` if none.
+fn push_list<T>(
+    out: &mut String,
+    depth: usize,
+    items: &[T],
+    write: impl Fn(&mut String, &T, &str),
+) {
+    if items.is_empty() {
+        out.push_str("[]");
+        return;
+    }
+    let item = " ".repeat(depth + 2);
+    out.push('[');
+    for (k, v) in items.iter().enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        out.push('\n');
+        out.push_str(&item);
+        write(out, v, &item);
+    }
+    out.push('\n');
+    out.push_str(&item[2..]);
+    out.push(']');
+}
+
+/// The arrays of [`Scenario::to_json`] with an entry per agent or per edge.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Large {
+    Edges,
+    X0,
+    Delta,
+    Hold,
+    Gamma,
+}
+
+impl Large {
+    const ALL: [Large; 5] = [
+        Large::Edges,
+        Large::X0,
+        Large::Delta,
+        Large::Hold,
+        Large::Gamma,
+    ];
+
+    fn key(self) -> &'static str {
+        match self {
+            Large::Edges => "edges",
+            Large::X0 => "x0",
+            Large::Delta => "delta",
+            Large::Hold => "hold",
+            Large::Gamma => "gamma",
+        }
+    }
+
+    /// The string standing for the array in [`Scenario::pretty_json`]'s first pass (a control
+    /// character, printed escaped, then the key).
+    fn placeholder(self) -> String {
+        format!("\u{1}{}", self.key())
+    }
+}
+
+/// Append `text` with `indent` after every line feed (as `jamcheck simulate` nests a pretty
+/// JSON text: serde_json's pretty text has no carriage return, its strings escape them).
+fn push_nested(out: &mut String, text: &str, indent: &str) {
+    let mut lines = text.split('\n');
+    if let Some(first) = lines.next() {
+        out.push_str(first);
+    }
+    for line in lines {
+        out.push('\n');
+        out.push_str(indent);
+        out.push_str(line);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The old text: serde_json's pretty printing of the whole value, every line after the
+    /// first indented (`nest` in `jamcheck simulate`, for a text without carriage returns).
+    fn reference(s: &Scenario, pad: usize) -> String {
+        let text = serde_json::to_string_pretty(&s.to_json()).unwrap();
+        text.replace('\n', &format!("\n{}", " ".repeat(pad)))
+    }
+
+    /// Every preset, on its own graph and on ring, grid, regular and edgeless graphs, and
+    /// scenarios whose name and texts hold quotes, line feeds, control characters and the
+    /// placeholders themselves: the same bytes as pretty printing the whole value.
+    #[test]
+    fn pretty_json_is_the_pretty_printed_value() {
+        use crate::graph::GraphSpec;
+        let mut scenarios = Vec::new();
+        for name in crate::scenario::preset_names() {
+            let s = Scenario::preset(name, true).unwrap();
+            for spec in ["ring:7", "grid:3x4", "regular:10,3,5", "ring:3", "grid:1x2"] {
+                let g = spec.parse::<GraphSpec>().unwrap().build().unwrap();
+                if let Ok(t) = s.with_graph(g) {
+                    scenarios.push(t);
+                }
+            }
+            scenarios.push(s);
+        }
+        let tricky = [
+            "a \"quoted\" name",
+            "line\nfeed\r\n and \u{1}x0 \"x0\": \"\\u0001x0\"",
+            "\"edges\": \"\u{1}edges\"",
+            "é€ü",
+        ];
+        let base = Scenario::preset("paper-deterministic", true).unwrap();
+        for name in tricky {
+            let toml = format!(
+                "name = {}\n{}",
+                toml_string(name),
+                include_str!("../../benches/data/periodic-1e5.toml")
+                    .lines()
+                    .filter(|l| !l.starts_with("name"))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            );
+            scenarios.push(
+                Scenario::parse(&toml, None, true).unwrap_or_else(|e| panic!("{name:?}: {e}")),
+            );
+        }
+        scenarios.push(base);
+        assert!(scenarios.len() > 20);
+        for s in &scenarios {
+            for pad in [0, 2, 5] {
+                assert_eq!(
+                    s.pretty_json(pad).unwrap(),
+                    reference(s, pad),
+                    "{} pad {pad}",
+                    s.name()
+                );
+            }
+        }
+    }
+
+    fn toml_string(s: &str) -> String {
+        let mut out = String::from("\"");
+        for c in s.chars() {
+            match c {
+                '"' => out.push_str("\\\""),
+                '\\' => out.push_str("\\\\"),
+                '\n' => out.push_str("\\n"),
+                '\r' => out.push_str("\\r"),
+                c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04X}", c as u32)),
+                c => out.push(c),
+            }
+        }
+        out.push('"');
+        out
     }
 }

@@ -343,14 +343,7 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         done = end;
     }
     if args.json {
-        outln!(
-            "\n  ],\n  \"scenario\": {}\n}}",
-            nest(
-                &serde_json::to_string_pretty(&scenario.to_json())?,
-                2,
-                false
-            )
-        )?;
+        outln!("\n  ],\n  \"scenario\": {}\n}}", scenario.pretty_json(2)?)?;
     } else {
         let mean = (totals.reached > 0).then(|| totals.sum_t_c / totals.reached as f64);
         outln!(
