@@ -564,11 +564,18 @@ impl Scenario {
 /// than the check (or a hash of a rational).
 pub(crate) struct Seen<K> {
     recent: Vec<K>,
+    /// Where the next search starts: after the last hit, since a list laid cyclically over the
+    /// agents asks for the values in the order they were remembered (one comparison per agent
+    /// instead of up to [`Seen::CAP`]).
+    next: usize,
 }
 
 impl<K> Default for Seen<K> {
     fn default() -> Self {
-        Self { recent: Vec::new() }
+        Self {
+            recent: Vec::new(),
+            next: 0,
+        }
     }
 }
 
@@ -593,8 +600,16 @@ impl<K: Same> Seen<K> {
     /// How many distinct values are remembered.
     pub(crate) const CAP: usize = 16;
 
-    pub(crate) fn contains(&self, k: &K) -> bool {
-        self.recent.iter().any(|r| r.same(k))
+    pub(crate) fn contains(&mut self, k: &K) -> bool {
+        let len = self.recent.len();
+        let start = if self.next < len { self.next } else { 0 };
+        let hit = (start..len)
+            .chain(0..start)
+            .find(|&j| self.recent[j].same(k));
+        if let Some(j) = hit {
+            self.next = j + 1;
+        }
+        hit.is_some()
     }
 
     pub(crate) fn insert(&mut self, k: K) {
@@ -674,6 +689,41 @@ pub fn approx(r: &BigRational) -> f64 {
 mod tests {
     use super::*;
     use num_rational::BigRational;
+
+    /// `Seen` answers membership in its last `CAP` distinct values, wherever its search starts:
+    /// cyclic lists (the `--graph` case), lists longer than `CAP` (evictions) and random ones,
+    /// against a plain search of the same values.
+    #[test]
+    fn seen_is_membership_in_the_recent_values() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let values: Vec<BigRational> = (0..40)
+            .map(|k| BigRational::from_integer(k.into()))
+            .collect();
+        let patterns: Vec<Vec<usize>> = vec![
+            (0..600).map(|i| i % 6).collect(),
+            (0..600).map(|i| i % 16).collect(),
+            (0..600).map(|i| i % 17).collect(),
+            (0..600).map(|i| (i * 7) % 23).collect(),
+            (0..600).map(|_| rng.random_range(0..40)).collect(),
+        ];
+        for pattern in patterns {
+            let mut seen = Seen::<&BigRational>::default();
+            let mut plain: Vec<&BigRational> = Vec::new();
+            for &k in &pattern {
+                let v = &values[k];
+                let expected = plain.contains(&v);
+                assert_eq!(seen.contains(&v), expected, "{pattern:?} at {k}");
+                if !expected {
+                    seen.insert(v);
+                    if plain.len() == Seen::<&BigRational>::CAP {
+                        plain.remove(0);
+                    }
+                    plain.push(v);
+                }
+            }
+        }
+    }
 
     const BASE: &str = r#"
 [graph]
