@@ -16,6 +16,7 @@ impl Scenario {
     fn json_with(&self, large: impl Fn(Large, &dyn Fn() -> Value) -> Value) -> Value {
         let s = self;
         let strs = |v: &[BigRational]| v.iter().map(rational_string).collect::<Vec<_>>();
+        let edge_pairs = || s.edges().iter().map(|(a, b)| [a, b]).collect::<Vec<_>>();
         let mut attack = serde_json::Map::new();
         attack.insert("kind".into(), json!(s.attack().kind()));
         for (k, v) in s.attack().describe() {
@@ -24,7 +25,7 @@ impl Scenario {
         json!({
             "name": s.name(),
             "n": s.n(),
-            "edges": large(Large::Edges, &|| json!(s.edges().iter().map(|(a, b)| [a, b]).collect::<Vec<_>>())),
+            "edges": large(Large::Edges, &|| json!(edge_pairs())),
             "x0": large(Large::X0, &|| json!(strs(s.x0()))),
             "protocol": s.protocol().as_str(),
             "delta": large(Large::Delta, &|| json!(strs(s.deltas()))),

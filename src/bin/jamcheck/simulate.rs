@@ -395,6 +395,26 @@ mod tests {
             .join("\n")
     }
 
+    /// The `scenario` object as printed before `Scenario::pretty_json`: the whole value pretty
+    /// printed, then nested; on every preset, on its own graph and on a ring.
+    #[test]
+    fn scenario_object_is_the_nested_pretty_value() {
+        use jamcheck::graph::GraphSpec;
+        use jamcheck::scenario::{preset_names, Scenario};
+        for name in preset_names() {
+            let s = Scenario::preset(name, true).unwrap();
+            let ring = GraphSpec::Ring(9).build().unwrap();
+            for s in [s.with_graph(ring).unwrap(), s] {
+                let before = nest(
+                    &serde_json::to_string_pretty(&s.to_json()).unwrap(),
+                    2,
+                    false,
+                );
+                assert_eq!(s.pretty_json(2).unwrap(), before, "{name}");
+            }
+        }
+    }
+
     #[test]
     fn nest_is_the_line_by_line_indentation() {
         let pretty = serde_json::to_string_pretty(&serde_json::json!({
