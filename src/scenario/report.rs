@@ -8,13 +8,20 @@ use serde_json::{json, Value};
 impl Scenario {
     /// The scenario as JSON, numbers exact.
     pub fn to_json(&self) -> Value {
-        self.json_with(|_, v| v())
+        self.json_with(false)
     }
 
-    /// [`Self::to_json`] with each per-agent or per-edge array (see [`Large`]) given by `large`
-    /// (its key and the array's value, made on demand).
-    fn json_with(&self, large: impl Fn(Large, &dyn Fn() -> Value) -> Value) -> Value {
+    /// [`Self::to_json`], or with each per-agent or per-edge array (see [`Large`]) replaced by
+    /// its placeholder string.
+    fn json_with(&self, placeholders: bool) -> Value {
         let s = self;
+        let large = |which: Large, value: &dyn Fn() -> Value| {
+            if placeholders {
+                Value::String(which.placeholder())
+            } else {
+                value()
+            }
+        };
         let strs = |v: &[BigRational]| v.iter().map(rational_string).collect::<Vec<_>>();
         let edge_pairs = || s.edges().iter().map(|(a, b)| [a, b]).collect::<Vec<_>>();
         let mut attack = serde_json::Map::new();
@@ -53,20 +60,26 @@ impl Scenario {
     /// # Errors
     /// serde_json's, if it cannot print the value.
     pub fn pretty_json(&self, pad: usize) -> Result<String, serde_json::Error> {
-        let small = self.json_with(|which, _| Value::String(which.placeholder()));
+        let small = self.json_with(true);
         let text = serde_json::to_string_pretty(&small)?;
         let indent = " ".repeat(pad);
-        // Placeholders in the order they appear (at most one each: a key is unique in its object).
-        let mut at: Vec<(usize, usize, Large)> = Large::ALL
+        // Placeholders in the order they appear (at most one each: a key is unique in its
+        // object), with their line's indentation.
+        let mut at: Vec<(usize, usize, usize, Large)> = Large::ALL
             .iter()
             .filter_map(|&which| {
                 let line = format!("\"{}\": {}", which.key(), json!(which.placeholder()));
                 // (the first occurrence that starts its line after the indentation)
-                let (p, _) = text.match_indices(&line).find(|&(p, _)| {
+                text.match_indices(&line).find_map(|(p, _)| {
                     let line_start = text[..p].rfind('\n').map_or(0, |k| k + 1);
-                    text[line_start..p].bytes().all(|b| b == b' ')
-                })?;
-                Some((p, line.len(), which))
+                    let column = p - line_start;
+                    text[line_start..p].bytes().all(|b| b == b' ').then_some((
+                        p,
+                        line.len(),
+                        column,
+                        which,
+                    ))
+                })
             })
             .collect();
         if at.len() != Large::ALL.len() {
@@ -83,12 +96,10 @@ impl Scenario {
         at.sort_unstable_by_key(|e| e.0);
         let mut out = String::with_capacity(text.len() + self.n() * 64);
         let mut from = 0;
-        for (p, len, which) in at {
+        for (p, len, column, which) in at {
             let value_at = p + which.key().len() + 4;
-            let line_start = text[..p].rfind('\n').map_or(0, |k| k + 1);
             push_nested(&mut out, &text[from..value_at], &indent);
-            let depth = pad + (p - line_start);
-            self.push_array(&mut out, which, depth);
+            self.push_array(&mut out, which, pad + column);
             from = p + len;
         }
         push_nested(&mut out, &text[from..], &indent);
