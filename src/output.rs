@@ -1,9 +1,12 @@
 //! Output: every file the toolkit writes (traces, CSV data, SVG figures, PRISM models) goes
 //! through [`write_atomic`], so that a reader never sees a half-written file; long Monte Carlo
 //! runs (`check`, `reproduce`) report their progress through [`Progress`] (the binary draws
-//! bars, tests pass [`NoProgress`]).
+//! bars, tests pass [`NoProgress`]). [`json`] writes the pretty JSON of `simulate --json` with its
+//! per-agent arrays straight into the text.
 use std::io::Write;
 use std::path::{Path, PathBuf};
+
+pub mod json;
 
 /// How many symbolic links [`write_atomic`] follows before giving up (as the kernel's ELOOP).
 const MAX_LINKS: usize = 40;

@@ -262,20 +262,11 @@ pub(crate) fn push_rational(out: &mut String, r: &BigRational) {
     }
 }
 
-/// Append the decimal digits of `v` (no sign, no leading zeros; "0" for 0).
-pub(crate) fn push_decimal(out: &mut String, mut v: u64) {
-    let mut digits = [0u8; 20];
-    let mut i = digits.len();
-    loop {
-        i -= 1;
-        digits[i] = b'0' + (v % 10) as u8;
-        v /= 10;
-        if v == 0 {
-            break;
-        }
-    }
-    // ASCII digits: always UTF-8.
-    out.push_str(std::str::from_utf8(&digits[i..]).unwrap_or_default());
+/// Append the decimal digits of `v` (no sign, no leading zeros; "0" for 0), by `itoa`: two
+/// digits per step from a table, and no UTF-8 check of the digits (`str::from_utf8` was a
+/// third of the cost here).
+pub(crate) fn push_decimal(out: &mut String, v: u64) {
+    out.push_str(itoa::Buffer::new().format(v));
 }
 
 /// [`rational_string`] through `BigInt`'s own formatting, for any size.

@@ -2,6 +2,7 @@
 //! number as its exact string.
 use super::Scenario;
 use crate::exact::{push_decimal, push_rational, rational_string};
+use crate::output::json::{self, push_list, Array};
 use num_rational::BigRational;
 use serde_json::{json, Value};
 
@@ -17,7 +18,7 @@ impl Scenario {
         let s = self;
         let large = |which: Large, value: &dyn Fn() -> Value| {
             if placeholders {
-                Value::String(which.placeholder())
+                Value::String(json::placeholder(which.key()))
             } else {
                 value()
             }
@@ -50,60 +51,26 @@ impl Scenario {
     /// indented by `pad` more spaces (the `scenario` object of `jamcheck simulate --json`):
     /// the same bytes, with the per-agent and per-edge arrays written straight into the text
     /// instead of built as JSON values, pretty printed and dropped (at 10⁶ agents, ≈ 4·10⁶
-    /// values and 6·10⁶ lines).
-    ///
-    /// The rest is pretty printed by serde_json with a placeholder string for each array; a
-    /// placeholder's line is found by its key and value at the start of a line (a JSON string
-    /// holds no unescaped quote and no line feed, so no string, the scenario's name included,
-    /// can hold that), and the array is written there at that line's indentation.
+    /// values and 6·10⁶ lines; [`crate::output::json`]).
     ///
     /// # Errors
     /// serde_json's, if it cannot print the value.
     pub fn pretty_json(&self, pad: usize) -> Result<String, serde_json::Error> {
-        let small = self.json_with(true);
-        let text = serde_json::to_string_pretty(&small)?;
-        let indent = " ".repeat(pad);
-        // Placeholders in the order they appear (at most one each: a key is unique in its
-        // object), with their line's indentation.
-        let mut at: Vec<(usize, usize, usize, Large)> = Large::ALL
+        // One closure type for all five arrays (it holds which one).
+        let writer =
+            |which: Large| move |out: &mut String, depth: usize| self.push_array(out, which, depth);
+        let writers = Large::ALL.map(writer);
+        let arrays: Vec<Array<'_>> = Large::ALL
             .iter()
-            .filter_map(|&which| {
-                let line = format!("\"{}\": {}", which.key(), json!(which.placeholder()));
-                // (the first occurrence that starts its line after the indentation)
-                text.match_indices(&line).find_map(|(p, _)| {
-                    let line_start = text[..p].rfind('\n').map_or(0, |k| k + 1);
-                    let column = p - line_start;
-                    text[line_start..p].bytes().all(|b| b == b' ').then_some((
-                        p,
-                        line.len(),
-                        column,
-                        which,
-                    ))
-                })
+            .zip(&writers)
+            .map(|(which, write)| Array {
+                key: which.key(),
+                write,
             })
             .collect();
-        if at.len() != Large::ALL.len() {
-            // (not reached: every placeholder is printed on a line of its own) The whole value,
-            // pretty printed.
-            let mut out = String::new();
-            push_nested(
-                &mut out,
-                &serde_json::to_string_pretty(&self.to_json())?,
-                &indent,
-            );
-            return Ok(out);
-        }
-        at.sort_unstable_by_key(|e| e.0);
-        let mut out = String::with_capacity(text.len() + self.n() * 64);
-        let mut from = 0;
-        for (p, len, column, which) in at {
-            let value_at = p + which.key().len() + 4;
-            push_nested(&mut out, &text[from..value_at], &indent);
-            self.push_array(&mut out, which, pad + column);
-            from = p + len;
-        }
-        push_nested(&mut out, &text[from..], &indent);
-        Ok(out)
+        json::pretty_with_arrays(&self.json_with(true), &arrays, pad, self.n() * 64, &|| {
+            self.to_json()
+        })
     }
 
     /// Append the pretty JSON of array `which` whose key is at `depth` spaces.
@@ -136,33 +103,6 @@ impl Scenario {
     }
 }
 
-/// Append `items` as serde_json's pretty array whose key is at `depth` spaces: each item on a
-/// line of its own at `depth + 2` spaces (`write` is given that indentation), `[]` if none.
-fn push_list<T>(
-    out: &mut String,
-    depth: usize,
-    items: &[T],
-    write: impl Fn(&mut String, &T, &str),
-) {
-    if items.is_empty() {
-        out.push_str("[]");
-        return;
-    }
-    let item = " ".repeat(depth + 2);
-    out.push('[');
-    for (k, v) in items.iter().enumerate() {
-        if k > 0 {
-            out.push(',');
-        }
-        out.push('\n');
-        out.push_str(&item);
-        write(out, v, &item);
-    }
-    out.push('\n');
-    out.push_str(&item[2..]);
-    out.push(']');
-}
-
 /// The arrays of [`Scenario::to_json`] with an entry per agent or per edge.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Large {
@@ -190,26 +130,6 @@ impl Large {
             Large::Hold => "hold",
             Large::Gamma => "gamma",
         }
-    }
-
-    /// The string standing for the array in [`Scenario::pretty_json`]'s first pass (a control
-    /// character, printed escaped, then the key).
-    fn placeholder(self) -> String {
-        format!("\u{1}{}", self.key())
-    }
-}
-
-/// Append `text` with `indent` after every line feed (as `jamcheck simulate` nests a pretty
-/// JSON text: serde_json's pretty text has no carriage return, its strings escape them).
-fn push_nested(out: &mut String, text: &str, indent: &str) {
-    let mut lines = text.split('\n');
-    if let Some(first) = lines.next() {
-        out.push_str(first);
-    }
-    for line in lines {
-        out.push('\n');
-        out.push_str(indent);
-        out.push_str(line);
     }
 }
 

@@ -76,7 +76,9 @@ const CHUNK: u64 = 1024;
 
 struct RunReport {
     seed: u64,
-    json: Value,
+    /// With `--json`: the run's entry of `runs`, pretty printed and indented by 4 (made in the
+    /// run's own thread).
+    json: Option<String>,
     violations: u64,
     t_c: Option<f64>,
     t_settle: Option<f64>,
@@ -87,20 +89,31 @@ struct RunReport {
     windows: Option<Vec<(u64, u64, u64)>>,
 }
 
-fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
+fn report<S: Scalar>(
+    seed: u64,
+    o: &Outcome<S>,
+    outside: bool,
+    json: bool,
+) -> anyhow::Result<RunReport> {
     let summary_of_violations = Claim::ALL
         .iter()
         .filter(|c| o.record.count(**c) > 0)
         .map(|c| format!("{} ×{}", c.as_str(), o.record.count(*c)))
         .collect::<Vec<_>>()
         .join(", ");
-    RunReport {
+    // Which arithmetic produced every number of this run.
+    let arithmetic = |j: &mut Value| {
+        j["arithmetic"] = serde_json::json!(if S::EXACT { "exact" } else { "f64" });
+    };
+    Ok(RunReport {
         seed,
-        json: {
-            // Which arithmetic produced every number of this run.
-            let mut j = o.to_json(seed, outside);
-            j["arithmetic"] = serde_json::json!(if S::EXACT { "exact" } else { "f64" });
-            j
+        json: match json {
+            // (`nest(.., 4, true)` of the pretty value: every line indented, the first too)
+            true => Some(format!(
+                "    {}",
+                o.pretty_json(seed, outside, 4, &arithmetic)?
+            )),
+            false => None,
         },
         violations: o.record.total(),
         t_c: o.t_consensus.as_ref().map(Scalar::to_f64),
@@ -115,44 +128,7 @@ fn report<S: Scalar>(seed: u64, o: &Outcome<S>, outside: bool) -> RunReport {
                 .map(|(g, b)| (*g, b.len() as u64, b.count_ones() as u64))
                 .collect()
         }),
-    }
-}
-
-/// `text` with every line but the first indented by `pad` spaces (to nest pretty JSON).
-///
-/// The lines are those of [`str::lines`] (split at `\n`, a `\r` before it dropped, no empty
-/// line after a final line ending), found by one byte scan and written into one buffer: a run
-/// of 10⁶ agents prints millions of lines, and a string per line, then `str::lines`' search per
-/// line, had been a large part of such a run's instructions (README, Performance, round 11).
-fn nest(text: &str, pad: usize, first: bool) -> String {
-    if text.is_empty() {
-        return String::new();
-    }
-    let bytes = text.as_bytes();
-    let ended = bytes.ends_with(b"\n");
-    let body = if ended {
-        &bytes[..bytes.len() - 1]
-    } else {
-        bytes
-    };
-    let lines = body.iter().filter(|&&b| b == b'\n').count() + 1;
-    let mut out = Vec::with_capacity(text.len() + pad * lines);
-    for (k, line) in body.split(|&b| b == b'\n').enumerate() {
-        // Every piece but the last was followed by a line feed; the last only if the text was.
-        let line = match line.strip_suffix(b"\r") {
-            Some(l) if k + 1 < lines || ended => l,
-            _ => line,
-        };
-        if k > 0 {
-            out.push(b'\n');
-        }
-        if k > 0 || first {
-            out.resize(out.len() + pad, b' ');
-        }
-        out.extend_from_slice(line);
-    }
-    // Only ASCII was inserted, at ASCII boundaries of valid UTF-8: the result is valid UTF-8.
-    String::from_utf8(out).unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned())
+    })
 }
 
 /// What the text summary needs of all runs (kept online: memory does not grow with --runs).
@@ -268,30 +244,32 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         );
     }
     let exact = args.exact || unresolved.is_some();
-    let one = |k: u64| -> (RunReport, Option<String>) {
+    let one = |k: u64| -> anyhow::Result<(RunReport, Option<String>)> {
         let seed = first.wrapping_add(k);
         let want_trace = k == 0 && args.trace.is_some();
-        if exact {
+        Ok(if exact {
             let o = run_exact(&scenario, seed, &cfg(want_trace));
             (
-                report(seed, &o, outside),
+                report(seed, &o, outside, args.json)?,
                 want_trace.then(|| o.trace.as_ref().map(Trace::to_csv).unwrap_or_default()),
             )
         } else {
             let o = run_f64(&scenario, seed, &cfg(want_trace));
             (
-                report(seed, &o, outside),
+                report(seed, &o, outside, args.json)?,
                 want_trace.then(|| o.trace.as_ref().map(Trace::to_csv).unwrap_or_default()),
             )
-        }
+        })
     };
     let fmt = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.4}"));
     let mut totals = Totals::default();
     let mut done = 0u64;
     while done < args.runs {
         let end = done.saturating_add(CHUNK).min(args.runs);
-        let chunk: Vec<(RunReport, Option<String>)> =
-            (done..end).into_par_iter().map(one).collect();
+        let chunk: Vec<(RunReport, Option<String>)> = (done..end)
+            .into_par_iter()
+            .map(one)
+            .collect::<anyhow::Result<_>>()?;
         for (r, t) in chunk {
             if let (Some(path), Some(text)) = (&args.trace, &t) {
                 jamcheck::output::write_atomic(path, text.as_bytes())
@@ -314,12 +292,9 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
                     )?;
                 }
             }
-            if args.json {
+            if let Some(json) = &r.json {
                 let sep = if totals.runs == 0 { "" } else { ",\n" };
-                out!(
-                    "{sep}{}",
-                    nest(&serde_json::to_string_pretty(&r.json)?, 4, true)
-                )?;
+                out!("{sep}{json}")?;
             } else {
                 outln!(
                     "  seed {}: t_C = {}, t_settle = {}, attempts {} (successes {}), violations: {}",
@@ -377,9 +352,10 @@ fn quote(s: &str) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::nest;
+    use super::report;
 
-    /// The formula `nest` replaced: every line, indented (the first only when `first`), joined.
+    /// How a pretty JSON text used to be nested into the output: every line, indented (the
+    /// first only when `first`), joined.
     fn nest_by_lines(text: &str, pad: usize, first: bool) -> String {
         let indent = " ".repeat(pad);
         text.lines()
@@ -405,7 +381,7 @@ mod tests {
             let s = Scenario::preset(name, true).unwrap();
             let ring = GraphSpec::Ring(9).build().unwrap();
             for s in [s.with_graph(ring).unwrap(), s] {
-                let before = nest(
+                let before = nest_by_lines(
                     &serde_json::to_string_pretty(&s.to_json()).unwrap(),
                     2,
                     false,
@@ -415,37 +391,40 @@ mod tests {
         }
     }
 
+    /// A `runs` entry as printed before `Outcome::pretty_json`: the run's whole value with its
+    /// `arithmetic`, pretty printed, then nested; on every preset, on its own graph and on a
+    /// ring, with and without windows, in f64 and (for one preset) exactly.
     #[test]
-    fn nest_is_the_line_by_line_indentation() {
-        let pretty = serde_json::to_string_pretty(&serde_json::json!({
-            "runs": [{"a": [1, 2, 3], "b": "x\ny"}], "n": 6, "s": {}
-        }))
-        .unwrap();
-        let texts = [
-            "",
-            "\n",
-            "a",
-            "a\n",
-            "a\nb",
-            "a\r\nb\r\n",
-            "a\r",
-            "\r",
-            "\r\n",
-            "a\r\r\n",
-            "a\r\rb",
-            "é\n€\r\nü",
-            "\n\nx\n\n",
-            "{\n  \"k\": [\n    1\n  ]\n}",
-            pretty.as_str(),
-        ];
-        for text in texts {
-            for pad in [0, 1, 2, 4] {
-                for first in [false, true] {
-                    assert_eq!(
-                        nest(text, pad, first),
-                        nest_by_lines(text, pad, first),
-                        "{text:?} {pad} {first}"
-                    );
+    fn run_entry_is_the_nested_pretty_value() {
+        use jamcheck::graph::GraphSpec;
+        use jamcheck::scenario::{preset_names, run_exact, run_f64, Scenario};
+        use jamcheck::sim::RunOptions;
+        use num_rational::BigRational;
+        for name in preset_names() {
+            let s = Scenario::preset(name, true).unwrap();
+            let short = s.horizon().clone().min(BigRational::from_integer(2.into()));
+            let s = s.with_horizon(short).unwrap();
+            let ring = GraphSpec::Ring(9).build().unwrap();
+            for s in [s.with_graph(ring).unwrap(), s] {
+                for windows in [false, true] {
+                    let cfg = RunOptions {
+                        record_windows: windows,
+                        continue_after_settle: windows,
+                        ..RunOptions::default()
+                    };
+                    let before = |j: serde_json::Value, arithmetic: &str| {
+                        let mut j = j;
+                        j["arithmetic"] = serde_json::json!(arithmetic);
+                        nest_by_lines(&serde_json::to_string_pretty(&j).unwrap(), 4, true)
+                    };
+                    let o = run_f64(&s, 3, &cfg);
+                    let r = report(3, &o, true, true).unwrap();
+                    assert_eq!(r.json.unwrap(), before(o.to_json(3, true), "f64"), "{name}");
+                    if name == "paper-deterministic-lowfreq" {
+                        let o = run_exact(&s, 3, &cfg);
+                        let r = report(3, &o, false, true).unwrap();
+                        assert_eq!(r.json.unwrap(), before(o.to_json(3, false), "exact"));
+                    }
                 }
             }
         }
