@@ -12,7 +12,7 @@
 //!
 //! The engine reads attempt times through [`AttemptTimes`], so tests can feed explicit sequences.
 use crate::exact::Scalar;
-use crate::rng::{agent_rng, next_u53, StreamRng};
+use crate::rng::{agent_rngs, next_u53, StreamRng};
 
 /// Which protocol decides the attempt times.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -116,7 +116,7 @@ impl<S: Scalar> RandomizedAttempts<S> {
     /// Streams for `seed`, one per Δⁱ.
     pub fn new(seed: u64, deltas: Vec<S>) -> Self {
         Self {
-            rngs: (0..deltas.len()).map(|i| agent_rng(seed, i)).collect(),
+            rngs: agent_rngs(seed, deltas.len()),
             least_delta: deltas.iter().cloned().reduce(|a, b| a.min_of(b)),
             deltas,
         }

@@ -76,6 +76,13 @@ pub use scalar::Scalar;
 /// Equal numerators and denominators: the same rational, cheaply. Rationals are kept reduced,
 /// so this is equality of values; an unreduced operand can only compare unequal (a cache miss,
 /// never a wrong hit). `Ratio`'s own `==` cross-multiplies.
+/// Numerators and denominators that fit in `i64` (every ordinary input) are compared as
+/// machine integers, without `BigInt`'s digit vectors.
 pub fn same_repr(a: &num_rational::BigRational, b: &num_rational::BigRational) -> bool {
-    a.numer() == b.numer() && a.denom() == b.denom()
+    use num_traits::ToPrimitive;
+    let small = |r: &num_rational::BigRational| Some((r.numer().to_i64()?, r.denom().to_i64()?));
+    match (small(a), small(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a.numer() == b.numer() && a.denom() == b.denom(),
+    }
 }

@@ -286,6 +286,13 @@ impl Scalar for BigRational {
 
 /// The `f64` nearest to a rational (close enough for reporting; exact for dyadics).
 pub fn ratio_to_f64(r: &BigRational) -> f64 {
+    // The case below for machine integers, without `BigInt`'s general conversion: a value
+    // under 9·10¹⁵ < 2⁵³ in magnitude is the same `f64` whichever way it is converted.
+    if let (Some(n), Some(d)) = (r.numer().to_i64(), r.denom().to_i64()) {
+        if n.unsigned_abs() < 9_000_000_000_000_000 && d.unsigned_abs() < 9_000_000_000_000_000 {
+            return n as f64 / d as f64;
+        }
+    }
     if let (Some(n), Some(d)) = (r.numer().to_f64(), r.denom().to_f64()) {
         if n.is_finite() && d.is_finite() && n.abs() < 9.0e15 && d < 9.0e15 {
             return n / d;
@@ -306,6 +313,89 @@ pub fn ratio_to_f64(r: &BigRational) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Numerators around the edges of the machine-integer paths (0, ±(9·10¹⁵ ± 1), ±2⁵³,
+    /// i64's ends, past 64 bits) and a spread of others, over denominators of the same kinds.
+    fn edge_ratios() -> Vec<BigRational> {
+        let big = |v: i128| BigInt::from(v);
+        let mut nums: Vec<BigInt> = [
+            0i128,
+            1,
+            -1,
+            8_999_999_999_999_999,
+            9_000_000_000_000_000,
+            -9_000_000_000_000_001,
+            1 << 53,
+            (1 << 53) + 1,
+            -(1 << 53) - 1,
+            i64::MAX as i128,
+            i64::MIN as i128,
+            i64::MIN as i128 - 1,
+            1 << 70,
+        ]
+        .into_iter()
+        .map(big)
+        .collect();
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        for _ in 0..300 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            nums.push(big((x as i64 >> (x % 64)) as i128));
+        }
+        let dens: Vec<BigInt> = [1i128, 3, 1000, 8_999_999_999_999_999, 9 << 50, 1 << 53, 1 << 64]
+            .into_iter()
+            .map(big)
+            .collect();
+        nums.iter()
+            .flat_map(|p| dens.iter().map(move |q| BigRational::new(p.clone(), q.clone())))
+            .collect()
+    }
+
+    /// `ratio_to_f64` before its machine-integer case: the conversions through `BigInt::to_f64`.
+    fn ratio_to_f64_through_bigint(r: &BigRational) -> f64 {
+        if let (Some(n), Some(d)) = (r.numer().to_f64(), r.denom().to_f64()) {
+            if n.is_finite() && d.is_finite() && n.abs() < 9.0e15 && d < 9.0e15 {
+                return n / d;
+            }
+        }
+        let nb = r.numer().bits() as i64;
+        let db = r.denom().bits() as i64;
+        let shift = 60 - (nb - db);
+        let scaled = if shift >= 0 {
+            (r.numer() << shift as usize) / r.denom()
+        } else {
+            r.numer() / (r.denom() << (-shift) as usize)
+        };
+        scaled.to_f64().unwrap_or(f64::NAN) * (-(shift as f64)).exp2()
+    }
+
+    #[test]
+    fn machine_integer_conversion_is_the_bigint_one() {
+        for r in edge_ratios() {
+            let (fast, slow) = (ratio_to_f64(&r), ratio_to_f64_through_bigint(&r));
+            assert_eq!(fast.to_bits(), slow.to_bits(), "{r}");
+        }
+    }
+
+    /// `same_repr` is equality of (numerator, denominator) as stored, whether they fit in `i64`
+    /// or not, reduced or not.
+    #[test]
+    fn same_repr_is_equality_of_the_stored_integers() {
+        let rs = edge_ratios();
+        let raw = |r: &BigRational, k: i64| {
+            BigRational::new_raw(r.numer() * BigInt::from(k), r.denom() * BigInt::from(k))
+        };
+        let mut all: Vec<BigRational> = rs.iter().step_by(7).cloned().collect();
+        all.extend(rs.iter().step_by(11).map(|r| raw(r, 2)));
+        all.extend(rs.iter().step_by(13).map(|r| raw(r, 1 << 40)));
+        for a in &all {
+            for b in &all {
+                let want = a.numer() == b.numer() && a.denom() == b.denom();
+                assert_eq!(crate::exact::same_repr(a, b), want, "{a:?} {b:?}");
+            }
+        }
+    }
 
     #[test]
     fn dyadics_are_exact_in_both() {

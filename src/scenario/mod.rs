@@ -679,8 +679,16 @@ fn key_err(path: &str, message: impl Into<String>) -> ScenarioError {
     }
 }
 
-/// The numbers of a scenario as `f64`, for reports.
+/// The numbers of a scenario as `f64`, for reports: `Ratio`'s own `to_f64`, whose first case
+/// (numerator and denominator in ±2⁵³, so exact as `f64`, and one division) is taken here
+/// without its clones of both integers into `i128` (10⁶ agents' Δⁱ are converted per run).
 pub fn approx(r: &BigRational) -> f64 {
+    const EXACT: i64 = 1 << f64::MANTISSA_DIGITS;
+    if let (Some(n), Some(d)) = (r.numer().to_i64(), r.denom().to_i64()) {
+        if (-EXACT..=EXACT).contains(&n) && (1..=EXACT).contains(&d) {
+            return n as f64 / d as f64;
+        }
+    }
     r.to_f64()
         .unwrap_or_else(|| crate::exact::scalar::ratio_to_f64(r))
 }
@@ -689,6 +697,31 @@ pub fn approx(r: &BigRational) -> f64 {
 mod tests {
     use super::*;
     use num_rational::BigRational;
+
+    /// `approx` is `Ratio::to_f64` (with `ratio_to_f64` where that has none), bit for bit: at
+    /// ±2⁵³ and one past, i64's ends, past 64 bits, zero, and a spread of others over
+    /// denominators of the same kinds.
+    #[test]
+    fn approx_is_the_ratio_conversion() {
+        use num_bigint::BigInt;
+        let e = 1i128 << 53;
+        let mut nums: Vec<i128> = vec![0, 1, -1, e, e + 1, -e, -e - 1, i64::MAX as i128];
+        nums.extend([i64::MIN as i128, 1 << 64, -(1 << 80), 3 << 52]);
+        let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+        for _ in 0..300 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            nums.push((x as i64 >> (x % 64)) as i128);
+        }
+        for p in &nums {
+            for q in [1i128, 7, 1000, e - 1, e, e + 1, 1 << 64] {
+                let r = BigRational::new(BigInt::from(*p), BigInt::from(q));
+                let want = r.to_f64().unwrap_or_else(|| crate::exact::scalar::ratio_to_f64(&r));
+                assert_eq!(approx(&r).to_bits(), want.to_bits(), "{r}");
+            }
+        }
+    }
 
     /// `Seen` answers membership in its last `CAP` distinct values, wherever its search starts:
     /// cyclic lists (the `--graph` case), lists longer than `CAP` (evictions) and random ones,
