@@ -732,14 +732,15 @@ mod tests {
             let (agents, slots) = (3usize, 300u64);
             let mut t = 0.0f64;
             for k in 0..slots {
+                // A fifth of the attempts exactly at a cell start (the attacker's own f64
+                // value, so that a time equals a cell's start).
                 let mut times: Vec<f64> = (0..agents)
                     .map(|_| {
-                        let u = if rng.random_bool(0.2) {
-                            rng.random_range(0..cells) as f64 / cells as f64
+                        if rng.random_bool(0.2) {
+                            fast.cell_start(k, rng.random_range(0..cells))
                         } else {
-                            rng.random::<f64>()
-                        };
-                        (k as f64 + u) * delta
+                            (k as f64 + rng.random::<f64>()) * delta
+                        }
                     })
                     .collect();
                 times.sort_by(f64::total_cmp);
