@@ -343,12 +343,23 @@ mod tests {
             x ^= x << 17;
             nums.push(big((x as i64 >> (x % 64)) as i128));
         }
-        let dens: Vec<BigInt> = [1i128, 3, 1000, 8_999_999_999_999_999, 9 << 50, 1 << 53, 1 << 64]
-            .into_iter()
-            .map(big)
-            .collect();
+        let dens: Vec<BigInt> = [
+            1i128,
+            3,
+            1000,
+            8_999_999_999_999_999,
+            9 << 50,
+            1 << 53,
+            1 << 64,
+        ]
+        .into_iter()
+        .map(big)
+        .collect();
         nums.iter()
-            .flat_map(|p| dens.iter().map(move |q| BigRational::new(p.clone(), q.clone())))
+            .flat_map(|p| {
+                dens.iter()
+                    .map(move |q| BigRational::new(p.clone(), q.clone()))
+            })
             .collect()
     }
 

@@ -717,7 +717,9 @@ mod tests {
         for p in &nums {
             for q in [1i128, 7, 1000, e - 1, e, e + 1, 1 << 64] {
                 let r = BigRational::new(BigInt::from(*p), BigInt::from(q));
-                let want = r.to_f64().unwrap_or_else(|| crate::exact::scalar::ratio_to_f64(&r));
+                let want = r
+                    .to_f64()
+                    .unwrap_or_else(|| crate::exact::scalar::ratio_to_f64(&r));
                 assert_eq!(approx(&r).to_bits(), want.to_bits(), "{r}");
             }
         }

@@ -138,7 +138,7 @@ mod tests {
     use super::*;
 
     /// The old text: serde_json's pretty printing of the whole value, every line after the
-    /// first indented (`nest` in `jamcheck simulate`, for a text without carriage returns).
+    /// first indented (as `jamcheck simulate` nested it; the text has no carriage return).
     fn reference(s: &Scenario, pad: usize) -> String {
         let text = serde_json::to_string_pretty(&s.to_json()).unwrap();
         text.replace('\n', &format!("\n{}", " ".repeat(pad)))

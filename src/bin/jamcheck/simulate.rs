@@ -107,13 +107,14 @@ fn report<S: Scalar>(
     };
     Ok(RunReport {
         seed,
-        json: match json {
-            // (`nest(.., 4, true)` of the pretty value: every line indented, the first too)
-            true => Some(format!(
+        // (every line indented by 4, the first too: an element of the `runs` array)
+        json: if json {
+            Some(format!(
                 "    {}",
                 o.pretty_json(seed, outside, 4, &arithmetic)?
-            )),
-            false => None,
+            ))
+        } else {
+            None
         },
         violations: o.record.total(),
         t_c: o.t_consensus.as_ref().map(Scalar::to_f64),
