@@ -286,13 +286,19 @@ impl Scalar for BigRational {
 
 /// The `f64` nearest to a rational (close enough for reporting; exact for dyadics).
 pub fn ratio_to_f64(r: &BigRational) -> f64 {
-    // The case below for machine integers, without `BigInt`'s general conversion: a value
-    // under 9·10¹⁵ < 2⁵³ in magnitude is the same `f64` whichever way it is converted.
+    // The first case of `ratio_to_f64_by_bigint` for machine integers, without `BigInt`'s
+    // general conversion: a value under 9·10¹⁵ < 2⁵³ in magnitude is the same `f64` whichever
+    // way it is converted.
     if let (Some(n), Some(d)) = (r.numer().to_i64(), r.denom().to_i64()) {
         if n.unsigned_abs() < 9_000_000_000_000_000 && d.unsigned_abs() < 9_000_000_000_000_000 {
             return n as f64 / d as f64;
         }
     }
+    ratio_to_f64_by_bigint(r)
+}
+
+/// [`ratio_to_f64`] for any size, through `BigInt`'s conversions.
+fn ratio_to_f64_by_bigint(r: &BigRational) -> f64 {
     if let (Some(n), Some(d)) = (r.numer().to_f64(), r.denom().to_f64()) {
         if n.is_finite() && d.is_finite() && n.abs() < 9.0e15 && d < 9.0e15 {
             return n / d;
@@ -363,28 +369,12 @@ mod tests {
             .collect()
     }
 
-    /// `ratio_to_f64` before its machine-integer case: the conversions through `BigInt::to_f64`.
-    fn ratio_to_f64_through_bigint(r: &BigRational) -> f64 {
-        if let (Some(n), Some(d)) = (r.numer().to_f64(), r.denom().to_f64()) {
-            if n.is_finite() && d.is_finite() && n.abs() < 9.0e15 && d < 9.0e15 {
-                return n / d;
-            }
-        }
-        let nb = r.numer().bits() as i64;
-        let db = r.denom().bits() as i64;
-        let shift = 60 - (nb - db);
-        let scaled = if shift >= 0 {
-            (r.numer() << shift as usize) / r.denom()
-        } else {
-            r.numer() / (r.denom() << (-shift) as usize)
-        };
-        scaled.to_f64().unwrap_or(f64::NAN) * (-(shift as f64)).exp2()
-    }
-
     #[test]
     fn machine_integer_conversion_is_the_bigint_one() {
         for r in edge_ratios() {
-            let (fast, slow) = (ratio_to_f64(&r), ratio_to_f64_through_bigint(&r));
+            // (`ratio_to_f64_by_bigint` is the function as it was before its machine-integer
+            // case)
+            let (fast, slow) = (ratio_to_f64(&r), ratio_to_f64_by_bigint(&r));
             assert_eq!(fast.to_bits(), slow.to_bits(), "{r}");
         }
     }
