@@ -286,4 +286,21 @@ mod regressions {
         let err = stderr(t.output.as_ref().unwrap());
         assert!(err.contains("too close to 1"), "{err}");
     }
+
+    #[test]
+    fn the_aware_kernel_of_huge_numbers_is_out_of_reach_not_expanded() {
+        // Found by bounds_cli_never_crashes_or_hangs: 64 targets with ρ = 10⁻³⁰⁰ expanded a
+        // kernel of ≈ 2000 coefficients of ≈ 80 000 bits each (hours). It is now refused by
+        // its work estimate K³·(bits of κ, ρ and 2Δ), and reported as out of reach.
+        let args = [
+            "bounds", "--attack", "aware", "--delta", "57.E+45", "--agents", "64", "--rho",
+            "1e-300", "--json",
+        ];
+        let t = jamcheck_timed(&args, 20.0);
+        assert_clean(&args, &t, 20.0);
+        let o = t.output.as_ref().unwrap();
+        assert_eq!(o.status.code(), Some(0));
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(out.contains("the kernel's exact coefficients"), "{out}");
+    }
 }

@@ -25,7 +25,8 @@
 //! [`BigRational`]s, reports the value at full budget b = κ and the minimum over b ∈ [0, κ]
 //! (exact when attained at a breakpoint or endpoint, else a certified enclosure obtained by
 //! Descartes-rule isolation of the critical points), and refuses sizes beyond [`MAX_GAMMA`],
-//! [`MAX_DEGREE`], [`MAX_PIECES`] or [`MAX_BITS`] with [`AwareExactError::OutOfReach`]. By
+//! [`MAX_DEGREE`], [`MAX_KERNEL_WORK`], [`MAX_PIECES`] or [`MAX_BITS`] with
+//! [`AwareExactError::OutOfReach`]. By
 //! `proofs/lemma2-tight.md` the minimum is ≥ c^γ/γ! ([`super::lemma2_tight`]).
 
 use super::window::Window;
@@ -55,6 +56,13 @@ pub const MAX_PIECES: usize = 4096;
 /// Largest total size (numerator + denominator bits of all coefficients) of one fₘ: a
 /// deterministic work limit (a few seconds in release at the limit).
 pub const MAX_BITS: u64 = 1 << 17;
+
+/// Largest K³·(bits of κ + bits of ρ + 2·bits of Δ) (numerator and denominator bits of each):
+/// a work limit checked before the kernel K Δ^{−K} (b + ρΔ − y)^{K−1} is expanded, whose
+/// ≈ K²/2 coefficients have ≈ K times the inputs' bits each (K = 160 with κ = 1/10, ρ = 1/2,
+/// Δ = 1 is 4.1·10⁷, ≈ 17 s in release; 64 targets with ρ = 10⁻³⁰⁰ had run for hours, found by
+/// `tests/hostile.rs`).
+pub const MAX_KERNEL_WORK: u64 = 1 << 26;
 
 /// Why the exact window probabilities are not available.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -444,8 +452,8 @@ pub struct AwareExact {
 ///
 /// # Errors
 /// [`AwareExactError::NoAgents`], [`AwareExactError::Targets`] for K ∉ 1..=N, and
-/// [`AwareExactError::OutOfReach`] beyond [`MAX_GAMMA`], [`MAX_DEGREE`], [`MAX_PIECES`],
-/// [`MAX_BITS`].
+/// [`AwareExactError::OutOfReach`] beyond [`MAX_GAMMA`], [`MAX_DEGREE`], [`MAX_KERNEL_WORK`],
+/// [`MAX_PIECES`], [`MAX_BITS`].
 ///
 /// # Example
 /// ```
@@ -488,6 +496,15 @@ pub fn aware_exact(
         return Err(AwareExactError::OutOfReach(format!(
             "γ·K = {} > {MAX_DEGREE} (polynomial degree)",
             gamma.saturating_mul(targets)
+        )));
+    }
+    let input_bits =
+        rational_bits(bound.kappa()) + rational_bits(bound.rho()) + 2 * rational_bits(w.delta());
+    let work = (k as u64).pow(3).saturating_mul(input_bits);
+    if work > MAX_KERNEL_WORK {
+        return Err(AwareExactError::OutOfReach(format!(
+            "K³·(bits of κ, ρ and 2Δ) = {work} > {MAX_KERNEL_WORK} (the kernel's exact \
+             coefficients)"
         )));
     }
     if bound.kappa().is_zero() {
