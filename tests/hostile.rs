@@ -291,7 +291,7 @@ mod regressions {
     fn the_aware_kernel_of_huge_numbers_is_out_of_reach_not_expanded() {
         // Found by bounds_cli_never_crashes_or_hangs: 64 targets with ρ = 10⁻³⁰⁰ expanded a
         // kernel of ≈ 2000 coefficients of ≈ 80 000 bits each (hours). It is now refused by
-        // its work estimate K³·(bits of κ, ρ and 2Δ), and reported as out of reach.
+        // its work estimate K³·B² (B: the bits of κ, ρ and 2Δ), and reported as out of reach.
         let args = [
             "bounds", "--attack", "aware", "--delta", "57.E+45", "--agents", "64", "--rho",
             "1e-300", "--json",

@@ -57,12 +57,13 @@ pub const MAX_PIECES: usize = 4096;
 /// deterministic work limit (a few seconds in release at the limit).
 pub const MAX_BITS: u64 = 1 << 17;
 
-/// Largest K³·(bits of κ + bits of ρ + 2·bits of Δ) (numerator and denominator bits of each):
-/// a work limit checked before the kernel K Δ^{−K} (b + ρΔ − y)^{K−1} is expanded, whose
-/// ≈ K²/2 coefficients have ≈ K times the inputs' bits each (K = 160 with κ = 1/10, ρ = 1/2,
-/// Δ = 1 is 4.1·10⁷, ≈ 17 s in release; 64 targets with ρ = 10⁻³⁰⁰ had run for hours, found by
-/// `tests/hostile.rs`).
-pub const MAX_KERNEL_WORK: u64 = 1 << 26;
+/// Largest K³·B², B = bits of κ + bits of ρ + 2·bits of Δ (numerator and denominator bits of
+/// each): a work limit checked before the kernel K Δ^{−K} (b + ρΔ − y)^{K−1} is expanded,
+/// whose ≈ K²/2 coefficients have ≈ K·B bits each and are reduced by gcds, quadratic in their
+/// size. Measured in release: K = 160 with κ = 1/10, ρ = 1/2, Δ = 1 (B = 10) is 4.1·10⁸, 14 s;
+/// K = 64 with Δ = 10⁵, ρ = 10⁻⁵ (B = 59) is 9.1·10⁸, 5–8 s; K = 64 with Δ = 10¹², ρ = 10⁻¹⁰
+/// (B = 122, 3.9·10⁹) took 18 s, and with ρ = 10⁻³⁰⁰ (found by `tests/hostile.rs`) hours.
+pub const MAX_KERNEL_WORK: u64 = 1 << 30;
 
 /// Why the exact window probabilities are not available.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -500,11 +501,13 @@ pub fn aware_exact(
     }
     let input_bits =
         rational_bits(bound.kappa()) + rational_bits(bound.rho()) + 2 * rational_bits(w.delta());
-    let work = (k as u64).pow(3).saturating_mul(input_bits);
+    let work = (k as u64)
+        .pow(3)
+        .saturating_mul(input_bits.saturating_mul(input_bits));
     if work > MAX_KERNEL_WORK {
         return Err(AwareExactError::OutOfReach(format!(
-            "K³·(bits of κ, ρ and 2Δ) = {work} > {MAX_KERNEL_WORK} (the kernel's exact \
-             coefficients)"
+            "K³·B² = {work} > {MAX_KERNEL_WORK}, B = {input_bits} bits of κ, ρ and 2Δ (the \
+             kernel's exact coefficients)"
         )));
     }
     if bound.kappa().is_zero() {
