@@ -290,7 +290,7 @@ mod regressions {
     #[test]
     fn the_aware_kernel_of_huge_numbers_is_out_of_reach_not_expanded() {
         // Found by bounds_cli_never_crashes_or_hangs: 64 targets with ρ = 10⁻³⁰⁰ expanded a
-        // kernel of ≈ 2000 coefficients of ≈ 80 000 bits each (hours). It is now refused by
+        // kernel of ≈ 2000 coefficients of ≈ 80 000 bits each (not done after 60 s). It is now refused by
         // its work estimate K³·B² (B: the bits of κ, ρ and 2Δ), and reported as out of reach.
         let args = [
             "bounds", "--attack", "aware", "--delta", "57.E+45", "--agents", "64", "--rho",
@@ -302,5 +302,14 @@ mod regressions {
         assert_eq!(o.status.code(), Some(0));
         let out = String::from_utf8_lossy(&o.stdout);
         assert!(out.contains("the kernel's exact coefficients"), "{out}");
+        // With κ = 0 nothing is expanded (nothing is ever blocked): still the exact 1.
+        let mut zero = args.to_vec();
+        zero.extend(["--kappa", "0"]);
+        let t = jamcheck_timed(&zero, 20.0);
+        assert_clean(&zero, &t, 20.0);
+        let out = String::from_utf8_lossy(&t.output.as_ref().unwrap().stdout).into_owned();
+        assert!(!out.contains("the kernel's exact coefficients"), "{out}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["aware_exact"]["at_full_budget"]["exact"], "1", "{out}");
     }
 }

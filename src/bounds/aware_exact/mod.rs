@@ -62,7 +62,8 @@ pub const MAX_BITS: u64 = 1 << 17;
 /// whose ≈ K²/2 coefficients have ≈ K·B bits each and are reduced by gcds, quadratic in their
 /// size. Measured in release: K = 160 with κ = 1/10, ρ = 1/2, Δ = 1 (B = 10) is 4.1·10⁸, 14 s;
 /// K = 64 with Δ = 10⁵, ρ = 10⁻⁵ (B = 59) is 9.1·10⁸, 5–8 s; K = 64 with Δ = 10¹², ρ = 10⁻¹⁰
-/// (B = 122, 3.9·10⁹) took 18 s, and with ρ = 10⁻³⁰⁰ (found by `tests/hostile.rs`) hours.
+/// (B = 122, 3.9·10⁹) took 18 s, and with ρ = 10⁻³⁰⁰ (found by `tests/hostile.rs`) had not
+/// ended after 60 s.
 pub const MAX_KERNEL_WORK: u64 = 1 << 30;
 
 /// Why the exact window probabilities are not available.
@@ -499,17 +500,6 @@ pub fn aware_exact(
             gamma.saturating_mul(targets)
         )));
     }
-    let input_bits =
-        rational_bits(bound.kappa()) + rational_bits(bound.rho()) + 2 * rational_bits(w.delta());
-    let work = (k as u64)
-        .pow(3)
-        .saturating_mul(input_bits.saturating_mul(input_bits));
-    if work > MAX_KERNEL_WORK {
-        return Err(AwareExactError::OutOfReach(format!(
-            "K³·B² = {work} > {MAX_KERNEL_WORK}, B = {input_bits} bits of κ, ρ and 2Δ (the \
-             kernel's exact coefficients)"
-        )));
-    }
     if bound.kappa().is_zero() {
         // No budget: s(0) = 0, so nothing is ever blocked (the jam [lΔ, lΔ] has measure zero
         // and catches an attempt with probability 0).
@@ -529,6 +519,17 @@ pub fn aware_exact(
             min_over_budget: one,
             argmin: Certified::exact(Q::zero()),
         });
+    }
+    let input_bits =
+        rational_bits(bound.kappa()) + rational_bits(bound.rho()) + 2 * rational_bits(w.delta());
+    let work = (k as u64)
+        .pow(3)
+        .saturating_mul(input_bits.saturating_mul(input_bits));
+    if work > MAX_KERNEL_WORK {
+        return Err(AwareExactError::OutOfReach(format!(
+            "K³·B² = {work} > {MAX_KERNEL_WORK}, B = {input_bits} bits of κ, ρ and 2Δ (the \
+             kernel's exact coefficients)"
+        )));
     }
     let model = Model::new(bound, w.delta(), k);
     let mut f = Piecewise {
