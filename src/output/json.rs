@@ -47,20 +47,19 @@ pub fn pretty_with_arrays(
     let indent = " ".repeat(pad);
     // Placeholders in the order they appear (at most one each: a key is unique in its
     // object), with their line's indentation.
-    let mut at: Vec<(usize, usize, usize, &Array<'_>)> = arrays
+    // (position, length of `"key": `, length of the line's text, column, array)
+    let mut at: Vec<(usize, usize, usize, usize, &Array<'_>)> = arrays
         .iter()
         .filter_map(|array| {
-            let line = format!(
-                "{}: {}",
-                Value::String(array.key.to_string()),
-                Value::String(placeholder(array.key))
-            );
+            let key = format!("{}: ", Value::String(array.key.to_string()));
+            let line = format!("{key}{}", Value::String(placeholder(array.key)));
             // (the first occurrence that starts its line after the indentation)
             text.match_indices(&line).find_map(|(p, _)| {
                 let line_start = text[..p].rfind('\n').map_or(0, |k| k + 1);
                 let column = p - line_start;
                 text[line_start..p].bytes().all(|b| b == b' ').then_some((
                     p,
+                    key.len(),
                     line.len(),
                     column,
                     array,
@@ -76,10 +75,8 @@ pub fn pretty_with_arrays(
     at.sort_unstable_by_key(|e| e.0);
     let mut out = String::with_capacity(text.len() + capacity);
     let mut from = 0;
-    for (p, len, column, array) in at {
-        // The value starts after `"key": `.
-        let value_at = p + len - Value::String(placeholder(array.key)).to_string().len();
-        push_nested(&mut out, &text[from..value_at], &indent);
+    for (p, key_len, len, column, array) in at {
+        push_nested(&mut out, &text[from..p + key_len], &indent);
         (array.write)(&mut out, pad + column);
         from = p + len;
     }
