@@ -4,10 +4,23 @@
 //! ```text
 //! cargo run --release --example scaling -- [ATTEMPTS] [REPEATS] [CASE ...]
 //!   CASE: ring:N, grid:RxC, regular:N,D,SEED (as --graph), grid:N (square), regular:N (D = 10)
+//! cargo run --release --example scaling -- one CASE SLOTS
 //! ```
 //! Per case: the whole run (set-up included) for ATTEMPTS total attempts (default 2·10⁶), and the
 //! marginal cost (run with 3·ATTEMPTS minus run with ATTEMPTS, over the extra attempts), which
 //! leaves out the O(n) set-up that dominates when each agent attempts only a few times.
+//!
+//! `one CASE SLOTS` makes a single run of the case's system (x(0) and the attempt times from
+//! seed 0) to the horizon SLOTS·Δ and prints its attempts, for a profiler: the difference of two
+//! runs (say to 2Δ and to 4Δ) is the cost of the slots between them. With cachegrind's last
+//! level set to 2048 lines of 4096 bytes (the reach of the second-level data TLB of the machine
+//! the README's figures come from), its last-level misses model the TLB misses, which
+//! cachegrind does not simulate (nor does it model software prefetches):
+//!
+//! ```text
+//! valgrind --tool=cachegrind --cache-sim=yes --I1=32768,8,64 --D1=32768,8,64 \
+//!     --LL=8388608,8,4096 target/release/examples/scaling one ring:300000 4
+//! ```
 use jamcheck::attack::Periodic;
 use jamcheck::graph::{Graph, GraphSpec};
 use jamcheck::protocol::RandomizedAttempts;
@@ -126,8 +139,40 @@ fn graph(case: &str) -> Result<Graph, String> {
         .map_err(|e| format!("case {case:?}: {e}"))
 }
 
+/// `one CASE SLOTS`: one run to SLOTS·Δ, its attempts printed.
+fn one(args: &[String]) {
+    let usage = || -> ! {
+        eprintln!("usage: scaling one CASE SLOTS (CASE as --graph; SLOTS a positive number)");
+        std::process::exit(2)
+    };
+    let (Some(case), Some(slots), None) = (args.first(), args.get(1), args.get(2)) else {
+        usage()
+    };
+    let graph = graph(case).unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(2)
+    });
+    let slots: f64 = match slots.parse() {
+        Ok(s) if s > 0.0 && f64::is_finite(s) => s,
+        _ => usage(),
+    };
+    let mut sys = system_seeded(graph, 1, 0);
+    sys.horizon = slots * sys.deltas.first().copied().unwrap_or(0.0);
+    let mut attack = Periodic::new(0.2, 0.8, 100_000.0);
+    let o = simulate(
+        &sys,
+        RandomizedAttempts::new(0, sys.deltas.clone()),
+        &mut attack,
+        &RunOptions::default(),
+    );
+    println!("attempts {}", o.attempts.iter().sum::<u64>());
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().is_some_and(|a| a == "one") {
+        return one(&args[1..]);
+    }
     let count = |i: usize, default: u64, what: &str| -> u64 {
         match args.get(i) {
             None => default,
