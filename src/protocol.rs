@@ -12,7 +12,7 @@
 //!
 //! The engine reads attempt times through [`AttemptTimes`], so tests can feed explicit sequences.
 use crate::exact::Scalar;
-use crate::rng::{agent_rngs, next_u53, StreamRng};
+use crate::rng::{agent_key, agent_rngs, next_u53, BlockStream, KeyedStream, StreamRng};
 
 /// Which protocol decides the attempt times.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -106,35 +106,119 @@ pub trait AttemptTimes<S> {
 /// Def:Communication with slot lengths Δⁱ, one independent stream per agent.
 #[derive(Debug, Clone)]
 pub struct RandomizedAttempts<S> {
+    /// `rand_chacha`'s `ChaCha8Rng`s, each with 4 blocks of output at hand (computed 4 at a
+    /// time with SIMD: fewer instructions per draw), and the Δⁱ; both empty from
+    /// [`BLOCK_STREAMS_FROM`] agents, where `blocks` holds the streams. (An agent found in
+    /// `rngs` is the bounds check an index makes anyway: the small systems' draws test
+    /// nothing more.)
     rngs: Vec<StreamRng>,
     deltas: Vec<S>,
+    blocks: Blocks<S>,
     /// minᵢ Δⁱ (none without agents).
     least_delta: Option<S>,
+}
+
+/// From this many agents, [`RandomizedAttempts`] keeps one block per stream
+/// ([`Blocks`]); below, `rand_chacha`'s generators. (The event queue's large layout
+/// starts at the same size, where the agents' state no longer fits a core's caches.)
+pub const BLOCK_STREAMS_FROM: usize = 1 << 16;
+
+/// The agents' streams kept one block each (the same words as the `ChaCha8Rng`s:
+/// `crate::rng`, agent i's is stream i + 1 of [`agent_key`]`(seed)`): per agent its position,
+/// its stream's current block and Δⁱ in one record of two cache lines, the key shared
+/// ([`BlockStream`]). At 10⁶ agents that is 128 bytes of state an agent where `ChaCha8Rng` and
+/// Δⁱ take 328 bytes in two arrays (200 MB less memory), and two lines requested ahead of an
+/// attempt instead of six.
+#[derive(Debug, Clone)]
+struct Blocks<S> {
+    key: [u32; 8],
+    records: Vec<BlockRecord<S>>,
+}
+
+/// One agent's record of [`Blocks`].
+#[derive(Debug, Clone)]
+#[repr(C, align(64))]
+struct BlockRecord<S> {
+    words: BlockStream,
+    delta: S,
 }
 
 impl<S: Scalar> RandomizedAttempts<S> {
     /// Streams for `seed`, one per Δⁱ.
     pub fn new(seed: u64, deltas: Vec<S>) -> Self {
-        Self {
-            rngs: agent_rngs(seed, deltas.len()),
-            least_delta: deltas.iter().cloned().reduce(|a, b| a.min_of(b)),
-            deltas,
+        let blocks = deltas.len() >= BLOCK_STREAMS_FROM;
+        Self::with_layout(seed, deltas, blocks)
+    }
+
+    /// [`Self::new`] with the layout chosen (`blocks`: [`Blocks`]), for the tests that compare
+    /// the two.
+    fn with_layout(seed: u64, deltas: Vec<S>, blocks: bool) -> Self {
+        let least_delta = deltas.iter().cloned().reduce(|a, b| a.min_of(b));
+        let mut p = Self {
+            rngs: Vec::new(),
+            deltas: Vec::new(),
+            blocks: Blocks {
+                key: agent_key(seed),
+                records: Vec::new(),
+            },
+            least_delta,
+        };
+        if blocks {
+            p.blocks.records = deltas
+                .into_iter()
+                .map(|delta| BlockRecord {
+                    words: BlockStream::new(),
+                    delta,
+                })
+                .collect();
+        } else {
+            p.rngs = agent_rngs(seed, deltas.len());
+            p.deltas = deltas;
+        }
+        p
+    }
+
+    /// Agent i's Δⁱ.
+    #[inline(always)]
+    fn delta(&self, agent: usize) -> Option<&S> {
+        match self.deltas.get(agent) {
+            Some(d) => Some(d),
+            None => self.blocks.records.get(agent).map(|r| &r.delta),
         }
     }
 }
 
+/// [`AttemptTimes::attempt`] of [`Blocks`], out of line: used only on large systems,
+/// where a call is nothing next to the cache misses, and inlined it would crowd the small
+/// systems' attempt path (a first version with both layouts inlined took 4% more instructions
+/// until settle on `periodic-1e5.toml`).
+#[inline(never)]
+fn block_attempt<S: Scalar>(blocks: &mut Blocks<S>, agent: usize, slot: u64) -> S {
+    let Blocks { key, records } = blocks;
+    let r = &mut records[agent];
+    let u = next_u53(&mut KeyedStream {
+        words: &mut r.words,
+        key,
+        stream: agent as u64 + 1,
+    });
+    slot_time(slot, u, &r.delta)
+}
+
 impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
-    #[inline]
+    // Always inlined: the engine's loops of attempts taken ahead draw here.
+    #[inline(always)]
     fn attempt(&mut self, agent: usize, slot: u64) -> Option<S> {
-        let u = next_u53(&mut self.rngs[agent]);
-        Some(slot_time(slot, u, &self.deltas[agent]))
+        match (self.rngs.get_mut(agent), self.deltas.get(agent)) {
+            (Some(rng), Some(delta)) => Some(slot_time(slot, next_u53(rng), delta)),
+            _ => Some(block_attempt(&mut self.blocks, agent, slot)),
+        }
     }
     #[inline]
     fn uses_outcome(&self) -> bool {
         false
     }
     fn streams_per_agent(&self) -> bool {
-        // One ChaCha8 stream per agent (`rngs[i]`).
+        // One ChaCha8 stream per agent.
         true
     }
     #[inline(always)]
@@ -142,6 +226,8 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
         if let (Some(rng), Some(delta)) = (self.rngs.get(agent), self.deltas.get(agent)) {
             crate::prefetch::prefetch(rng);
             crate::prefetch::prefetch(delta);
+        } else if let Some(r) = self.blocks.records.get(agent) {
+            crate::prefetch::prefetch(r);
         }
     }
     /// kΔⁱ as [`slot_time`] computes it with u = 0: every draw gives k + u/2⁵³ ≥ k, and both
@@ -149,7 +235,7 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     /// [`slot_time`]`(k, u, Δⁱ) ≥ slot_time(k, 0, Δⁱ)`.
     #[inline]
     fn earliest_attempt(&self, agent: usize, slot: u64) -> Option<S> {
-        self.deltas.get(agent).map(|d| slot_time(slot, 0, d))
+        self.delta(agent).map(|d| slot_time(slot, 0, d))
     }
     /// kΔ with Δ = minᵢ Δⁱ, as [`slot_time`] computes it with u = 0: the product of the same
     /// k + 0 ≥ 0 by a smaller Δ rounds to no more (exactly, in rationals), so it is at most
@@ -166,7 +252,7 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     /// [`AttemptTimes::earliest_attempt`], one slot on), so all of them are at most
     /// `slot_time(slot + count, 0, Δⁱ)`, which must be ≤ `until`.
     fn skip_attempts(&mut self, agent: usize, slot: u64, count: u64, until: &S) -> bool {
-        let (Some(rng), Some(delta)) = (self.rngs.get_mut(agent), self.deltas.get(agent)) else {
+        let Some(delta) = self.delta(agent) else {
             return false;
         };
         let Some(after) = slot.checked_add(count).filter(|s| *s < 1 << 53) else {
@@ -175,8 +261,13 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
         if count == 0 || slot_time(after, 0, delta) > *until {
             return false;
         }
-        let words = rng.get_word_pos() + 2 * u128::from(count);
-        rng.set_word_pos(words);
+        if let Some(rng) = self.rngs.get_mut(agent) {
+            rng.set_word_pos(rng.get_word_pos() + 2 * u128::from(count));
+        } else {
+            // (< 2⁶⁴: two words per slot, and every slot number is below 2⁵³)
+            let words = &mut self.blocks.records[agent].words;
+            words.set_word_pos(words.word_pos() + 2 * count);
+        }
         true
     }
 }
@@ -343,20 +434,77 @@ mod tests {
         }
     }
 
+    impl RandomizedAttempts<f64> {
+        /// One 32-bit word taken from agent i's stream.
+        fn take_word(&mut self, agent: usize) -> u32 {
+            match self.rngs.get_mut(agent) {
+                Some(rng) => rng.next_u32(),
+                None => {
+                    let Blocks { key, records } = &mut self.blocks;
+                    records[agent].words.next_u32(key, agent as u64 + 1)
+                }
+            }
+        }
+    }
+
+    /// The two layouts are the same protocol: the same attempt times for every agent, drawn in
+    /// a random order of agents (the streams are independent), with words taken at odd
+    /// positions and attempts skipped in between; and `new` picks the blocks from
+    /// [`BLOCK_STREAMS_FROM`] agents on.
+    #[test]
+    fn block_streams_are_the_buffered_ones() {
+        use rand::{Rng, SeedableRng};
+        let mut order = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for seed in [0u64, 1, 77, u64::MAX] {
+            let deltas: Vec<f64> = (0..40).map(|i| 0.001 + 1e-5 * f64::from(i)).collect();
+            let mut buffered = RandomizedAttempts::with_layout(seed, deltas.clone(), false);
+            let mut blocks = RandomizedAttempts::with_layout(seed, deltas.clone(), true);
+            let mut slot = vec![0u64; deltas.len()];
+            for step in 0..20_000 {
+                let i = order.random_range(0..deltas.len());
+                match step % 97 {
+                    13 => assert_eq!(buffered.take_word(i), blocks.take_word(i)),
+                    29 => {
+                        let count = order.random_range(1..40);
+                        let until = slot_time(slot[i] + count, 0, &deltas[i]);
+                        assert!(buffered.skip_attempts(i, slot[i], count, &until));
+                        assert!(blocks.skip_attempts(i, slot[i], count, &until));
+                        slot[i] += count;
+                    }
+                    _ => {
+                        let (a, b) = (buffered.attempt(i, slot[i]), blocks.attempt(i, slot[i]));
+                        assert_eq!(a, b, "seed {seed} step {step} agent {i}");
+                        slot[i] += 1;
+                    }
+                }
+                assert_eq!(
+                    buffered.earliest_attempt(i, slot[i]),
+                    blocks.earliest_attempt(i, slot[i])
+                );
+            }
+        }
+        let layout = |n: usize| {
+            let p = RandomizedAttempts::new(1, vec![0.001; n]);
+            assert_eq!(p.rngs.len() + p.blocks.records.len(), n);
+            p.rngs.is_empty()
+        };
+        assert!(!layout(BLOCK_STREAMS_FROM - 1) && layout(BLOCK_STREAMS_FROM));
+    }
+
     /// Skipping `count` attempts leaves the stream where drawing them leaves it, from every
     /// position in the generator's 64-word buffer (odd ones included, though `attempt` only
     /// reaches even ones) and across buffer refills; the times skipped are all ≤ `until`.
     #[test]
     fn skipping_attempts_is_drawing_them() {
         let deltas = vec![0.0013, 0.001];
-        for start in 0..70u64 {
+        for (start, blocks) in (0..70u64).flat_map(|s| [(s, false), (s, true)]) {
             for count in [1u64, 2, 3, 31, 32, 33, 64, 100, 1001] {
-                let mut drawn = RandomizedAttempts::<f64>::new(5, deltas.clone());
+                let mut drawn = RandomizedAttempts::<f64>::with_layout(5, deltas.clone(), blocks);
                 let mut skipped = drawn.clone();
                 // An odd offset: one u32 taken from the stream first, in both.
                 if start % 2 == 1 {
-                    drawn.rngs[1].next_u32();
-                    skipped.rngs[1].next_u32();
+                    drawn.take_word(1);
+                    skipped.take_word(1);
                 }
                 for k in 0..start {
                     assert_eq!(drawn.attempt(1, k), skipped.attempt(1, k));

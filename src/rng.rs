@@ -8,7 +8,10 @@
 //! U = u / 2^53,       u = next_u64() >> 11   (an exact dyadic in [0, 1))
 //! ```
 //! The sampling API takes any [`rand::RngCore`], so tests can feed other generators; the
-//! value-stability test in `tests/determinism.rs` pins the sequences.
+//! value-stability test in `tests/determinism.rs` pins the sequences. Large systems keep each
+//! agent's stream as one block and a position ([`BlockStream`], with [`chacha8_block`] and the
+//! shared [`agent_key`]): the same words, tested against `rand_chacha`, in 80 bytes instead of
+//! `ChaCha8Rng`'s 320.
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -37,6 +40,175 @@ pub fn agent_rngs(seed: u64, n: usize) -> Vec<StreamRng> {
         .collect()
 }
 
+/// The ChaCha key of [`agent_rng`]`(seed, ·)`: the 32 bytes `seed_from_u64(seed)` expands the
+/// seed to, as 8 little-endian words (`ChaCha8Rng::get_seed`).
+pub fn agent_key(seed: u64) -> [u32; 8] {
+    let bytes = StreamRng::seed_from_u64(seed).get_seed();
+    std::array::from_fn(|i| {
+        u32::from_le_bytes([
+            bytes[4 * i],
+            bytes[4 * i + 1],
+            bytes[4 * i + 2],
+            bytes[4 * i + 3],
+        ])
+    })
+}
+
+/// ChaCha with 8 rounds (Bernstein 2008), block `counter` of stream `stream` under `key`: the
+/// 16 words a `ChaCha8Rng` with that key, set to that stream, yields at word positions
+/// 16·counter to 16·counter + 15 (`rand_chacha`'s state is the constants, the key, a 64-bit
+/// block counter and the 64-bit stream, in this order).
+///
+/// ```text
+/// x = (c₀ … c₃, k₀ … k₇, counter mod 2³², counter / 2³², stream mod 2³², stream / 2³²)
+/// 4 double rounds (columns, then diagonals) of the quarter round; output x + x₀
+/// ```
+#[inline]
+pub fn chacha8_block(key: &[u32; 8], stream: u64, counter: u64) -> [u32; 16] {
+    #[inline(always)]
+    fn quarter(x: &mut [u32; 16], a: usize, b: usize, c: usize, d: usize) {
+        x[a] = x[a].wrapping_add(x[b]);
+        x[d] = (x[d] ^ x[a]).rotate_left(16);
+        x[c] = x[c].wrapping_add(x[d]);
+        x[b] = (x[b] ^ x[c]).rotate_left(12);
+        x[a] = x[a].wrapping_add(x[b]);
+        x[d] = (x[d] ^ x[a]).rotate_left(8);
+        x[c] = x[c].wrapping_add(x[d]);
+        x[b] = (x[b] ^ x[c]).rotate_left(7);
+    }
+    let init: [u32; 16] = [
+        0x6170_7865,
+        0x3320_646e,
+        0x7962_2d32,
+        0x6b20_6574,
+        key[0],
+        key[1],
+        key[2],
+        key[3],
+        key[4],
+        key[5],
+        key[6],
+        key[7],
+        counter as u32,
+        (counter >> 32) as u32,
+        stream as u32,
+        (stream >> 32) as u32,
+    ];
+    let mut x = init;
+    for _ in 0..4 {
+        quarter(&mut x, 0, 4, 8, 12);
+        quarter(&mut x, 1, 5, 9, 13);
+        quarter(&mut x, 2, 6, 10, 14);
+        quarter(&mut x, 3, 7, 11, 15);
+        quarter(&mut x, 0, 5, 10, 15);
+        quarter(&mut x, 1, 6, 11, 12);
+        quarter(&mut x, 2, 7, 8, 13);
+        quarter(&mut x, 3, 4, 9, 14);
+    }
+    for (w, i) in x.iter_mut().zip(init) {
+        *w = w.wrapping_add(i);
+    }
+    x
+}
+
+/// One ChaCha8 stream read as [`agent_rng`]'s is, with one block of it kept instead of
+/// `rand_chacha`'s four (64 bytes of output and a position, the key and the stream number
+/// given by the caller): at 10⁶ agents, 128 bytes of state per agent where `ChaCha8Rng` takes
+/// 320, of which an attempt reads two lines either way.
+///
+/// The words are the stream's in order (word w is word w mod 16 of block ⌊w/16⌋), and a
+/// `next_u64` is two of them, the first the low half, as `rand_core`'s `BlockRng` reads them
+/// whatever the position.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BlockStream {
+    /// Block `cached − 1` of the stream (none when `cached` = 0).
+    block: [u32; 16],
+    /// The next word's position.
+    pos: u64,
+    cached: u64,
+}
+
+impl Default for BlockStream {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl BlockStream {
+    /// At the stream's start (word 0), nothing computed yet.
+    pub fn new() -> Self {
+        Self {
+            block: [0; 16],
+            pos: 0,
+            cached: 0,
+        }
+    }
+
+    /// The word at the current position, moving on by one.
+    #[inline(always)]
+    fn word(&mut self, key: &[u32; 8], stream: u64) -> u32 {
+        let b = self.pos >> 4;
+        if self.cached != b + 1 {
+            self.block = chacha8_block(key, stream, b);
+            self.cached = b + 1;
+        }
+        let w = self.block[(self.pos & 15) as usize];
+        self.pos += 1;
+        w
+    }
+
+    /// The next 32 bits (`RngCore::next_u32` of the stream).
+    #[inline]
+    pub fn next_u32(&mut self, key: &[u32; 8], stream: u64) -> u32 {
+        self.word(key, stream)
+    }
+
+    /// The next 64 bits (`RngCore::next_u64` of the stream: two words, the first the low half).
+    #[inline]
+    pub fn next_u64(&mut self, key: &[u32; 8], stream: u64) -> u64 {
+        let lo = self.word(key, stream);
+        let hi = self.word(key, stream);
+        u64::from(hi) << 32 | u64::from(lo)
+    }
+
+    /// The position of the next word (`ChaCha8Rng::get_word_pos`).
+    pub fn word_pos(&self) -> u64 {
+        self.pos
+    }
+
+    /// Move to word `pos` (`ChaCha8Rng::set_word_pos`): the stream is counter-mode, so this is
+    /// the state the draws up to it leave.
+    pub fn set_word_pos(&mut self, pos: u64) {
+        self.pos = pos;
+    }
+}
+
+/// A [`BlockStream`] with its key and stream number: an [`RngCore`], so that the sampling
+/// functions of this module read it as any generator.
+#[derive(Debug)]
+pub struct KeyedStream<'a> {
+    /// The stream's state.
+    pub words: &'a mut BlockStream,
+    /// Its key ([`agent_key`]).
+    pub key: &'a [u32; 8],
+    /// Its number (agent i + 1).
+    pub stream: u64,
+}
+
+impl RngCore for KeyedStream<'_> {
+    #[inline]
+    fn next_u32(&mut self) -> u32 {
+        self.words.next_u32(self.key, self.stream)
+    }
+    #[inline]
+    fn next_u64(&mut self) -> u64 {
+        self.words.next_u64(self.key, self.stream)
+    }
+    fn fill_bytes(&mut self, dst: &mut [u8]) {
+        rand_core::impls::fill_bytes_via_next(self, dst)
+    }
+}
+
 /// The attacker's own generator for a run seed (independent of the agents' streams).
 pub fn attacker_rng(seed: u64) -> StreamRng {
     let mut rng = StreamRng::seed_from_u64(seed ^ 0x9E37_79B9_7F4A_7C15);
@@ -53,6 +225,76 @@ pub fn next_u53<R: RngCore + ?Sized>(rng: &mut R) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`BlockStream`] with [`agent_key`] is [`agent_rng`]: the same words for several seeds and
+    /// agents (stream i + 1), through `next_u64`, `next_u32` at odd positions, across many
+    /// blocks (and `rand_chacha`'s 4-block buffers), and after moving the position both ways.
+    #[test]
+    fn block_streams_are_the_agents_generators() {
+        for seed in [0, 1, 2, 7, 42, u64::MAX] {
+            let key = agent_key(seed);
+            for agent in [0usize, 1, 5, 63, 1 << 20, usize::MAX - 1] {
+                let stream = agent as u64 + 1;
+                let mut rng = agent_rng(seed, agent);
+                let mut own = BlockStream::new();
+                for k in 0..300u32 {
+                    if k % 37 == 5 {
+                        assert_eq!(
+                            own.next_u32(&key, stream),
+                            rng.next_u32(),
+                            "{seed} {agent} {k}"
+                        );
+                    }
+                    assert_eq!(
+                        own.next_u64(&key, stream),
+                        rng.next_u64(),
+                        "{seed} {agent} {k}"
+                    );
+                    assert_eq!(u128::from(own.word_pos()), rng.get_word_pos());
+                }
+                for pos in [
+                    3u64,
+                    1000,
+                    15,
+                    16,
+                    17,
+                    63,
+                    64,
+                    65,
+                    1 << 40,
+                    (1 << 54) + 7,
+                    2,
+                ] {
+                    own.set_word_pos(pos);
+                    rng.set_word_pos(u128::from(pos));
+                    for _ in 0..20 {
+                        assert_eq!(
+                            own.next_u64(&key, stream),
+                            rng.next_u64(),
+                            "{seed} {agent} {pos}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// The block function is the generator's output block by block (words 16c … 16c + 15 of
+    /// the stream), and the stream number and the counter's high word both enter it.
+    #[test]
+    fn block_function_is_rand_chachas() {
+        let key = agent_key(9);
+        let mut rng = agent_rng(9, 2);
+        let words: Vec<u32> = (0..48).map(|_| rng.next_u32()).collect();
+        for c in 0..3u64 {
+            assert_eq!(
+                &chacha8_block(&key, 3, c)[..],
+                &words[16 * c as usize..16 * (c as usize + 1)]
+            );
+        }
+        assert_ne!(chacha8_block(&key, 3, 0), chacha8_block(&key, 4, 0));
+        assert_ne!(chacha8_block(&key, 3, 0), chacha8_block(&key, 3, 1 << 32));
+    }
 
     /// Every agent's generator from the shared copy is the one seeded on its own: the same
     /// state (seed, stream, position) and the same outputs, for several seeds and agents.
