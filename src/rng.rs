@@ -113,12 +113,13 @@ pub fn chacha8_block(key: &[u32; 8], stream: u64, counter: u64) -> [u32; 16] {
 
 /// One ChaCha8 stream read as [`agent_rng`]'s is, with one block of it kept instead of
 /// `rand_chacha`'s four (64 bytes of output and a position, the key and the stream number
-/// given by the caller): at 10⁶ agents, 128 bytes of state per agent where `ChaCha8Rng` takes
-/// 320, of which an attempt reads two lines either way.
+/// given by the caller): 80 bytes where `ChaCha8Rng` takes 320, of which an attempt reads two
+/// lines either way.
 ///
 /// The words are the stream's in order (word w is word w mod 16 of block ⌊w/16⌋), and a
 /// `next_u64` is two of them, the first the low half, as `rand_core`'s `BlockRng` reads them
-/// whatever the position.
+/// whatever the position. Positions are `u64`: the first 2⁶⁴ − 1 words of the stream
+/// (`ChaCha8Rng`'s has 2⁶⁸; a run draws two words per attempt, fewer than 2⁵⁴ of them).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BlockStream {
     /// Block `cached − 1` of the stream (none when `cached` = 0).
