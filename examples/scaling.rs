@@ -207,8 +207,11 @@ fn main() {
             std::process::exit(2)
         });
     println!(
-        "# per-agent generator state: {} bytes (ChaCha8Rng)",
-        std::mem::size_of::<rand_chacha::ChaCha8Rng>()
+        "# per-agent generator state: {} bytes (ChaCha8Rng) below {} agents, {} from there \
+         (jamcheck::rng::BlockStream)",
+        std::mem::size_of::<rand_chacha::ChaCha8Rng>(),
+        jamcheck::protocol::BLOCK_STREAMS_FROM,
+        std::mem::size_of::<jamcheck::rng::BlockStream>()
     );
     println!(
         "# marginal: \"settled\" when the run settles before ATTEMPTS (no extra attempts), \
