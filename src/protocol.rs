@@ -154,28 +154,32 @@ impl<S: Scalar> RandomizedAttempts<S> {
     /// the two.
     fn with_layout(seed: u64, deltas: Vec<S>, blocks: bool) -> Self {
         let least_delta = deltas.iter().cloned().reduce(|a, b| a.min_of(b));
-        let mut p = Self {
-            rngs: Vec::new(),
-            deltas: Vec::new(),
-            blocks: Blocks {
-                key: agent_key(seed),
-                records: Vec::new(),
-            },
-            least_delta,
-        };
-        if blocks {
-            p.blocks.records = deltas
+        // Each layout seeds only what it reads: the buffered one its generators, the other
+        // the shared key (the unused part is empty).
+        let (rngs, deltas, blocks) = if blocks {
+            let records = deltas
                 .into_iter()
                 .map(|delta| BlockRecord {
                     words: BlockStream::new(),
                     delta,
                 })
                 .collect();
+            let key = agent_key(seed);
+            (Vec::new(), Vec::new(), Blocks { key, records })
         } else {
-            p.rngs = agent_rngs(seed, deltas.len());
-            p.deltas = deltas;
+            let rngs = agent_rngs(seed, deltas.len());
+            let none = Blocks {
+                key: [0; 8],
+                records: Vec::new(),
+            };
+            (rngs, deltas, none)
+        };
+        Self {
+            rngs,
+            deltas,
+            blocks,
+            least_delta,
         }
-        p
     }
 
     /// Agent i's Δⁱ.
