@@ -19,7 +19,7 @@ use jamcheck::bounds::worst_case::{irwin_hall_local, WorstCase};
 use jamcheck::bounds::Window;
 use jamcheck::check::two_sided::two_sided;
 use jamcheck::check::{check_scenario, CheckConfig, ScenarioReport};
-use jamcheck::scenario::{optimal_attack, run_against, run_keeping_attack, Scenario};
+use jamcheck::scenario::{optimal_attack, run_against, run_keeping_attack, PerAgent, Scenario};
 use jamcheck::sim::{Claim, RunOptions};
 use num_rational::BigRational;
 use num_traits::Zero;
@@ -263,7 +263,12 @@ fn worst_case_exact_fires_on_a_planted_suboptimal_policy() {
 fn a_table_for_another_scenario_is_refused() {
     let s = preset(40);
     // Solved for Δ = 1/2 instead of 1.
-    let other = optimal_attack(s.attack().bound().unwrap().clone(), 0, 64, &[r(1, 2)]);
+    let other = optimal_attack(
+        s.attack().bound().unwrap().clone(),
+        0,
+        64,
+        &PerAgent::new(vec![r(1, 2)]),
+    );
     let e = s.with_attack(other.unwrap()).unwrap_err().to_string();
     assert!(
         e.contains("attack.cells") && e.contains("solved for"),

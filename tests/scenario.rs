@@ -89,8 +89,18 @@ fn with_graph_lays_the_lists_over_the_new_agents_cyclically_and_rechecks_the_hol
         assert_eq!(big.deltas()[i], s.deltas()[i % n0], "delta[{i}]");
         assert_eq!(big.holds()[i], s.holds()[i % n0], "hold[{i}]");
     }
+    // Stored once, not once per agent.
+    for list in [big.x0(), big.deltas(), big.holds()] {
+        assert_eq!((list.len(), list.values().len()), (20, n0));
+    }
+    // Laid over a ring of 7 again: agent i of the ring of 20, agent i mod 6 of the file.
+    let again = big.with_graph(Graph::ring(7)).unwrap();
+    for i in 0..7 {
+        assert_eq!(again.x0()[i], s.x0()[i % n0], "x0[{i}]");
+        assert_eq!(again.holds()[i], s.holds()[i % n0], "hold[{i}]");
+    }
     let small = s.with_graph(Graph::ring(4)).unwrap();
-    assert_eq!(small.x0(), &s.x0()[..4]);
+    assert_eq!(small.x0().to_vec(), s.x0().to_vec()[..4]);
     // Tⁱ < ε/(2dⁱ) is checked with the new degrees: d = 10 breaks it for this preset's holds.
     let e = s
         .with_graph(Graph::regular(100, 10, 1).unwrap())

@@ -86,19 +86,20 @@ pub fn pretty_with_arrays(
 
 /// Append `items` as serde_json's pretty array whose key is at `depth` spaces: each item on a
 /// line of its own at `depth + 2` spaces (`write` is given that indentation), `[]` if none.
-pub fn push_list<T>(
+pub fn push_list<'a, T: 'a>(
     out: &mut String,
     depth: usize,
-    items: &[T],
+    items: impl IntoIterator<Item = &'a T>,
     write: impl Fn(&mut String, &T, &str),
 ) {
-    if items.is_empty() {
+    let mut items = items.into_iter().peekable();
+    if items.peek().is_none() {
         out.push_str("[]");
         return;
     }
     let item = " ".repeat(depth + 2);
     out.push('[');
-    for (k, v) in items.iter().enumerate() {
+    for (k, v) in items.enumerate() {
         if k > 0 {
             out.push(',');
         }

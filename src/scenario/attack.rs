@@ -6,7 +6,7 @@
 //! may not): [`optimal_attack`] solves the window MDP of `bounds::worst_case` for the target's
 //! Δ and hands its policy to the attacker as a plain [`JamTable`].
 use super::toml::{number, type_name, Reader, Section};
-use super::{key_err, Checker, ScenarioError};
+use super::{key_err, Checker, PerAgent, ScenarioError};
 use crate::attack::periodic::Periodic;
 use crate::attack::schedule::{check_intervals, parse_csv};
 use crate::attack::{first_budget_violation, AttackSpec, JamTable, TableShape};
@@ -27,7 +27,7 @@ pub const MAX_RANDOM_INTERVALS: u64 = 10_000_000;
 /// Every check of `spec` (the reader's and the builders' one home for them).
 pub(super) fn check(
     spec: &AttackSpec,
-    deltas: &[BigRational],
+    deltas: &PerAgent,
     schedule_source: &str,
     horizon: &BigRational,
     c: &mut Checker,
@@ -40,7 +40,8 @@ pub(super) fn check(
             if let Some(t) = targets {
                 check_agents("attack.targets", t, deltas.len())?;
             }
-            if deltas.iter().any(|d| d != &deltas[0]) {
+            // (every stored value is an entry)
+            if deltas.values().iter().any(|d| d != &deltas[0]) {
                 return Err(ScenarioError::Param {
                     path: "protocol.delta".into(),
                     source: ParamError::Inconsistent {
@@ -121,7 +122,7 @@ pub fn optimal_attack(
     bound: DurationBound,
     target: usize,
     cells: u64,
-    deltas: &[BigRational],
+    deltas: &PerAgent,
 ) -> Result<AttackSpec, ScenarioError> {
     let delta = deltas.get(target).ok_or_else(|| {
         key_err(
@@ -186,7 +187,7 @@ fn check_optimal(
     bound: &DurationBound,
     target: usize,
     table: &JamTable,
-    deltas: &[BigRational],
+    deltas: &PerAgent,
 ) -> Result<(), ScenarioError> {
     check_agents("attack.target", &[target], deltas.len())?;
     let delta = &deltas[target];
@@ -223,7 +224,7 @@ impl Reader {
     pub(super) fn attack(
         &mut self,
         mut sec: Section,
-        deltas: &[BigRational],
+        deltas: &PerAgent,
     ) -> Result<(AttackSpec, String), ScenarioError> {
         let mut source = "attack.intervals".to_string();
         let kind = sec

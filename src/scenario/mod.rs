@@ -34,15 +34,18 @@
 //! [`Scenario::outside_hypotheses`].
 //!
 //! The module: [`Scenario`] (validated, fields private; the builders `with_*` re-run every check
-//! the reader runs), the reader of the TOML form (`toml`, `attack`), and the entry points that
-//! run one replicate of a scenario ([`run`], [`run_f64`], [`run_exact`]).
+//! the reader runs), its per-agent lists ([`PerAgent`]: the values a `--graph` lays over the
+//! agents, stored once), the reader of the TOML form (`toml`, `attack`), and the entry points
+//! that run one replicate of a scenario ([`run`], [`run_f64`], [`run_exact`]).
 mod attack;
+mod per_agent;
 pub mod precision;
 mod report;
 mod run;
 mod toml;
 
 pub use attack::{optimal_attack, DEFAULT_CELLS, MAX_RANDOM_INTERVALS};
+pub use per_agent::PerAgent;
 pub use run::{run, run_against, run_exact, run_f64, run_keeping_attack};
 
 use crate::attack::schedule::ScheduleError;
@@ -192,10 +195,10 @@ struct Parts {
     name: String,
     graph: Graph,
     edges: Vec<(usize, usize)>,
-    x0: Vec<BigRational>,
+    x0: PerAgent,
     protocol: ProtocolKind,
-    deltas: Vec<BigRational>,
-    holds: Vec<BigRational>,
+    deltas: PerAgent,
+    holds: PerAgent,
     epsilon: BigRational,
     attack: AttackSpec,
     horizon: BigRational,
@@ -358,7 +361,7 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] when a hold breaks 0 < Tⁱ < min(ε/(2dⁱ), Δⁱ).
     pub fn with_holds(&self, holds: Vec<BigRational>) -> Result<Self, ScenarioError> {
-        self.rebuilt(|p| p.holds = holds)
+        self.rebuilt(|p| p.holds = holds.into())
     }
 
     /// The same graph, x(0), ε and attack with another protocol: slot lengths (randomized) or
@@ -374,12 +377,14 @@ impl Scenario {
     ) -> Result<Self, ScenarioError> {
         self.rebuilt(|p| {
             if protocol == ProtocolKind::SelfTriggered {
-                p.holds = (0..p.graph.n())
-                    .map(|i| self_triggered_hold(&p.epsilon, p.graph.degree(i)))
-                    .collect();
+                p.holds = PerAgent::new(
+                    (0..p.graph.n())
+                        .map(|i| self_triggered_hold(&p.epsilon, p.graph.degree(i)))
+                        .collect(),
+                );
             }
             p.protocol = protocol;
-            p.deltas = deltas;
+            p.deltas = deltas.into();
         })
     }
 
@@ -396,19 +401,19 @@ impl Scenario {
     /// # Errors
     /// [`ScenarioError`] as the reader would give for that graph and those lists.
     pub fn with_graph(&self, graph: Graph) -> Result<Self, ScenarioError> {
-        fn cycled(list: &[BigRational], n: usize) -> Vec<BigRational> {
-            (0..n).map(|i| list[i % list.len()].clone()).collect()
-        }
         self.rebuilt(|p| {
             let n = graph.n();
-            p.x0 = cycled(&p.x0, n);
-            p.deltas = cycled(&p.deltas, n);
+            // In their short form: the lists' own values, not N copies ([`PerAgent`]).
+            p.x0 = p.x0.cycled(n);
+            p.deltas = p.deltas.cycled(n);
             p.holds = if p.protocol == ProtocolKind::SelfTriggered {
-                (0..n)
-                    .map(|i| self_triggered_hold(&p.epsilon, graph.degree(i)))
-                    .collect()
+                PerAgent::new(
+                    (0..n)
+                        .map(|i| self_triggered_hold(&p.epsilon, graph.degree(i)))
+                        .collect(),
+                )
             } else {
-                cycled(&p.holds, n)
+                p.holds.cycled(n)
             };
             p.edges = graph
                 .edges()
@@ -458,8 +463,8 @@ impl Scenario {
         &self.parts.edges
     }
 
-    /// x(0).
-    pub fn x0(&self) -> &[BigRational] {
+    /// x(0), one per agent.
+    pub fn x0(&self) -> &PerAgent {
         &self.parts.x0
     }
 
@@ -469,12 +474,12 @@ impl Scenario {
     }
 
     /// Δⁱ, one per agent (the retry intervals Δ* for the self-triggered protocol).
-    pub fn deltas(&self) -> &[BigRational] {
+    pub fn deltas(&self) -> &PerAgent {
         &self.parts.deltas
     }
 
     /// Tⁱ, one per agent.
-    pub fn holds(&self) -> &[BigRational] {
+    pub fn holds(&self) -> &PerAgent {
         &self.parts.holds
     }
 
@@ -505,8 +510,10 @@ impl Scenario {
 
     /// The common Δ when all agents share it.
     pub fn common_delta(&self) -> Option<&BigRational> {
-        let d = &self.parts.deltas[0];
-        self.parts.deltas.iter().all(|x| x == d).then_some(d)
+        // Every stored value is an entry (and every entry a stored value).
+        let values = self.parts.deltas.values();
+        let d = values.first()?;
+        values.iter().all(|x| x == d).then_some(d)
     }
 
     /// Σᵢ horizon/Δⁱ: the expected number of transmission attempts of one run over the whole

@@ -12,7 +12,7 @@
 //! ```
 //! (Found by σ = 10¹⁴ and 10¹⁵ periodic attacks on `nonvacuous`, where f64 never reaches
 //! consensus while the exact run does.)
-use super::{Scenario, Seen};
+use super::{PerAgent, Scenario, Seen};
 use crate::attack::AttackSpec;
 use crate::exact::rational_string;
 use num_bigint::BigInt;
@@ -39,13 +39,15 @@ impl Scenario {
             })
         };
         // The first agent whose Δⁱ (then Tⁱ) is too small, comparing each distinct value once
-        // (10⁶ agents share a few) and naming only that agent.
+        // (10⁶ agents share a few) and naming only that agent. Entries 0..m of a per-agent list
+        // are its m stored values, in order, and every later entry repeats one of them: the
+        // first stored value below is the first entry below, at the same index.
         fn first_below(
-            list: &[BigRational],
+            list: &PerAgent,
             below: impl Fn(&BigRational) -> bool,
         ) -> Option<(usize, &BigRational)> {
             let mut fine = Seen::default();
-            list.iter().enumerate().find(|(_, v)| {
+            list.values().iter().enumerate().find(|(_, v)| {
                 if fine.contains(v) {
                     return false;
                 }

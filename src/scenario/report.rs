@@ -1,6 +1,6 @@
 //! The JSON form of a [`Scenario`] (the `scenario` object of `jamcheck simulate --json`): every
 //! number as its exact string.
-use super::Scenario;
+use super::{PerAgent, Scenario};
 use crate::exact::{push_decimal, push_rational, rational_string};
 use crate::output::json::{self, push_list, Array};
 use num_rational::BigRational;
@@ -23,7 +23,7 @@ impl Scenario {
                 value()
             }
         };
-        let strs = |v: &[BigRational]| v.iter().map(rational_string).collect::<Vec<_>>();
+        let strs = |v: &PerAgent| v.iter().map(rational_string).collect::<Vec<_>>();
         let edge_pairs = || s.edges().iter().map(|(a, b)| [a, b]).collect::<Vec<_>>();
         let mut attack = serde_json::Map::new();
         attack.insert("kind".into(), json!(s.attack().kind()));
@@ -93,9 +93,9 @@ impl Scenario {
                 out.push_str(item);
                 out.push(']');
             }),
-            Large::X0 => push_list(out, depth, self.x0(), quoted),
-            Large::Delta => push_list(out, depth, self.deltas(), quoted),
-            Large::Hold => push_list(out, depth, self.holds(), quoted),
+            Large::X0 => push_list(out, depth, self.x0().iter(), quoted),
+            Large::Delta => push_list(out, depth, self.deltas().iter(), quoted),
+            Large::Hold => push_list(out, depth, self.holds().iter(), quoted),
             Large::Gamma => push_list(out, depth, &self.gammas(), |out, &g, _| {
                 push_decimal(out, g)
             }),

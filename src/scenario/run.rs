@@ -14,13 +14,15 @@ use crate::sim::{simulate, Outcome, RunOptions, System};
 use num_rational::BigRational;
 
 impl Scenario {
-    /// The deterministic data of the scenario in the number type S.
+    /// The deterministic data of the scenario in the number type S (each stored value of a
+    /// per-agent list converted once, then laid over the agents: `S::from_ratio` is a function
+    /// of its argument).
     pub fn system<S: Scalar>(&self) -> System<S> {
         System {
             graph: self.parts.graph.clone(),
-            x0: self.parts.x0.iter().map(S::from_ratio).collect(),
-            deltas: self.parts.deltas.iter().map(S::from_ratio).collect(),
-            holds: self.parts.holds.iter().map(S::from_ratio).collect(),
+            x0: self.parts.x0.map_full(S::from_ratio),
+            deltas: self.parts.deltas.map_full(S::from_ratio),
+            holds: self.parts.holds.map_full(S::from_ratio),
             epsilon: S::from_ratio(&self.parts.epsilon),
             gammas: self.gammas(),
             horizon: S::from_ratio(&self.parts.horizon),

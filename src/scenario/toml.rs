@@ -1,7 +1,7 @@
 //! The TOML form of a scenario (the format is in the [`super`] docs): sections read key by key,
 //! so that a missing, unknown or mistyped key is an error naming its path. This reader only
 //! parses; the paper's hypotheses are checked on the whole scenario by `Scenario::validate`.
-use super::{key_err, Checker, Parts, ScenarioError};
+use super::{key_err, Checker, Parts, PerAgent, ScenarioError};
 use crate::exact::{rational_string, QUOTE_CHARS};
 use crate::graph::Graph;
 use crate::params::{
@@ -304,10 +304,10 @@ impl Reader {
         // The self-triggered baseline has no slots: its retry interval Δ* takes their place.
         let self_triggered = protocol == ProtocolKind::SelfTriggered;
         let delta_key = if self_triggered { "retry" } else { "delta" };
-        let deltas = self.per_agent(&mut proto, delta_key, delta_key, n)?;
+        let deltas = PerAgent::new(self.per_agent(&mut proto, delta_key, delta_key, n)?);
         let epsilon = number("protocol.epsilon", "epsilon", &proto.require("epsilon")?)?;
         let proto_has_hold = proto.map.contains_key("hold");
-        let holds = match (proto.take("hold"), proto.take("hold_divisor")) {
+        let holds = PerAgent::new(match (proto.take("hold"), proto.take("hold_divisor")) {
             (Some(_), _) | (_, Some(_)) if self_triggered => {
                 let key = if proto_has_hold {
                     "protocol.hold"
@@ -351,7 +351,7 @@ impl Reader {
                 }
                 deltas.iter().map(|d| d / &div).collect()
             }
-        };
+        });
         proto.finish()?;
         let attack_sec = top.table("attack")?;
         let (attack, schedule_source) = self.attack(attack_sec, &deltas)?;
@@ -389,7 +389,7 @@ impl Reader {
             name,
             graph,
             edges,
-            x0,
+            x0: PerAgent::new(x0),
             protocol,
             deltas,
             holds,
