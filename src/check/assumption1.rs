@@ -159,8 +159,8 @@ pub fn covered_prefix<'a, S: Scalar>(
 /// [`monitor`] for blocked times given as sorted runs (`blocked[run_starts[r]..]` up to the next
 /// start, the first run from 0), in any order of the runs: E, and how many blocked times lie
 /// in no interval widened by `tol` (only those ≤ `limit`, when given: [`covered_prefix`]'s cut).
-/// Each run finds its first candidate interval by bisection and walks on, so the agents' runs
-/// of the frozen phase need no merge into time order. For disjoint intervals in the order of
+/// Each time finds its candidate interval by a search from the last one's
+/// ([`first_not_before`]), so the agents' runs of the frozen phase need no merge into time order. For disjoint intervals in the order of
 /// their starts (the lazily generated attacks) the merge is the list itself; others are merged
 /// first.
 pub fn monitor_runs<S: Scalar>(
@@ -184,26 +184,70 @@ pub fn monitor_runs<S: Scalar>(
     let excess = sweep(m.iter().cloned(), &[], kappa, rho, tol).0;
     let mut uncovered = 0;
     let mut from = 0;
+    // The first interval whose end + tol is not before the current time.
+    let mut c = 0;
     for to in run_starts.iter().copied().chain([blocked.len()]) {
         let run = &blocked[from.min(to)..to];
         from = to;
-        let Some(first) = run.first() else { continue };
-        // The first interval whose end + tol is not before the run's first time.
-        let mut c = m.partition_point(|(_, e)| e.clone() + tol.clone() < *first);
         for t in run {
             // (a run is sorted, so the rest is past the limit too; skipping, not stopping,
             // keeps every time within the limit counted even if one were not)
             if limit.is_some_and(|l| t > l) {
                 continue;
             }
-            while c < m.len() && m[c].1.clone() + tol.clone() < *t {
-                c += 1;
-            }
+            c = first_not_before(m, c, t, tol);
             let inside = c < m.len() && m[c].0.clone() - tol.clone() <= *t;
             uncovered += usize::from(!inside);
         }
     }
     (excess, uncovered)
+}
+
+/// The first index of an interval of `m` that does not end, widened by `tol`, before t
+/// (`m.len()` if none), searched from the index `hint`: a gallop (1, 2, 4, … intervals ahead of
+/// it, or back from it) and a bisection of the last step. The widened ends of disjoint
+/// intervals in order are nondecreasing (a sum rounds monotonically), so "ends before t" holds
+/// up to an index and not from it, and any hint gives that index. Within a run the next time's
+/// index is near the last one's, and each run starts near where the previous ended (the runs
+/// taken ahead of the queue come in time order): a bisection of all the intervals per run, and a
+/// walk over every interval between an agent's blocked times (many for a periodic attack with
+/// σΔ ≫ 1), cost more.
+fn first_not_before<S: Scalar>(m: &[(S, S)], hint: usize, t: &S, tol: &S) -> usize {
+    let before = |i: usize| m[i].1.clone() + tol.clone() < *t;
+    let hint = hint.min(m.len());
+    // Bounds with every interval before `lo` ending before t, and `hi` = m.len() or not
+    // ending before t: the index is in lo..=hi.
+    let (lo, hi) = if hint < m.len() && before(hint) {
+        let mut lo = hint + 1;
+        let mut step = 1;
+        let hi = loop {
+            let probe = hint + step;
+            if probe >= m.len() {
+                break m.len();
+            }
+            if !before(probe) {
+                break probe;
+            }
+            lo = probe + 1;
+            step *= 2;
+        };
+        (lo, hi)
+    } else {
+        let mut hi = hint;
+        let mut step = 1;
+        let lo = loop {
+            let Some(probe) = hint.checked_sub(step) else {
+                break 0;
+            };
+            if before(probe) {
+                break probe + 1;
+            }
+            hi = probe;
+            step *= 2;
+        };
+        (lo, hi)
+    };
+    lo + m[lo..hi].partition_point(|(_, e)| e.clone() + tol.clone() < *t)
 }
 
 /// Blocked attempt times (nondecreasing) that lie in no recorded interval.
@@ -573,6 +617,37 @@ mod tests {
         Ok(())
     }
 
+    /// The search from a hint finds the first interval not ending before t (by its definition,
+    /// a linear scan from 0) from every hint, before, at and past the answer and past the end.
+    #[test]
+    fn search_from_any_hint_finds_the_first_interval_not_ending_before() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let grid = |k: u32| f64::from(k) / 64.0;
+        for case in 0..300 {
+            let mut m = Vec::new();
+            let mut a = 0u32;
+            for _ in 0..rng.random_range(0..40) {
+                a += rng.random_range(1..4);
+                let len = rng.random_range(0..3);
+                m.push((grid(a), grid(a + len)));
+                a += len;
+            }
+            let tol = grid(rng.random_range(0..2));
+            for k in 0..a + 4 {
+                let t = grid(k);
+                let want = m.iter().position(|(_, e)| e + tol >= t).unwrap_or(m.len());
+                for hint in 0..m.len() + 3 {
+                    assert_eq!(
+                        first_not_before(&m, hint, &t, &tol),
+                        want,
+                        "case {case}, t = {t}, hint {hint}"
+                    );
+                }
+            }
+        }
+    }
+
     /// The runs monitor finds what the merged one does (E, and the count of uncovered blocked
     /// times), for blocked times cut into sorted runs handed in any order: disjoint, touching
     /// and overlapping intervals, on a grid of 1/64 so that times meet interval ends and ends
@@ -587,7 +662,9 @@ mod tests {
             let overlapping = case % 3 == 0;
             let mut iv = Vec::new();
             let mut a = 0u32;
-            for _ in 0..rng.random_range(0..30) {
+            // Some cases with many intervals between the blocked times (long gallops).
+            let count = if case % 4 == 1 { 300 } else { 30 };
+            for _ in 0..rng.random_range(0..count) {
                 a += if overlapping {
                     rng.random_range(0..6)
                 } else {
@@ -610,7 +687,7 @@ mod tests {
                 }
             }
             let blocked: Vec<f64> = (0..rng.random_range(0..80))
-                .map(|_| grid(rng.random_range(0..200)))
+                .map(|_| grid(rng.random_range(0..(a + 20).max(200))))
                 .collect();
             // Runs: the times dealt to k groups, each sorted, the groups in random order.
             let k = rng.random_range(1..6);
