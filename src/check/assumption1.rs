@@ -159,8 +159,9 @@ pub fn covered_prefix<'a, S: Scalar>(
 /// [`monitor`] for blocked times given as sorted runs (`blocked[run_starts[r]..]` up to the next
 /// start, the first run from 0), in any order of the runs: E, and how many blocked times lie
 /// in no interval widened by `tol` (only those ≤ `limit`, when given: [`covered_prefix`]'s cut).
-/// Each time finds its candidate interval by a search from the last one's
-/// ([`first_not_before`]), so the agents' runs of the frozen phase need no merge into time order. For disjoint intervals in the order of
+/// Each run finds its first candidate interval by a search from where the last run ended
+/// ([`first_not_before`]), and each time by one onward from the last time's, so the agents'
+/// runs of the frozen phase need no merge into time order. For disjoint intervals in the order of
 /// their starts (the lazily generated attacks) the merge is the list itself; others are merged
 /// first.
 pub fn monitor_runs<S: Scalar>(
@@ -189,13 +190,19 @@ pub fn monitor_runs<S: Scalar>(
     for to in run_starts.iter().copied().chain([blocked.len()]) {
         let run = &blocked[from.min(to)..to];
         from = to;
+        let Some(first) = run.first() else { continue };
+        // From where the last run ended, either way.
+        c = first_not_before(m, c, first, tol);
         for t in run {
             // (a run is sorted, so the rest is past the limit too; skipping, not stopping,
             // keeps every time within the limit counted even if one were not)
             if limit.is_some_and(|l| t > l) {
                 continue;
             }
-            c = first_not_before(m, c, t, tol);
+            // Forward only: a run is sorted (and the test is the search's first step).
+            if c < m.len() && m[c].1.clone() + tol.clone() < *t {
+                c = first_not_before(m, c, t, tol);
+            }
             let inside = c < m.len() && m[c].0.clone() - tol.clone() <= *t;
             uncovered += usize::from(!inside);
         }
