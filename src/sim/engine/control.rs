@@ -56,7 +56,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             0
         };
         let hold_next = self.times.holds_until_next_attempt();
-        let (u_hat, t_tilde) = match (&self.agents[i].prev, u_tilde) {
+        let (u_hat, t_tilde) = match (self.agents[i].prev(), u_tilde) {
             // Self-triggering: ũₖ is held until tₖ₊₁, with no hold expiry.
             _ if hold_next => (u_tilde, t.clone() + hold.clone()),
             (_, ut) if ut != 0 => (ut, t.clone() + hold.clone()),
@@ -67,7 +67,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 let until = tp.clone() + hold.clone();
                 let own = t.clone() + hold.clone();
                 let within = *t < until;
-                let u = std::hint::select_unpredictable(within, *utp, 0);
+                let u = std::hint::select_unpredictable(within, utp, 0);
                 (u, std::hint::select_unpredictable(within, until, own))
             }
         };
@@ -86,7 +86,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             self.set_u(i, u_hat, t);
             self.check_piece(i, t);
         }
-        self.agents[i].prev = Some((t.clone(), u_tilde));
+        self.agents[i].set_prev(t.clone(), u_tilde);
         if u_hat != 0 && !hold_next && !matches!(&next, Some(tn) if t_tilde >= *tn) {
             self.push(t_tilde, EventKind::Expiry, i);
         } else {
@@ -159,7 +159,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         };
         if len > 0 {
             // What the last of them leaves for the next attempt (eq:uhat-def).
-            a.prev = Some((kept[len - 1].clone(), 0));
+            a.set_prev(kept[len - 1].clone(), 0);
             if *blocked_ahead {
                 // (`answers`, which borrows the attack, is not used after the loop)
                 attack.blocked_ahead(&kept[..len]);
@@ -278,7 +278,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     pub(super) fn sync_g_end(&mut self, i: usize) {
         let n = self.agents.len();
         let a = &self.agents[i];
-        match (&a.pi, a.g_on) {
+        match (a.pi(), a.g_on) {
             (Some(pi), true) => {
                 let end = pi.clone() + self.sys.holds[i].clone();
                 let by_expiry =
@@ -297,7 +297,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.check_piece(i, t);
         self.lemma1_check(i, 0, t, "hold expiry");
         let a = &self.agents[i];
-        if a.g_on && matches!(&a.pi, Some(pi) if pi.clone() + self.sys.holds[i].clone() == *t) {
+        if a.g_on && matches!(a.pi(), Some(pi) if pi.clone() + self.sys.holds[i].clone() == *t) {
             self.g_end(i, t);
         }
         self.set_u(i, 0, t);
@@ -327,7 +327,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.advance_integrals(t);
         self.dirty = true;
         let a = &mut self.agents[i];
-        a.pi = Some(t.clone());
+        a.set_pi(t.clone());
         if !a.g_on {
             a.g_on = true;
             self.g_on += 1;

@@ -80,7 +80,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             }
         }
         if m == 0 {
-            self.agents[i].cross = None;
+            self.agents[i].set_cross(None);
             return;
         }
         let target = if inside {
@@ -94,7 +94,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         } else if ave <= -eps.clone() && m > 0 {
             -eps
         } else {
-            self.agents[i].cross = None;
+            self.agents[i].set_cross(None);
             return;
         };
         let dt = (target - ave) / S::from_i64(m);
@@ -104,7 +104,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         if earlier {
             self.queue.set(slot, tc.clone());
         }
-        self.agents[i].cross = Some(tc);
+        self.agents[i].set_cross(Some(tc));
     }
 
     pub(super) fn crossing(&mut self, i: usize, t: &S) {

@@ -190,7 +190,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 if t > horizon {
                     continue;
                 }
-                let counted = match (kind, &self.agents[i].cross) {
+                let counted = match (kind, self.agents[i].cross()) {
                     (EventKind::Cross, None) => false,
                     (EventKind::Cross, Some(c)) if c > t => c <= horizon,
                     _ => true,

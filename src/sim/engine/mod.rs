@@ -150,7 +150,9 @@ impl EventKind {
 }
 
 /// One agent's state. The fields a jammed attempt touches come first and share one 64-byte
-/// line (for `f64`), so that on large graphs an attempt costs one cache line of agent state.
+/// line (for `f64`), so that on large graphs an attempt costs one cache line of agent state;
+/// the rest fill a second (128 bytes in all: the three optional times are a value and a flag
+/// among the small fields, not an `Option` of 16 bytes each, which made 192).
 #[derive(Debug, Clone)]
 #[repr(C, align(64))]
 struct Agent<S> {
@@ -160,13 +162,18 @@ struct Agent<S> {
     successes: u64,
     /// Attempts left in the current Δ̂ⁱ-window (γⁱ at its start).
     window_left: u64,
-    prev: Option<(S, i8)>,
+    /// The last attempt's (tₖ, ũₖ), when `has_prev` ([`Agent::prev`]).
+    prev_t: S,
     /// Tⁱ.
     hold: S,
     u: i8,
+    prev_u: i8,
     phi_acc: bool,
     inside: bool,
     g_on: bool,
+    has_prev: bool,
+    has_cross: bool,
+    has_pi: bool,
     // dynamics
     m: i64,
     ave: S,
@@ -174,11 +181,51 @@ struct Agent<S> {
     x: S,
     xt: S,
     next_window: u64,
-    /// The true next crossing of ±ε (the queue may hold an earlier, stale time: a crossing that
-    /// moves later is not re-sifted, it is re-queued when the stale time pops).
-    cross: Option<S>,
+    /// The true next crossing of ±ε, when `has_cross` (the queue may hold an earlier, stale
+    /// time: a crossing that moves later is not re-sifted, it is re-queued when the stale time
+    /// pops).
+    cross_t: S,
     // monitors
-    pi: Option<S>,
+    /// πⁱ, the last input change, when `has_pi`.
+    pi_t: S,
+}
+
+impl<S> Agent<S> {
+    /// The last attempt's (tₖ, ũₖ) (eq:uhat-def), if any.
+    #[inline(always)]
+    fn prev(&self) -> Option<(&S, i8)> {
+        self.has_prev.then_some((&self.prev_t, self.prev_u))
+    }
+
+    #[inline(always)]
+    fn set_prev(&mut self, t: S, u: i8) {
+        (self.prev_t, self.prev_u, self.has_prev) = (t, u, true);
+    }
+
+    /// The true next crossing of ±ε, if one is due.
+    #[inline(always)]
+    fn cross(&self) -> Option<&S> {
+        self.has_cross.then_some(&self.cross_t)
+    }
+
+    #[inline(always)]
+    fn set_cross(&mut self, c: Option<S>) {
+        self.has_cross = c.is_some();
+        if let Some(t) = c {
+            self.cross_t = t;
+        }
+    }
+
+    /// πⁱ, if uⁱ has changed.
+    #[inline(always)]
+    fn pi(&self) -> Option<&S> {
+        self.has_pi.then_some(&self.pi_t)
+    }
+
+    #[inline(always)]
+    fn set_pi(&mut self, t: S) {
+        (self.pi_t, self.has_pi) = (t, true);
+    }
 }
 
 struct Engine<'a, S: Scalar, A> {
@@ -407,10 +454,14 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 m: 0,
                 inside: false,
                 slot: 0,
-                prev: None,
+                prev_t: zero.clone(),
+                prev_u: 0,
+                has_prev: false,
                 next_window: 0,
-                cross: None,
-                pi: None,
+                cross_t: zero.clone(),
+                has_cross: false,
+                pi_t: zero.clone(),
+                has_pi: false,
                 g_on: false,
                 phi_acc: false,
                 window_left: self.sys.gammas[i],
@@ -545,7 +596,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             // below, which may be due for the changes made earlier at this very instant.
             let mut stale = false;
             if kind == EventKind::Cross {
-                match &self.agents[i].cross {
+                match self.agents[i].cross() {
                     None => stale = true,
                     Some(c) if *c > t => {
                         let c = c.clone();
@@ -627,7 +678,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             self.queue.pop();
             let (kind, i) = (EventKind::ALL[slot / n], slot % n);
             match kind {
-                EventKind::Cross => match &self.agents[i].cross {
+                EventKind::Cross => match self.agents[i].cross() {
                     None => {}
                     Some(c) if *c > t => {
                         let c = c.clone();
@@ -648,13 +699,12 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     fn lemma1_check(&mut self, i: usize, new_u: i8, t: &S, cause: &str) {
         let a = &self.agents[i];
         let hold = &self.sys.holds[i];
-        self.monitors
-            .lemma1(i, a.u, new_u, a.pi.as_ref(), hold, t, cause);
+        self.monitors.lemma1(i, a.u, new_u, a.pi(), hold, t, cause);
     }
 
     /// Sign consistency at an end of a linear piece of agent i.
     fn check_piece(&mut self, i: usize, t: &S) {
-        if self.agents[i].u == 0 || self.agents[i].pi.is_none() {
+        if self.agents[i].u == 0 || self.agents[i].pi().is_none() {
             return;
         }
         let ave = self.ave_at(i, t);
@@ -665,7 +715,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     #[inline]
     fn check_piece_at(&mut self, i: usize, ave: &S, t: &S) {
         let a = &self.agents[i];
-        let (u, Some(pi)) = (a.u, &a.pi) else {
+        let (u, Some(pi)) = (a.u, a.pi()) else {
             return;
         };
         if u == 0 {
@@ -731,7 +781,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             let mut rest = S::zero();
             for i in 0..self.agents.len() {
                 let a = &self.agents[i];
-                if let (true, Some(pi)) = (a.g_on, &a.pi) {
+                if let (true, Some(pi)) = (a.g_on, a.pi()) {
                     let left = pi.clone() + self.sys.holds[i].clone() - state_end.clone();
                     if left > S::zero() {
                         rest = rest + left;
@@ -787,5 +837,30 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             alpha: self.alpha,
             events: self.events,
         }
+    }
+}
+
+#[cfg(test)]
+mod layout_tests {
+    use super::Agent;
+    use std::mem::{offset_of, size_of};
+
+    /// An agent's `f64` state is two cache lines, with every field a jammed attempt reads or
+    /// writes (counters, (tₖ, ũₖ), Tⁱ, the flags) in the first.
+    #[test]
+    fn agent_record_is_two_lines_with_the_attempts_fields_in_the_first() {
+        assert_eq!(size_of::<Agent<f64>>(), 128);
+        let first_line = [
+            offset_of!(Agent<f64>, slot),
+            offset_of!(Agent<f64>, attempts),
+            offset_of!(Agent<f64>, successes),
+            offset_of!(Agent<f64>, window_left),
+            offset_of!(Agent<f64>, prev_t),
+            offset_of!(Agent<f64>, hold),
+            offset_of!(Agent<f64>, has_pi),
+            offset_of!(Agent<f64>, m),
+        ];
+        assert!(first_line.iter().all(|&o| o + 8 <= 64), "{first_line:?}");
+        assert_eq!(offset_of!(Agent<f64>, ave), 64);
     }
 }

@@ -203,10 +203,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             && self.t_settle.is_none()
             && self.agents.iter().all(|a| {
                 // (every uⁱ = 0 makes every mⁱ = 0; asked too, since `play_slots` relies on it)
-                a.u == 0
-                    && a.m == 0
-                    && a.cross.is_none()
-                    && a.prev.as_ref().is_none_or(|(_, u)| *u == 0)
+                a.u == 0 && a.m == 0 && a.cross().is_none() && a.prev().is_none_or(|(_, u)| u == 0)
             })
             && (0..n).all(|i| {
                 self.queue.key(EventKind::Expiry.slot(n, i)).is_none()
@@ -435,7 +432,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 // `attempt` with ũₖ = ûₖ = 0 and uⁱ = 0 kept: the counters and tₖ, ũₖ.
                 a.attempts += 1;
                 a.successes += u64::from(!jammed);
-                a.prev = Some((t.clone(), 0));
+                a.set_prev(t.clone(), 0);
             }
             if let Some(w) = windows.as_deref_mut() {
                 push_window_bit(a, w, gamma, i, !jammed);
