@@ -278,8 +278,10 @@ impl Scenario {
         // Per-agent lists repeat few values (a `--graph` lays them over 10⁶ agents): a value
         // (or a (T, Δ, d) triple) that passed is not checked again; a failing one is checked
         // for every agent, so messages and the outside-hypothesis list name each agent.
+        // Δⁱ and xⁱ(0) alone: over the stored values, which are entries 0..m in order (and every
+        // later entry repeats one), so the first failing value is the first failing agent.
         let mut passed = Seen::default();
-        for (i, d) in p.deltas.iter().enumerate() {
+        for (i, d) in p.deltas.values().iter().enumerate() {
             if passed.contains(&d) {
                 continue;
             }
@@ -311,7 +313,7 @@ impl Scenario {
             }
         }
         let mut states_passed = Seen::default();
-        for (i, x) in p.x0.iter().enumerate() {
+        for (i, x) in p.x0.values().iter().enumerate() {
             if states_passed.contains(&x) {
                 continue;
             }
@@ -541,10 +543,14 @@ impl Scenario {
 
     /// [`Self::gammas`], computed.
     fn compute_gammas(&self) -> Vec<u64> {
-        // Computed once per recent distinct Δⁱ (exact rationals; 10⁶ agents share a few values).
+        // Computed once per stored value of the list, and once per recent distinct one among
+        // those (exact rationals; a file's list of 6 or of 10⁶ agents repeats a few values),
+        // then laid over the agents.
         let mut known: Vec<(&BigRational, u64)> = Vec::new();
-        self.parts
+        let per_value: Vec<u64> = self
+            .parts
             .deltas
+            .values()
             .iter()
             .map(|d| {
                 if let Some((_, g)) = known.iter().find(|(k, _)| k.same(&d)) {
@@ -562,7 +568,8 @@ impl Scenario {
                 known.push((d, g));
                 g
             })
-            .collect()
+            .collect();
+        self.parts.deltas.lay(&per_value).copied().collect()
     }
 }
 

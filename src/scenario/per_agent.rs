@@ -85,8 +85,22 @@ impl PerAgent {
     /// copied), so the result is the same as mapping every entry with a pure `f`.
     pub fn map_full<T: Clone>(&self, f: impl FnMut(&BigRational) -> T) -> Vec<T> {
         let short: Vec<T> = self.values.iter().map(f).collect();
-        let m = short.len().max(1);
-        (0..self.n).map(|i| short[i % m].clone()).collect()
+        self.lay(&short).cloned().collect()
+    }
+
+    /// `per_value` (one item per stored value, in order) laid over the n entries as the values
+    /// are: entry i's item is `per_value[i mod m]`.
+    ///
+    /// # Panics
+    /// When `per_value` does not have one item per stored value.
+    pub fn lay<'a, T>(&self, per_value: &'a [T]) -> impl ExactSizeIterator<Item = &'a T> + 'a {
+        assert_eq!(
+            per_value.len(),
+            self.values.len(),
+            "one item per stored value"
+        );
+        let m = per_value.len().max(1);
+        (0..self.n).map(move |i| &per_value[i % m])
     }
 }
 
@@ -163,6 +177,10 @@ mod tests {
                         assert_eq!(cc.get(i), Some(&r(*w)));
                     }
                     assert_eq!(cc.get(n2), None);
+                    let names: Vec<String> = cc.values().iter().map(|v| v.to_string()).collect();
+                    let laid: Vec<&String> = cc.lay(&names).collect();
+                    let want_names: Vec<String> = want2.iter().map(|k| k.to_string()).collect();
+                    assert_eq!(laid, want_names.iter().collect::<Vec<_>>());
                     let doubled = cc.map_full(|v| v * r(2));
                     let want_doubled: Vec<BigRational> = want2.iter().map(|&k| r(2 * k)).collect();
                     assert_eq!(doubled, want_doubled);

@@ -3,7 +3,6 @@
 use super::{PerAgent, Scenario};
 use crate::exact::{push_decimal, push_rational, rational_string};
 use crate::output::json::{self, push_list, Array};
-use num_rational::BigRational;
 use serde_json::{json, Value};
 
 impl Scenario {
@@ -75,12 +74,6 @@ impl Scenario {
 
     /// Append the pretty JSON of array `which` whose key is at `depth` spaces.
     fn push_array(&self, out: &mut String, which: Large, depth: usize) {
-        // Digits, '-' and '/': nothing to escape.
-        let quoted = |out: &mut String, v: &BigRational, _: &str| {
-            out.push('"');
-            push_rational(out, v);
-            out.push('"');
-        };
         match which {
             Large::Edges => push_list(out, depth, self.edges(), |out, &(a, b), item| {
                 out.push_str("[\n  ");
@@ -93,14 +86,30 @@ impl Scenario {
                 out.push_str(item);
                 out.push(']');
             }),
-            Large::X0 => push_list(out, depth, self.x0().iter(), quoted),
-            Large::Delta => push_list(out, depth, self.deltas().iter(), quoted),
-            Large::Hold => push_list(out, depth, self.holds().iter(), quoted),
+            Large::X0 => push_per_agent(out, depth, self.x0()),
+            Large::Delta => push_per_agent(out, depth, self.deltas()),
+            Large::Hold => push_per_agent(out, depth, self.holds()),
             Large::Gamma => push_list(out, depth, &self.gammas(), |out, &g, _| {
                 push_decimal(out, g)
             }),
         }
     }
+}
+
+/// Append a per-agent list as quoted exact strings: each stored value written once, then laid
+/// over the agents (10⁶ entries repeat a few values; digits, '-' and '/' need no escape).
+fn push_per_agent(out: &mut String, depth: usize, list: &PerAgent) {
+    let quoted: Vec<String> = list
+        .values()
+        .iter()
+        .map(|v| {
+            let mut q = String::from('"');
+            push_rational(&mut q, v);
+            q.push('"');
+            q
+        })
+        .collect();
+    push_list(out, depth, list.lay(&quoted), |out, q, _| out.push_str(q));
 }
 
 /// The arrays of [`Scenario::to_json`] with an entry per agent or per edge.
