@@ -69,9 +69,10 @@ impl PerAgent {
         (0..self.n).map(move |i| &self.values[i % m])
     }
 
-    /// The distinct stored values, in order (entry i is `values()[i mod values().len()]`):
-    /// every value of the list appears among the entries, so a property of every entry is a
-    /// property of these.
+    /// The stored values, in order (entry i is `values()[i mod values().len()]`; a file's list
+    /// may repeat a value): they are entries 0..m and every entry is one of them, so a property
+    /// of every entry is a property of these, and the first of them to fail a test of values
+    /// is the first entry to fail it, at the same index.
     pub fn values(&self) -> &[BigRational] {
         &self.values
     }
