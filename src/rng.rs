@@ -65,50 +65,130 @@ pub fn agent_key(seed: u64) -> [u32; 8] {
 /// ```
 #[inline]
 pub fn chacha8_block(key: &[u32; 8], stream: u64, counter: u64) -> [u32; 16] {
-    #[inline(always)]
-    fn quarter(x: &mut [u32; 16], a: usize, b: usize, c: usize, d: usize) {
-        x[a] = x[a].wrapping_add(x[b]);
-        x[d] = (x[d] ^ x[a]).rotate_left(16);
-        x[c] = x[c].wrapping_add(x[d]);
-        x[b] = (x[b] ^ x[c]).rotate_left(12);
-        x[a] = x[a].wrapping_add(x[b]);
-        x[d] = (x[d] ^ x[a]).rotate_left(8);
-        x[c] = x[c].wrapping_add(x[d]);
-        x[b] = (x[b] ^ x[c]).rotate_left(7);
-    }
-    let init: [u32; 16] = [
-        0x6170_7865,
-        0x3320_646e,
-        0x7962_2d32,
-        0x6b20_6574,
-        key[0],
-        key[1],
-        key[2],
-        key[3],
-        key[4],
-        key[5],
-        key[6],
-        key[7],
-        counter as u32,
-        (counter >> 32) as u32,
-        stream as u32,
-        (stream >> 32) as u32,
+    // The state as four rows of four words: a column round is the quarter round on the rows
+    // lane by lane, and a diagonal round the same after rotating rows b, c, d by 1, 2, 3 lanes.
+    let init: [[u32; 4]; 4] = [
+        [0x6170_7865, 0x3320_646e, 0x7962_2d32, 0x6b20_6574],
+        [key[0], key[1], key[2], key[3]],
+        [key[4], key[5], key[6], key[7]],
+        [
+            counter as u32,
+            (counter >> 32) as u32,
+            stream as u32,
+            (stream >> 32) as u32,
+        ],
     ];
-    let mut x = init;
+    // SAFETY: SSE2, the only target feature `block_sse2` enables, is part of the x86-64
+    // baseline: every x86-64 processor has it.
+    #[cfg(target_arch = "x86_64")]
+    return unsafe { block_sse2(&init) };
+    #[cfg(not(target_arch = "x86_64"))]
+    return block_rows(&init);
+}
+
+/// [`chacha8_block`]'s rounds on the rows, one 128-bit register each (SSE2, part of the x86-64
+/// baseline): ≈ 200 instructions a block where the word-by-word form took ≈ 510.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+#[inline]
+fn block_sse2(init: &[[u32; 4]; 4]) -> [u32; 16] {
+    use core::arch::x86_64::{
+        __m128i, _mm_add_epi32, _mm_or_si128, _mm_set_epi32, _mm_shuffle_epi32, _mm_slli_epi32,
+        _mm_srli_epi32, _mm_xor_si128,
+    };
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn row(r: &[u32; 4]) -> __m128i {
+        _mm_set_epi32(r[3] as i32, r[2] as i32, r[1] as i32, r[0] as i32)
+    }
+    /// (x ⊕ y) rotated left by L bits (R = 32 − L) in every lane.
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn xor_rot<const L: i32, const R: i32>(x: __m128i, y: __m128i) -> __m128i {
+        let z = _mm_xor_si128(x, y);
+        _mm_or_si128(_mm_slli_epi32::<L>(z), _mm_srli_epi32::<R>(z))
+    }
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn quarter(a: &mut __m128i, b: &mut __m128i, c: &mut __m128i, d: &mut __m128i) {
+        *a = _mm_add_epi32(*a, *b);
+        *d = xor_rot::<16, 16>(*d, *a);
+        *c = _mm_add_epi32(*c, *d);
+        *b = xor_rot::<12, 20>(*b, *c);
+        *a = _mm_add_epi32(*a, *b);
+        *d = xor_rot::<8, 24>(*d, *a);
+        *c = _mm_add_epi32(*c, *d);
+        *b = xor_rot::<7, 25>(*b, *c);
+    }
+    let x0 = [row(&init[0]), row(&init[1]), row(&init[2]), row(&init[3])];
+    let [mut a, mut b, mut c, mut d] = x0;
     for _ in 0..4 {
-        quarter(&mut x, 0, 4, 8, 12);
-        quarter(&mut x, 1, 5, 9, 13);
-        quarter(&mut x, 2, 6, 10, 14);
-        quarter(&mut x, 3, 7, 11, 15);
-        quarter(&mut x, 0, 5, 10, 15);
-        quarter(&mut x, 1, 6, 11, 12);
-        quarter(&mut x, 2, 7, 8, 13);
-        quarter(&mut x, 3, 4, 9, 14);
+        quarter(&mut a, &mut b, &mut c, &mut d);
+        // Lanes left by 1, 2, 3 (lane i of the result is lane i + k of the row): 0x39 picks
+        // lanes (1, 2, 3, 0), 0x4E (2, 3, 0, 1), 0x93 (3, 0, 1, 2).
+        (b, c, d) = (
+            _mm_shuffle_epi32::<0x39>(b),
+            _mm_shuffle_epi32::<0x4E>(c),
+            _mm_shuffle_epi32::<0x93>(d),
+        );
+        quarter(&mut a, &mut b, &mut c, &mut d);
+        (b, c, d) = (
+            _mm_shuffle_epi32::<0x93>(b),
+            _mm_shuffle_epi32::<0x4E>(c),
+            _mm_shuffle_epi32::<0x39>(d),
+        );
     }
-    for (w, i) in x.iter_mut().zip(init) {
-        *w = w.wrapping_add(i);
+    let mut out = [0u32; 16];
+    for (k, (r, r0)) in [a, b, c, d].into_iter().zip(x0).enumerate() {
+        // SAFETY: `__m128i` and `[u32; 4]` have the same size (16 bytes), and every bit
+        // pattern is a valid `[u32; 4]`; lane i of the register is element i (little endian,
+        // as `_mm_set_epi32` filled it).
+        let w: [u32; 4] =
+            unsafe { core::mem::transmute::<__m128i, [u32; 4]>(_mm_add_epi32(r, r0)) };
+        out[4 * k..4 * k + 4].copy_from_slice(&w);
     }
-    x
+    out
+}
+
+/// [`chacha8_block`]'s rounds on the rows in plain integer code (the other architectures'
+/// form; on x86-64 the tests compare it with the SSE2 one and `rand_chacha`).
+#[cfg_attr(all(target_arch = "x86_64", not(test)), allow(dead_code))]
+fn block_rows(init: &[[u32; 4]; 4]) -> [u32; 16] {
+    type Row = [u32; 4];
+    #[inline(always)]
+    fn add(x: Row, y: Row) -> Row {
+        std::array::from_fn(|l| x[l].wrapping_add(y[l]))
+    }
+    #[inline(always)]
+    fn xor_rot(x: Row, y: Row, r: u32) -> Row {
+        std::array::from_fn(|l| (x[l] ^ y[l]).rotate_left(r))
+    }
+    #[inline(always)]
+    fn lanes_left(x: Row, k: usize) -> Row {
+        std::array::from_fn(|l| x[(l + k) % 4])
+    }
+    #[inline(always)]
+    fn quarter(a: &mut Row, b: &mut Row, c: &mut Row, d: &mut Row) {
+        *a = add(*a, *b);
+        *d = xor_rot(*d, *a, 16);
+        *c = add(*c, *d);
+        *b = xor_rot(*b, *c, 12);
+        *a = add(*a, *b);
+        *d = xor_rot(*d, *a, 8);
+        *c = add(*c, *d);
+        *b = xor_rot(*b, *c, 7);
+    }
+    let [mut a, mut b, mut c, mut d] = *init;
+    for _ in 0..4 {
+        // Columns (0, 4, 8, 12) … (3, 7, 11, 15).
+        quarter(&mut a, &mut b, &mut c, &mut d);
+        // Diagonals (0, 5, 10, 15), (1, 6, 11, 12), (2, 7, 8, 13), (3, 4, 9, 14).
+        (b, c, d) = (lanes_left(b, 1), lanes_left(c, 2), lanes_left(d, 3));
+        quarter(&mut a, &mut b, &mut c, &mut d);
+        (b, c, d) = (lanes_left(b, 3), lanes_left(c, 2), lanes_left(d, 1));
+    }
+    let rows = [a, b, c, d];
+    std::array::from_fn(|w| rows[w / 4][w % 4].wrapping_add(init[w / 4][w % 4]))
 }
 
 /// One ChaCha8 stream read as [`agent_rng`]'s is, with one block of it kept instead of
@@ -295,6 +375,29 @@ mod tests {
         }
         assert_ne!(chacha8_block(&key, 3, 0), chacha8_block(&key, 4, 0));
         assert_ne!(chacha8_block(&key, 3, 0), chacha8_block(&key, 3, 1 << 32));
+    }
+
+    /// The two forms of the block function (SSE2 registers on x86-64, plain integers
+    /// elsewhere) give the same words, on keys, streams and counters spread over their ranges.
+    #[test]
+    fn both_forms_of_the_block_function_agree() {
+        let mut rng = agent_rng(17, 0);
+        for _ in 0..2000 {
+            let key: [u32; 8] = std::array::from_fn(|_| rng.next_u32());
+            let (stream, counter) = (rng.next_u64(), rng.next_u64() >> (rng.next_u32() % 64));
+            let init = [
+                [0x6170_7865, 0x3320_646e, 0x7962_2d32, 0x6b20_6574],
+                [key[0], key[1], key[2], key[3]],
+                [key[4], key[5], key[6], key[7]],
+                [
+                    counter as u32,
+                    (counter >> 32) as u32,
+                    stream as u32,
+                    (stream >> 32) as u32,
+                ],
+            ];
+            assert_eq!(chacha8_block(&key, stream, counter), block_rows(&init));
+        }
     }
 
     /// Every agent's generator from the shared copy is the one seeded on its own: the same
