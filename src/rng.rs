@@ -65,9 +65,21 @@ pub fn agent_key(seed: u64) -> [u32; 8] {
 /// ```
 #[inline]
 pub fn chacha8_block(key: &[u32; 8], stream: u64, counter: u64) -> [u32; 16] {
-    // The state as four rows of four words: a column round is the quarter round on the rows
-    // lane by lane, and a diagonal round the same after rotating rows b, c, d by 1, 2, 3 lanes.
-    let init: [[u32; 4]; 4] = [
+    let init = initial_rows(key, stream, counter);
+    // SAFETY: SSE2, the only target feature `block_sse2` enables, is part of the x86-64
+    // baseline: every x86-64 processor has it.
+    #[cfg(target_arch = "x86_64")]
+    return unsafe { block_sse2(&init) };
+    #[cfg(not(target_arch = "x86_64"))]
+    return block_rows(&init);
+}
+
+/// The block's initial state as four rows of four words: a column round is the quarter round
+/// on the rows lane by lane, and a diagonal round the same after rotating rows b, c, d by 1, 2,
+/// 3 lanes.
+#[inline(always)]
+fn initial_rows(key: &[u32; 8], stream: u64, counter: u64) -> [[u32; 4]; 4] {
+    [
         [0x6170_7865, 0x3320_646e, 0x7962_2d32, 0x6b20_6574],
         [key[0], key[1], key[2], key[3]],
         [key[4], key[5], key[6], key[7]],
@@ -77,13 +89,7 @@ pub fn chacha8_block(key: &[u32; 8], stream: u64, counter: u64) -> [u32; 16] {
             stream as u32,
             (stream >> 32) as u32,
         ],
-    ];
-    // SAFETY: SSE2, the only target feature `block_sse2` enables, is part of the x86-64
-    // baseline: every x86-64 processor has it.
-    #[cfg(target_arch = "x86_64")]
-    return unsafe { block_sse2(&init) };
-    #[cfg(not(target_arch = "x86_64"))]
-    return block_rows(&init);
+    ]
 }
 
 /// [`chacha8_block`]'s rounds on the rows, one 128-bit register each (SSE2, part of the x86-64
@@ -385,17 +391,7 @@ mod tests {
         for _ in 0..2000 {
             let key: [u32; 8] = std::array::from_fn(|_| rng.next_u32());
             let (stream, counter) = (rng.next_u64(), rng.next_u64() >> (rng.next_u32() % 64));
-            let init = [
-                [0x6170_7865, 0x3320_646e, 0x7962_2d32, 0x6b20_6574],
-                [key[0], key[1], key[2], key[3]],
-                [key[4], key[5], key[6], key[7]],
-                [
-                    counter as u32,
-                    (counter >> 32) as u32,
-                    stream as u32,
-                    (stream >> 32) as u32,
-                ],
-            ];
+            let init = initial_rows(&key, stream, counter);
             assert_eq!(chacha8_block(&key, stream, counter), block_rows(&init));
         }
     }
