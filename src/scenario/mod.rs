@@ -600,7 +600,9 @@ pub(crate) trait Same {
 
 impl Same for &BigRational {
     fn same(&self, other: &Self) -> bool {
-        crate::exact::same_repr(self, other)
+        // One stored value laid over many agents is one object: the same address is the same
+        // representation, without reading it.
+        std::ptr::eq(*self, *other) || crate::exact::same_repr(self, other)
     }
 }
 
