@@ -65,8 +65,7 @@ impl PerAgent {
 
     /// The n entries in agent order.
     pub fn iter(&self) -> impl ExactSizeIterator<Item = &BigRational> + Clone + '_ {
-        let m = self.values.len().max(1);
-        (0..self.n).map(move |i| &self.values[i % m])
+        self.lay(&self.values)
     }
 
     /// The stored values, in order (entry i is `values()[i mod values().len()]`; a file's list
@@ -94,7 +93,10 @@ impl PerAgent {
     ///
     /// # Panics
     /// When `per_value` does not have one item per stored value.
-    pub fn lay<'a, T>(&self, per_value: &'a [T]) -> impl ExactSizeIterator<Item = &'a T> + 'a {
+    pub fn lay<'a, T>(
+        &self,
+        per_value: &'a [T],
+    ) -> impl ExactSizeIterator<Item = &'a T> + Clone + 'a {
         assert_eq!(
             per_value.len(),
             self.values.len(),
