@@ -165,3 +165,62 @@ fn lemma2_last_attempt_step_fails_exactly() {
         }
     }
 }
+
+/// A `random` attack whose duty (0.95) exceeds ρ = 0.8 runs out of budget and then jams in
+/// short, dense intervals; with Δⁱ ≈ 10 ms an agent's jammed attempts taken ahead after a hold
+/// expiry reach more than a chunk of the engine's held intervals past the time-ordered
+/// queries, and the engine used to loop for ever there (`sim::engine::live`, found by a
+/// differential fuzz against the build before the fast paths; seed 2 of this scenario, inside
+/// the paper's hypotheses). The run ends, every monitor is quiet, and each agent attempts once
+/// per slot: ⌊H/Δⁱ⌋ full slots before the horizon H = 2, and maybe the last, partial one.
+#[test]
+fn a_budget_starved_random_attack_ends() {
+    use jamcheck::scenario::{run_f64, Scenario};
+    const SCENARIO: &str = r#"
+name = "starved-random"
+[graph]
+edges = [[1,2],[1,7],[2,3],[2,4],[2,5],[2,6],[3,6],[3,7],[4,6],[6,7]]
+[initial]
+x = ["0.204", "0.6", "-0.493", "0.6", "0.262", "-0.09", "0.407"]
+[protocol]
+delta = ["0.00758", "0.01288", "0.00848", "0.00923", "0.01143", "0.01448", "0.00793"]
+hold = "0.004"
+epsilon = "0.05"
+[attack]
+kind = "random"
+kappa = "0.2"
+rho = "0.8"
+frequency = "500"
+duty = "0.95"
+[run]
+horizon = "2"
+seed = 2
+"#;
+    let s = Scenario::parse(SCENARIO, None, false).expect("inside the hypotheses");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let outcomes: Vec<_> = (1..=4)
+            .map(|seed| run_f64(&s, seed, &RunOptions::default()))
+            .collect();
+        let _ = tx.send(outcomes);
+    });
+    let outcomes = rx
+        .recv_timeout(std::time::Duration::from_secs(120))
+        .expect("the runs end");
+    let deltas: [f64; 7] = [
+        0.00758, 0.01288, 0.00848, 0.00923, 0.01143, 0.01448, 0.00793,
+    ];
+    for (seed, o) in (1..).zip(&outcomes) {
+        assert!(o.t_settle.is_none(), "seed {seed} settles: pick another");
+        assert_eq!(o.record.total(), 0, "seed {seed}: a monitor fired");
+        for (i, d) in deltas.iter().enumerate() {
+            let full = (2.0 / d).floor() as u64;
+            assert!(
+                (full..=full + 1).contains(&o.attempts[i]),
+                "seed {seed}, agent {}: {} attempts in {full} full slots",
+                i + 1,
+                o.attempts[i]
+            );
+        }
+    }
+}

@@ -82,7 +82,11 @@ impl<S: Scalar> LiveSteps<S> {
                 *c -= self.start;
                 self.start = 0;
             }
-            self.done = src.next_steps(horizon, LIVE_CHUNK, &mut self.steps);
+            // `max` bounds the length of `steps`, which still holds the steps from `start` on
+            // (an agent's look ahead can be many chunks past the time-ordered queries, through
+            // a budget-starved attacker's short intervals): a chunk more than those.
+            let max = self.steps.len() + LIVE_CHUNK;
+            self.done = src.next_steps(horizon, max, &mut self.steps);
             self.ends.truncate(*c);
             self.ends
                 .extend(self.steps[*c..].iter().map(|s| s.end.clone()));
@@ -229,5 +233,42 @@ mod tests {
         assert!(live.take_rest(&mut rest), "the schedule ended before t = 1");
         assert_eq!(rest.len(), 1, "only the end marker is left");
         assert!(rest[0].a == f64::far_future());
+    }
+
+    /// A look ahead many chunks past the time-ordered queries (a budget-starved attacker's
+    /// intervals are short and dense) fetches as many chunks as it needs. It used to ask the
+    /// source for at most `LIVE_CHUNK` steps in all, held ones included, get none once a chunk
+    /// was held, and loop for ever (found by a differential fuzz of `simulate` against the
+    /// build before the fast paths: a `random` attack with duty 0.95 > ρ = 0.8).
+    #[test]
+    fn a_look_ahead_past_several_chunks_returns() {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            // 10 chunks of intervals 1 µs long, every 10 µs.
+            let count = 10 * LIVE_CHUNK;
+            let list: Vec<(f64, f64)> = (0..count)
+                .map(|k| (1e-5 * k as f64 + 2e-6, 1e-5 * k as f64 + 3e-6))
+                .collect();
+            let brute = |t: f64| list.iter().any(|&(a, e)| a <= t && t <= e);
+            let mut held = Schedule::new(0.2, 0.8, list.clone());
+            let FrozenAnswers::Steps(src) = held.frozen_answers() else {
+                unreachable!("a schedule hands over steps")
+            };
+            let mut live = LiveSteps::new(src.bucket().clone());
+            let horizon = 1.0;
+            // No time-ordered query yet: the cursor starts at the first step.
+            let mut c = live.cursor();
+            let mut answers = Vec::new();
+            for t in [2.5e-6, 0.0040025, 0.0120025, 0.0251, 0.02550025] {
+                answers.push((live.jammed_ahead(src, &horizon, &mut c, &t), brute(t)));
+            }
+            let _ = tx.send(answers);
+        });
+        let answers = rx
+            .recv_timeout(std::time::Duration::from_secs(60))
+            .expect("the look ahead returns");
+        for (k, (got, want)) in answers.into_iter().enumerate() {
+            assert_eq!(got, want, "query {k}");
+        }
     }
 }
