@@ -26,6 +26,8 @@
 //! which is exactly inf{t : x(t) ∈ D_ε} (subsec:Deterministic-Attacks). The run *settles* at the
 //! first instant with every agent inside and every uⁱ = 0: an absorbing state.
 mod control;
+#[cfg(test)]
+mod differential;
 mod dynamics;
 mod frozen;
 mod live;

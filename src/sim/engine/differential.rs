@@ -1,0 +1,244 @@
+//! The engine's shortcuts against its plain time-ordered loop, on random systems.
+//!
+//! ```text
+//! for each of CASES random systems (graph, x(0), Δⁱ, Tⁱ, ε, horizon) × attack × options:
+//!   simulate_with(…, fast = true)  ==  simulate_with(…, fast = false)
+//!   (the whole Outcome, and every jammed time the attack was told of: none recorded, each in
+//!   time order, or as sorted runs like `check`'s recording)
+//! ```
+//! The shortcuts (jammed attempts taken ahead of the queue, the engine's window of a lazy
+//! attack's intervals, quiet slots, the agent-by-agent and slot-by-slot frozen phases, the
+//! attempts passed over after settling) each have tests on chosen systems; this one draws the
+//! systems, so that their combinations and edge cases are met too: budget-starved attackers
+//! (duty > ρ), slots of different lengths, holds longer than a slot, targets, self-triggered
+//! times, windows and runs past settling. Every case runs in a worker thread with a time limit,
+//! so a shortcut that does not end fails the test instead of stalling it (the first version of
+//! this test found such a loop in `live`, which `a_look_ahead_past_several_chunks_returns`
+//! now regresses).
+use super::frozen::tests::{assert_same, both_with, both_with_runs, MakeAttack};
+use super::{RunOptions, System};
+use crate::attack::{Aware, Clairvoyant, NoAttack, Periodic, Pinpoint, RandomOnOff, Schedule};
+use crate::graph::Graph;
+use crate::protocol::{RandomizedAttempts, SelfTriggered};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Random systems drawn (each with one attack and one set of options).
+const CASES: u64 = 1000;
+
+/// A connected graph on n agents: a random tree (or a path, ring or star) and a few chords.
+fn graph(rng: &mut ChaCha8Rng, n: usize) -> Graph {
+    let mut edges = Vec::new();
+    let shape = rng.random_range(0..4);
+    for i in 2..=n {
+        let parent = match shape {
+            0 | 1 => i - 1,
+            2 => 1,
+            _ => rng.random_range(1..i),
+        };
+        edges.push((parent, i));
+    }
+    if shape == 1 && n > 2 {
+        edges.push((1, n));
+    }
+    for _ in 0..rng.random_range(0..=n.min(4)) {
+        let (a, b) = (rng.random_range(1..=n), rng.random_range(1..=n));
+        if a != b
+            && !edges.contains(&(a.min(b), a.max(b)))
+            && !edges.contains(&(a.max(b), a.min(b)))
+        {
+            edges.push((a.min(b), a.max(b)));
+        }
+    }
+    Graph::from_edges(&edges).expect("a connected simple graph")
+}
+
+/// One random case: the system, its attack (made afresh for each run), the options, and
+/// whether the attempt times are self-triggered.
+struct Case {
+    sys: System<f64>,
+    attack: Box<MakeAttack>,
+    what: String,
+    opts: RunOptions,
+    self_triggered: bool,
+    seed: u64,
+}
+
+fn case(c: u64) -> Case {
+    let mut rng = ChaCha8Rng::seed_from_u64(c);
+    let n = rng.random_range(2..=12usize);
+    let graph = graph(&mut rng, n);
+    let kind = rng.random_range(0..8u32);
+    // The aware attack needs a common Δ; the others get one a third of the time.
+    let common = kind == 5 || rng.random_bool(1.0 / 3.0);
+    let base = [0.001, 0.002, 0.005, 0.01][rng.random_range(0..4)];
+    let deltas: Vec<f64> = (0..n)
+        .map(|_| {
+            if common {
+                base
+            } else {
+                base * rng.random_range(1.0..3.0)
+            }
+        })
+        .collect();
+    let divisor = [1.01, 1.5, 3.0, 0.7][rng.random_range(0..4)];
+    let holds = deltas.iter().map(|d| d / divisor).collect();
+    let (kappa, rho) = (
+        [0.2, 0.05, 0.5][rng.random_range(0..3)],
+        [0.8, 0.5, 0.3, 0.9][rng.random_range(0..4)],
+    );
+    let gammas = deltas
+        .iter()
+        .map(|d| (kappa / ((1.0 - rho) * d)).floor() as u64 + 1)
+        .collect();
+    let sys = System {
+        graph,
+        x0: (0..n).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        deltas: deltas.clone(),
+        holds,
+        epsilon: [0.02, 0.05, 0.1, 0.2][rng.random_range(0..4)],
+        gammas,
+        horizon: [0.5, 1.0, 3.0][rng.random_range(0..3)],
+    };
+    let seed = rng.random();
+    let (what, attack): (String, Box<MakeAttack>) = match kind {
+        0 => (
+            "none".into(),
+            Box::new(move || Box::new(NoAttack::new(kappa))),
+        ),
+        1 | 2 => {
+            let f = [20.0, 500.0, 1587.0, 5000.0][rng.random_range(0..4)];
+            let duty = [0.3, 0.8, 0.95, 0.99][rng.random_range(0..4)];
+            let s = rng.random();
+            (
+                format!("random f = {f}, duty = {duty}"),
+                Box::new(move || Box::new(RandomOnOff::new(kappa, rho, f, duty, s))),
+            )
+        }
+        3 => {
+            let sigma = [37.0, 1000.0, 1e5][rng.random_range(0..3)];
+            (
+                format!("periodic σ = {sigma}"),
+                Box::new(move || Box::new(Periodic::new(kappa, rho, sigma))),
+            )
+        }
+        4 => {
+            let (mut t, mut list) = (0.0, Vec::new());
+            for _ in 0..rng.random_range(1..200) {
+                t += rng.random_range(0.0..0.02);
+                let e = t + rng.random_range(0.0..0.01);
+                list.push((t, e));
+                t = e + 1e-6;
+            }
+            (
+                format!("schedule of {}", list.len()),
+                Box::new(move || Box::new(Schedule::new(kappa, rho, list.clone()))),
+            )
+        }
+        5 => {
+            let targets: Option<Vec<usize>> = rng
+                .random_bool(0.5)
+                .then(|| (0..n).filter(|_| rng.random_bool(0.4)).collect())
+                .filter(|t: &Vec<usize>| !t.is_empty());
+            let delta = base;
+            (
+                format!("aware, targets {targets:?}"),
+                Box::new(move || {
+                    let a = Aware::new(kappa, rho, delta);
+                    Box::new(match &targets {
+                        Some(t) => a.with_targets(t.clone()),
+                        None => a,
+                    })
+                }),
+            )
+        }
+        6 => {
+            let width = [1e-5, 1e-4][rng.random_range(0..2)];
+            (
+                format!("pinpoint {width}"),
+                Box::new(move || Box::new(Pinpoint::new(kappa, rho, width))),
+            )
+        }
+        _ => (
+            "clairvoyant".into(),
+            Box::new(move || Box::new(Clairvoyant::new(kappa))),
+        ),
+    };
+    let windows = rng.random_bool(0.5);
+    Case {
+        sys,
+        attack,
+        what,
+        opts: RunOptions {
+            record_windows: windows,
+            continue_after_settle: windows || rng.random_bool(0.3),
+            ..RunOptions::default()
+        },
+        self_triggered: kind != 5 && rng.random_bool(0.15),
+        seed,
+    }
+}
+
+/// The shortcuts give what the plain loop gives, on every case, and every case ends.
+#[test]
+fn shortcuts_equal_the_plain_loop_on_random_systems() {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for c in 0..CASES {
+            let Case {
+                sys,
+                attack,
+                what,
+                opts,
+                self_triggered,
+                seed,
+            } = case(c);
+            let what = format!("case {c} ({what}, n = {}, {opts:?})", sys.graph.n());
+            let _ = tx.send(Err(what.clone()));
+            // Three recordings of the jammed times: none (the engine may take jammed attempts
+            // ahead), every one in time order, and `check`'s sorted runs.
+            for record in [false, true] {
+                let runs = if self_triggered {
+                    let times = SelfTriggered::new(sys.deltas.clone());
+                    both_with(&sys, times, &*attack, &opts, record)
+                } else {
+                    let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+                    both_with(&sys, times, &*attack, &opts, record)
+                };
+                assert_same(&format!("{what}, recorded {record}"), runs);
+            }
+            let (outcomes, blocked, _) = if self_triggered {
+                both_with_runs(
+                    &sys,
+                    SelfTriggered::new(sys.deltas.clone()),
+                    &*attack,
+                    &opts,
+                )
+            } else {
+                let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+                both_with_runs(&sys, times, &*attack, &opts)
+            };
+            assert!(
+                outcomes[0] == outcomes[1],
+                "{what}, as runs: outcomes differ"
+            );
+            assert!(
+                blocked[0] == blocked[1],
+                "{what}, as runs: blocked times differ"
+            );
+        }
+        let _ = tx.send(Ok(()));
+    });
+    // Each case within a minute (they take milliseconds).
+    let mut last = String::from("before the first case");
+    loop {
+        match rx.recv_timeout(std::time::Duration::from_secs(60)) {
+            Ok(Ok(())) => break,
+            Ok(Err(what)) => last = what,
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => panic!("{last} does not end"),
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                panic!("{last} failed (the worker's message is above)")
+            }
+        }
+    }
+}
