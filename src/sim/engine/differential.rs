@@ -11,10 +11,11 @@
 //! attempts passed over after settling) each have tests on chosen systems; this one draws the
 //! systems, so that their combinations and edge cases are met too: budget-starved attackers
 //! (duty > ρ), slots of different lengths, holds longer than a slot, targets, self-triggered
-//! times, windows and runs past settling. Every case runs in a worker thread with a time limit,
-//! so a shortcut that does not end fails the test instead of stalling it (the first version of
-//! this test found such a loop in `live`, which `a_look_ahead_past_several_chunks_returns`
-//! now regresses).
+//! times, windows and runs past settling; and, from 2¹⁶ agents, the large queue's calendar,
+//! prefetches and one-block streams, with every attack kind. Every case runs in a worker thread
+//! with a time limit, so a shortcut that does not end fails the test instead of stalling it:
+//! with the loop in `live` that `benches/difffuzz.py` found put back, the random systems stop at
+//! case 20 (`a_look_ahead_past_several_chunks_returns` regresses that loop itself).
 use super::frozen::tests::{assert_same, both_with, both_with_runs, MakeAttack};
 use super::{RunOptions, System};
 use crate::attack::{Aware, Clairvoyant, NoAttack, Periodic, Pinpoint, RandomOnOff, Schedule};
@@ -179,66 +180,136 @@ fn case(c: u64) -> Case {
     }
 }
 
-/// The shortcuts give what the plain loop gives, on every case, and every case ends.
-#[test]
-fn shortcuts_equal_the_plain_loop_on_random_systems() {
+/// Case `c` with the shortcuts and with the plain loop, under the three recordings of the
+/// jammed times (none, so that jammed attempts may be taken ahead; every one in time order;
+/// `check`'s sorted runs); panics where they differ.
+fn compare(c: u64, case: Case) {
+    let Case {
+        sys,
+        attack,
+        what,
+        opts,
+        self_triggered,
+        seed,
+    } = case;
+    let what = format!("case {c} ({what}, n = {}, {opts:?})", sys.graph.n());
+    for record in [false, true] {
+        let runs = if self_triggered {
+            let times = SelfTriggered::new(sys.deltas.clone());
+            both_with(&sys, times, &*attack, &opts, record)
+        } else {
+            let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+            both_with(&sys, times, &*attack, &opts, record)
+        };
+        assert_same(&format!("{what}, recorded {record}"), runs);
+    }
+    let (outcomes, blocked, _) = if self_triggered {
+        both_with_runs(
+            &sys,
+            SelfTriggered::new(sys.deltas.clone()),
+            &*attack,
+            &opts,
+        )
+    } else {
+        let times = RandomizedAttempts::new(seed, sys.deltas.clone());
+        both_with_runs(&sys, times, &*attack, &opts)
+    };
+    assert!(
+        outcomes[0] == outcomes[1],
+        "{what}, as runs: outcomes differ"
+    );
+    assert!(
+        blocked[0] == blocked[1],
+        "{what}, as runs: blocked times differ"
+    );
+}
+
+/// Run `cases` in a worker thread, each within `limit` seconds (a case that does not end
+/// fails the test, naming it, instead of stalling it).
+fn within_limit(cases: impl Iterator<Item = (u64, Case)> + Send + 'static, limit: u64) {
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
-        for c in 0..CASES {
-            let Case {
-                sys,
-                attack,
-                what,
-                opts,
-                self_triggered,
-                seed,
-            } = case(c);
-            let what = format!("case {c} ({what}, n = {}, {opts:?})", sys.graph.n());
-            let _ = tx.send(Err(what.clone()));
-            // Three recordings of the jammed times: none (the engine may take jammed attempts
-            // ahead), every one in time order, and `check`'s sorted runs.
-            for record in [false, true] {
-                let runs = if self_triggered {
-                    let times = SelfTriggered::new(sys.deltas.clone());
-                    both_with(&sys, times, &*attack, &opts, record)
-                } else {
-                    let times = RandomizedAttempts::new(seed, sys.deltas.clone());
-                    both_with(&sys, times, &*attack, &opts, record)
-                };
-                assert_same(&format!("{what}, recorded {record}"), runs);
-            }
-            let (outcomes, blocked, _) = if self_triggered {
-                both_with_runs(
-                    &sys,
-                    SelfTriggered::new(sys.deltas.clone()),
-                    &*attack,
-                    &opts,
-                )
-            } else {
-                let times = RandomizedAttempts::new(seed, sys.deltas.clone());
-                both_with_runs(&sys, times, &*attack, &opts)
-            };
-            assert!(
-                outcomes[0] == outcomes[1],
-                "{what}, as runs: outcomes differ"
-            );
-            assert!(
-                blocked[0] == blocked[1],
-                "{what}, as runs: blocked times differ"
-            );
+        for (c, case) in cases {
+            let _ = tx.send(Err(c));
+            compare(c, case);
         }
         let _ = tx.send(Ok(()));
     });
-    // Each case within a minute (they take milliseconds).
-    let mut last = String::from("before the first case");
+    let mut last = None;
     loop {
-        match rx.recv_timeout(std::time::Duration::from_secs(60)) {
+        match rx.recv_timeout(std::time::Duration::from_secs(limit)) {
             Ok(Ok(())) => break,
-            Ok(Err(what)) => last = what,
-            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => panic!("{last} does not end"),
+            Ok(Err(c)) => last = Some(c),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                panic!("case {last:?} does not end")
+            }
             Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
-                panic!("{last} failed (the worker's message is above)")
+                panic!("case {last:?} failed (the worker's message is above)")
             }
         }
     }
+}
+
+/// The shortcuts give what the plain loop gives, on every case, and every case ends (each
+/// within a minute: they take milliseconds).
+#[test]
+fn shortcuts_equal_the_plain_loop_on_random_systems() {
+    within_limit((0..CASES).map(|c| (c, case(c))), 60);
+}
+
+/// The same on large systems (from 2¹⁶ agents: the calendar queue, the prefetches and the
+/// one-block streams): a random case of each attack kind (a budget-starved random one too),
+/// its Δⁱ, Tⁱ and x(0) laid over a ring, a grid or a random regular graph of 66 000–70 000
+/// agents, to a horizon of a few slots.
+#[test]
+fn shortcuts_equal_the_plain_loop_on_large_systems() {
+    let kinds = [
+        "none",
+        "random",
+        "starved",
+        "periodic",
+        "schedule",
+        "aware",
+        "pinpoint",
+        "clairvoyant",
+    ];
+    // (the seeds only: a case holds its attack's maker, which stays in the worker thread)
+    let mut chosen: Vec<Option<u64>> = kinds.iter().map(|_| None).collect();
+    for c in 1_000_000.. {
+        let case = case(c);
+        let kind = match case.what.split(' ').next() {
+            Some("random") if case.what.ends_with("0.95") || case.what.ends_with("0.99") => {
+                "starved"
+            }
+            Some(k) => k.trim_end_matches(','),
+            None => continue,
+        };
+        let k = kinds.iter().position(|&w| w == kind).expect("a known kind");
+        if chosen[k].is_none() {
+            chosen[k] = Some(c);
+        }
+        if chosen.iter().all(Option::is_some) {
+            break;
+        }
+    }
+    let large = chosen.into_iter().flatten().enumerate().map(|(k, c)| {
+        let mut case = case(c);
+        let graph = match k % 3 {
+            0 => Graph::ring(70_000),
+            1 => Graph::grid(260, 260),
+            _ => Graph::regular(66_000, 4, c).expect("a 4-regular graph"),
+        };
+        let (n, m) = (graph.n(), case.sys.graph.n());
+        let sys = &mut case.sys;
+        let lay = |v: &[f64]| (0..n).map(|i| v[i % m]).collect::<Vec<_>>();
+        sys.x0 = lay(&sys.x0);
+        sys.deltas = lay(&sys.deltas);
+        sys.holds = lay(&sys.holds);
+        sys.gammas = (0..n).map(|i| sys.gammas[i % m]).collect();
+        let longest = sys.deltas.iter().cloned().fold(0.0, f64::max);
+        sys.horizon = sys.horizon.min(4.0 * longest);
+        sys.graph = graph;
+        (c, case)
+    });
+    within_limit(large, 600);
 }
