@@ -13,14 +13,15 @@ Scenario s (FIRST_SEED <= s < FIRST_SEED + COUNT, default 1) is drawn by Python'
 outside the hypotheses, every attack kind (budget-starved random ones included), the
 self-triggered protocol, horizons to 30. Each runs `simulate --json` (3 runs, and 2 with
 --windows), and at random `check --json` (fixed and --until-decided), `--graph` layouts (up to
-70000 agents), `--trace` and `--exact`, all with --allow-outside-hypotheses. Exit statuses,
-stdout and stderr are compared with wall-clock figures blanked; a command that takes more
+70000 agents), `--trace` (to OUTDIR/trace-old.csv and trace-new.csv) and `--exact`, all with
+--allow-outside-hypotheses. Exit statuses, stdout, stderr and trace files are compared with
+wall-clock figures blanked; a command that takes more
 than 120 s counts as differing (a hang). Scenarios go to OUTDIR (default /tmp/difffuzz), with
 both outputs of every differing command. Prints each difference and a count per
 (attack, command, exit status); needs only Python 3. Nothing here is a test: the engine's own
 differential test is `sim::engine::differential` (shortcuts against the plain loop).
 """
-import json, os, random, re, subprocess, sys
+import os, random, re, subprocess, sys
 
 
 def usage(message):
@@ -148,12 +149,21 @@ def norm(text):
     return re.sub(r"wall[ _]seconds[^,}\n]*", "WALL", text)
 
 
-def run(binary, args):
+def run(binary, args, side):
+    """Exit status, stdout and stderr (normalized), and the trace file's text if one is asked."""
+    trace = f"{OUT}/trace-{side}.csv"
+    args = [trace if a == "TRACE" else a for a in args]
+    if os.path.exists(trace):
+        os.remove(trace)
     try:
         p = subprocess.run([binary] + args, capture_output=True, text=True, timeout=120)
     except subprocess.TimeoutExpired:
-        return "timeout", "", ""
-    return p.returncode, norm(p.stdout), norm(p.stderr)
+        return "timeout", "", "", ""
+    text = ""
+    if trace in args and os.path.exists(trace):
+        with open(trace) as f:
+            text = f.read()
+    return p.returncode, norm(p.stdout).replace(trace, "TRACE"), norm(p.stderr).replace(trace, "TRACE"), text
 
 
 bad = ran = 0
@@ -182,21 +192,22 @@ for s in range(FIRST, FIRST + COUNT):
         cmds.append(["check", "--scenario", path, "--replicates", "30", "--until-decided",
                      "--threads", "1", "--json", "--allow-outside-hypotheses", "--seed", "9"])
     if r.random() < 0.1:
-        cmds.append(["simulate", "--scenario", path, "--trace", "/dev/stdout",
+        cmds.append(["simulate", "--scenario", path, "--trace", "TRACE",
                      "--allow-outside-hypotheses"])
     if r.random() < 0.1:
         cmds.append(["simulate", "--scenario", path, "--runs", "1", "--exact", "--json",
                      "--allow-outside-hypotheses", "--horizon", "0.2"])
-    for c in cmds:
-        a, b = run(OLD, c), run(NEW, c)
+    for k, c in enumerate(cmds):
+        a, b = run(OLD, c, "old"), run(NEW, c, "new")
         ran += 1
-        kinds[(attack, c[0], a[0])] = kinds.get((attack, c[0], a[0]), 0) + 1
+        key = (attack, c[0] + (" --trace" if "TRACE" in c else ""), str(a[0]))
+        kinds[key] = kinds.get(key, 0) + 1
         if a != b:
             bad += 1
-            tag = f"{OUT}/s{s:05d}-{c[0]}{'-w' if '--windows' in c else ''}"
+            tag = f"{OUT}/s{s:05d}-{k}-{c[0]}"
             for name, o in (("old", a), ("new", b)):
                 with open(f"{tag}.{name}", "w") as f:
-                    f.write(f"exit {o[0]}\n--stdout--\n{o[1]}\n--stderr--\n{o[2]}")
+                    f.write(f"exit {o[0]}\n--stdout--\n{o[1]}\n--stderr--\n{o[2]}\n--trace--\n{o[3]}")
             print(f"DIFF s{s} {attack} {' '.join(c[:1] + c[3:])}: exit {a[0]} vs {b[0]}", flush=True)
 print(f"commands {ran}, differing {bad}")
 for k in sorted(kinds):
