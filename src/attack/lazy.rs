@@ -87,7 +87,10 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
     /// [`Self::advance`] does; true when the last step pushed covers every time up to `until`
     /// (it ends after `until`, or it is the end marker pushed once the generator is exhausted).
     pub(crate) fn next_steps(&mut self, until: &S, max: usize, out: &mut Vec<Step<S>>) -> bool {
-        while out.len() < max {
+        // At most `max` pushed, whatever `out` holds already (the engine's window keeps the
+        // steps it has not passed: bounding the length instead left it none to add, for ever).
+        let limit = out.len() + max;
+        while out.len() < limit {
             let Some((a, e, b_a)) = self.ensure_current().cloned() else {
                 out.push(Step {
                     a: S::far_future(),

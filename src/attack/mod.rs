@@ -192,7 +192,8 @@ impl<S: Scalar> JamForm<S> {
 
 /// A lazily generated attack that hands its intervals over in chunks ([`FrozenAnswers::Steps`]).
 pub trait StepSource<S: Scalar> {
-    /// Push the next intervals as [`Step`]s (at most `max`) onto `out`, leaving the attacker as
+    /// Push the next intervals as [`Step`]s (at most `max` of them, whatever `out` already
+    /// holds) onto `out`, leaving the attacker as
     /// time-ordered queries up to each step's end and [`Attack::finish`]`(until)` would (the
     /// same intervals generated and recorded, the same violations); true when the last step
     /// pushed covers every time up to `until`, false when there may be more.

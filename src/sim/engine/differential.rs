@@ -20,7 +20,7 @@ use super::frozen::tests::{assert_same, both_with, both_with_runs, MakeAttack};
 use super::{RunOptions, System};
 use crate::attack::{Aware, Clairvoyant, NoAttack, Periodic, Pinpoint, RandomOnOff, Schedule};
 use crate::graph::Graph;
-use crate::protocol::{RandomizedAttempts, SelfTriggered};
+use crate::protocol::{AttemptTimes, RandomizedAttempts, SelfTriggered};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -184,36 +184,31 @@ fn case(c: u64) -> Case {
 /// jammed times (none, so that jammed attempts may be taken ahead; every one in time order;
 /// `check`'s sorted runs); panics where they differ.
 fn compare(c: u64, case: Case) {
-    let Case {
-        sys,
-        attack,
-        what,
-        opts,
-        self_triggered,
-        seed,
-    } = case;
-    let what = format!("case {c} ({what}, n = {}, {opts:?})", sys.graph.n());
+    let what = format!(
+        "case {c} ({}, n = {}, {:?})",
+        case.what,
+        case.sys.graph.n(),
+        case.opts
+    );
+    if case.self_triggered {
+        compare_with(&what, &case, SelfTriggered::new(case.sys.deltas.clone()));
+    } else {
+        compare_with(
+            &what,
+            &case,
+            RandomizedAttempts::new(case.seed, case.sys.deltas.clone()),
+        );
+    }
+}
+
+/// [`compare`] with the attempt times `times`.
+fn compare_with<A: AttemptTimes<f64> + Clone>(what: &str, case: &Case, times: A) {
+    let (sys, attack, opts) = (&case.sys, &*case.attack, &case.opts);
     for record in [false, true] {
-        let runs = if self_triggered {
-            let times = SelfTriggered::new(sys.deltas.clone());
-            both_with(&sys, times, &*attack, &opts, record)
-        } else {
-            let times = RandomizedAttempts::new(seed, sys.deltas.clone());
-            both_with(&sys, times, &*attack, &opts, record)
-        };
+        let runs = both_with(sys, times.clone(), attack, opts, record);
         assert_same(&format!("{what}, recorded {record}"), runs);
     }
-    let (outcomes, blocked, _) = if self_triggered {
-        both_with_runs(
-            &sys,
-            SelfTriggered::new(sys.deltas.clone()),
-            &*attack,
-            &opts,
-        )
-    } else {
-        let times = RandomizedAttempts::new(seed, sys.deltas.clone());
-        both_with_runs(&sys, times, &*attack, &opts)
-    };
+    let (outcomes, blocked, _) = both_with_runs(sys, times, attack, opts);
     assert!(
         outcomes[0] == outcomes[1],
         "{what}, as runs: outcomes differ"

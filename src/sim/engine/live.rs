@@ -82,11 +82,10 @@ impl<S: Scalar> LiveSteps<S> {
                 *c -= self.start;
                 self.start = 0;
             }
-            // `max` bounds the length of `steps`, which still holds the steps from `start` on
-            // (an agent's look ahead can be many chunks past the time-ordered queries, through
-            // a budget-starved attacker's short intervals): a chunk more than those.
-            let max = self.steps.len() + LIVE_CHUNK;
-            self.done = src.next_steps(horizon, max, &mut self.steps);
+            // A chunk more than the held steps (from `start` on: an agent's look ahead can be
+            // many chunks past the time-ordered queries, through a budget-starved attacker's
+            // short intervals).
+            self.done = src.next_steps(horizon, LIVE_CHUNK, &mut self.steps);
             self.ends.truncate(*c);
             self.ends
                 .extend(self.steps[*c..].iter().map(|s| s.end.clone()));
