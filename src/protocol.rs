@@ -90,6 +90,16 @@ pub trait AttemptTimes<S> {
         let _ = slot;
         None
     }
+    /// Agent i's attempts of slots `slot`, `slot` + 1, … that are ≤ `until`, as (slot, time)
+    /// pairs appended to `out`, computed without changing anything (the times later
+    /// [`AttemptTimes::attempt`] calls for those slots give), and true; false, with `out`
+    /// unchanged, when the protocol cannot. The engine hands them to an attacker whose
+    /// intervals depend on that agent alone ([`crate::attack::Attack::drive_frozen`]).
+    /// Default: false.
+    fn future_attempts(&self, agent: usize, slot: u64, until: &S, out: &mut Vec<(u64, S)>) -> bool {
+        let _ = (agent, slot, until, out);
+        false
+    }
     /// Pass over agent i's attempts of slots `slot .. slot + count` without computing their
     /// times: leave its state as `count` calls of [`AttemptTimes::attempt`] for those slots
     /// would, and return true, when the protocol can and every skipped attempt is certainly no
@@ -117,6 +127,10 @@ pub struct RandomizedAttempts<S> {
     /// minᵢ Δⁱ (none without agents).
     least_delta: Option<S>,
 }
+
+/// The most attempts [`RandomizedAttempts`] lists ahead ([`AttemptTimes::future_attempts`]):
+/// 32 MiB of `f64` (slot, time) pairs.
+pub const MAX_FUTURE_ATTEMPTS: usize = 1 << 21;
 
 /// From this many agents, [`RandomizedAttempts`] keeps one block per stream
 /// ([`Blocks`]); below, `rand_chacha`'s generators. (The event queue's large layout
@@ -247,6 +261,28 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     #[inline]
     fn earliest_attempt_of_all(&self, slot: u64) -> Option<S> {
         self.least_delta.as_ref().map(|d| slot_time(slot, 0, d))
+    }
+    /// A copy of agent i's stream draws them (the small systems' layout only: from
+    /// [`BLOCK_STREAMS_FROM`] agents, false; and false beyond [`MAX_FUTURE_ATTEMPTS`] of them).
+    fn future_attempts(&self, agent: usize, slot: u64, until: &S, out: &mut Vec<(u64, S)>) -> bool {
+        let (Some(rng), Some(delta)) = (self.rngs.get(agent), self.deltas.get(agent)) else {
+            return false;
+        };
+        let mut rng = rng.clone();
+        let first = out.len();
+        for k in slot.. {
+            let t = slot_time(k, next_u53(&mut rng), delta);
+            if t > *until {
+                return true;
+            }
+            if out.len() - first == MAX_FUTURE_ATTEMPTS {
+                out.truncate(first);
+                return false;
+            }
+            out.push((k, t));
+        }
+        out.truncate(first);
+        false
     }
     /// Each [`AttemptTimes::attempt`] takes one `next_u64` of agent i's ChaCha8 stream, which
     /// is two 32-bit words of it whatever the position (`rand_core`'s `BlockRng`), so `count`

@@ -108,6 +108,19 @@ pub struct Step<S> {
 }
 
 impl<S: Scalar> Step<S> {
+    /// The step of the interval [a, end] with b(a) = `b_a`, the next one after `bucket`'s last
+    /// interval (its end and budget there are the step's `last_end` and `b_end`).
+    #[inline]
+    pub fn after(bucket: &Bucket<S>, a: S, end: S, b_a: S) -> Self {
+        Self {
+            a,
+            end,
+            b_a,
+            last_end: bucket.last_end().clone(),
+            b_end: bucket.b_end().clone(),
+        }
+    }
+
     /// Whether t (with this the first step whose end is ≥ t) is jammed: a ≤ t (≤ end).
     #[inline]
     pub fn jammed(&self, t: &S) -> bool {

@@ -92,22 +92,16 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
         let limit = out.len() + max;
         while out.len() < limit {
             let Some((a, e, b_a)) = self.ensure_current().cloned() else {
-                out.push(Step {
-                    a: S::far_future(),
-                    end: S::far_future(),
-                    b_a: self.bucket.kappa().clone(),
-                    last_end: self.bucket.last_end().clone(),
-                    b_end: self.bucket.b_end().clone(),
-                });
+                let kappa = self.bucket.kappa().clone();
+                out.push(Step::after(
+                    &self.bucket,
+                    S::far_future(),
+                    S::far_future(),
+                    kappa,
+                ));
                 return true;
             };
-            out.push(Step {
-                a: a.clone(),
-                end: e.clone(),
-                b_a,
-                last_end: self.bucket.last_end().clone(),
-                b_end: self.bucket.b_end().clone(),
-            });
+            out.push(Step::after(&self.bucket, a.clone(), e.clone(), b_a));
             if e > *until {
                 return true;
             }

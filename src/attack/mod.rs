@@ -249,6 +249,32 @@ pub trait Attack<S: Scalar>: Send {
     fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
         FrozenAnswers::InOrder
     }
+    /// For an attacker answered in time order ([`FrozenAnswers::InOrder`]) whose intervals
+    /// depend on the attempts of one agent alone (the window-optimal attacker's target,
+    /// [`optimal`]): that agent (0-based), when [`Attack::drive_frozen`] to `horizon` with
+    /// `queried_at_horizon` would be exact. After settling the engine may then hand it that
+    /// agent's attempts to the horizon at once. Default: none.
+    fn frozen_target(&self, horizon: &S, queried_at_horizon: bool) -> Option<usize> {
+        let _ = (horizon, queried_at_horizon);
+        None
+    }
+    /// Agent [`Attack::frozen_target`]'s attempts (slot, time) from now to `horizon`, in order
+    /// (every later one, and only those ≤ `horizon`): decide the intervals as time-ordered
+    /// queries up to the horizon would, and from then on answer [`Attack::frozen_answers`] as
+    /// [`FrozenAnswers::Steps`], returning true. (The other agents' queries do not change such
+    /// an attacker: only their answers, which the steps give.) `queried_at_horizon`: the
+    /// time-ordered run certainly asks at exactly the horizon (a window start there), where
+    /// its answer may decide more than [`Attack::finish`] does. False, with nothing changed,
+    /// where that cannot be done exactly. Default: false.
+    fn drive_frozen(
+        &mut self,
+        attempts: &[(u64, S)],
+        horizon: &S,
+        queried_at_horizon: bool,
+    ) -> bool {
+        let _ = (attempts, horizon, queried_at_horizon);
+        false
+    }
     /// [`Attack::jammed`] as a [`JamForm`], for an attacker whose `jammed(t, ctx)` is exactly
     /// `form.jammed(t)` with no effect on the attacker (nothing recorded, no state): the engine
     /// may then answer the attempts itself. Default: none (a wrapper that records must keep it).

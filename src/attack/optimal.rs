@@ -32,11 +32,19 @@
 //! asks about a time at or after their start; all attempts before that time have been reported
 //! through [`Attack::jammed`] by then.
 //!
+//! **After settling.** The intervals depend on the target's attempts alone, so the engine may
+//! hand the attacker the target's attempts to the horizon at once ([`Attack::drive_frozen`]):
+//! it decides every cell as the time-ordered queries would and then answers from the intervals
+//! as [`Step`]s, agent by agent (`sim::engine::frozen`).
+//!
 //! **Exactness.** Decisions depend only on the integer bucket, the cell index and the comparison
 //! "attempt < cell start", so f64 and exact runs decide alike (up to an attempt within rounding
 //! of a cell boundary). In exact arithmetic the real-time bucket is compared with K·u… at every
 //! cell boundary ([`Optimal::level_mismatches`] counts disagreements: always 0).
-use super::{recorded_until, Attack, AttemptContext, Bucket, BudgetViolation};
+use super::{
+    recorded_until, Attack, AttemptContext, Bucket, BudgetViolation, FrozenAnswers, Step,
+    StepSource,
+};
 use crate::exact::{tolerance, Scalar};
 use num_bigint::BigInt;
 use num_rational::BigRational;
@@ -210,6 +218,40 @@ impl JamTable {
         self.bits[i / 64] >> (i % 64) & 1 == 1
     }
 
+    /// From cell `cell` of slot `slot` at level `bucket`, the cells before `end` (< m) whose
+    /// decision is `jam` (the attempt seen from cell `seen_from` on), each moving the level as
+    /// [`Self::next_bucket`] does: the first cell whose decision is not `jam` (or `end`) and
+    /// the level at its start. The states visited are in range (slot < γ, cell < m, level ≤ K).
+    #[inline]
+    fn run_while(
+        &self,
+        slot: u64,
+        mut cell: u64,
+        end: u64,
+        mut bucket: u64,
+        seen_from: u64,
+        jam: bool,
+    ) -> (u64, u64) {
+        let sh = &self.shape;
+        let (cells, levels, refill, cost, capacity) =
+            (sh.cells, sh.capacity + 1, sh.refill, sh.cost, sh.capacity);
+        debug_assert!(slot < sh.gamma && end <= cells && bucket <= capacity);
+        while cell < end {
+            let i = ((((slot * cells + cell) * levels + bucket) << 1)
+                | u64::from(cell >= seen_from)) as usize;
+            if (self.bits[i / 64] >> (i % 64) & 1 == 1) != jam {
+                break;
+            }
+            bucket = if jam {
+                (bucket + refill).saturating_sub(cost)
+            } else {
+                (bucket + refill).min(capacity)
+            };
+            cell += 1;
+        }
+        (cell, bucket)
+    }
+
     /// The level after one cell: b + R − H after a jam, min(K, b + R) after an idle cell.
     pub fn next_bucket(&self, bucket: u64, jam: bool) -> u64 {
         let sh = &self.shape;
@@ -326,7 +368,18 @@ pub struct Optimal<S> {
     /// Take the cells of an idle window a slot at a time (`decide_until`); off only in the
     /// tests that compare it with the cell-by-cell loop.
     fast_forward: bool,
+    /// While [`Attack::drive_frozen`] decides the cells: the closed runs as [`Step`]s.
+    recording_steps: Option<Vec<Step<S>>>,
+    /// After it: every interval to the horizon as steps, the end marker last, and the next one
+    /// to hand over ([`StepSource::next_steps`]).
+    frozen_steps: Vec<Step<S>>,
+    frozen_next: usize,
+    /// Driven to the horizon: the answers are `frozen_steps` ([`FrozenAnswers::Steps`]).
+    driven: bool,
 }
+
+/// The most cells [`Attack::drive_frozen`] decides ahead (more: the engine asks in time order).
+const MAX_DRIVEN_CELLS: f64 = (1u64 << 21) as f64;
 
 impl<S> fmt::Debug for Optimal<S> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -370,6 +423,10 @@ impl<S: Scalar> Optimal<S> {
             recorded: Vec::new(),
             mismatches: 0,
             fast_forward: true,
+            recording_steps: None,
+            frozen_steps: Vec::new(),
+            frozen_next: 0,
+            driven: false,
         }
     }
 
@@ -399,7 +456,11 @@ impl<S: Scalar> Optimal<S> {
     }
 
     fn close_run(&mut self, end: S) {
-        if let Some((a, _)) = self.run.take() {
+        if let Some((a, b_a)) = self.run.take() {
+            if let Some(steps) = &mut self.recording_steps {
+                // (the bucket is as it was when the run opened: only closing a run moves it)
+                steps.push(Step::after(&self.bucket, a.clone(), end.clone(), b_a));
+            }
             let b = self.bucket.jam(&a, &end);
             if b < -self.tol.clone() {
                 self.violations.push(BudgetViolation {
@@ -443,33 +504,101 @@ impl<S: Scalar> Optimal<S> {
 
     /// In an attacked window: decide slot k's cells c, c + 1, … (slot `s` of the window) that
     /// start at or before `t` (strictly before when `strict`), cell c (starting at `start`)
-    /// being due, one by one as [`Self::decide_until`] does, with the slot's state in locals:
-    /// the target's attempt of slot k, the level, the cell. Leaves the next cell to decide.
+    /// being due, as [`Self::decide_until`] does one by one. Leaves the next cell to decide.
+    ///
+    /// Those cells are a prefix of the slot's rest, and the ones after the target's attempt of
+    /// slot k (seen) a suffix of them, both found by bisection over the nondecreasing starts
+    /// ([`Self::idle_cells_by`]). In between, a cell's decision needs only the table and the
+    /// integer level; its start only where a jammed run opens or closes (a jam with no run
+    /// open, an idle cell with one open: every other cell leaves the run as it is), and for
+    /// the last cell decided.
     fn attacked_cells_by(&mut self, k: u64, c: u64, s: u64, start: S, t: &S, strict: bool) {
         let cells = self.table.cells();
-        let attempt = match &self.target_attempt {
-            Some((ks, x)) if *ks == k => Some(x.clone()),
-            _ => None,
+        let end = c + self.idle_cells_by(k, c, cells, t, strict);
+        let seen_from = match &self.target_attempt {
+            Some((ks, x)) if *ks == k => self.first_start_after(k, c, end, &start, x),
+            _ => end,
         };
-        let (mut c, mut start, mut level) = (c, start, self.level);
+        // From cell j at `level`: cells whose decision leaves the run as it is are taken in
+        // the table alone; at the first that opens or closes one (or at `end`), back here.
+        let (mut j, mut level) = (c, self.level);
         loop {
-            let seen = matches!(&attempt, Some(x) if *x < start);
-            // s < γ, c < m and level ≤ K here: the table's range checks always pass.
-            let jam = self.table.jam(s, c, level, seen);
-            self.cell_decided(&start, jam);
-            level = self.table.next_bucket(level, jam);
-            c += 1;
-            let next = (c < cells).then(|| self.cell_start(k, c));
-            match next {
-                Some(next) if !(next > *t || (strict && next == *t)) => start = next,
-                _ => {
-                    self.level = level;
-                    self.last = Some(Cell { start, jam });
-                    self.move_to_cell(s, c);
-                    return;
-                }
+            let open = self.run.is_some();
+            (j, level) = self.table.run_while(s, j, end, level, seen_from, open);
+            if j == end {
+                break;
+            }
+            // Cell j's decision is !open: a jammed run opens at its start, or the open one
+            // closes there.
+            let at = if j == c {
+                start.clone()
+            } else {
+                self.cell_start(k, j)
+            };
+            self.cell_decided(&at, !open);
+            level = self.table.next_bucket(level, !open);
+            j += 1;
+        }
+        // The last cell's decision is the run's state after it (a cell that left the run as
+        // it was has the decision "open").
+        let jam = self.run.is_some();
+        let last = end - 1;
+        let last_start = if last == c {
+            start
+        } else {
+            self.cell_start(k, last)
+        };
+        self.level = level;
+        self.last = Some(Cell {
+            start: last_start,
+            jam,
+        });
+        self.move_to_cell(s, end);
+    }
+
+    /// The first of slot k's cells c..end (cell c starting at `start`) that starts after `x`
+    /// (`end` if none): the cells whose start is after x are a suffix, as the starts do not
+    /// decrease.
+    fn first_start_after(&self, k: u64, c: u64, end: u64, start: &S, x: &S) -> u64 {
+        if *x < *start {
+            return c;
+        }
+        let after = |j: u64| *x < self.cell_start(k, j);
+        // Cell lo does not start after x; cell hi does (or hi = end).
+        let (mut lo, mut hi) = (c, end);
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if after(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
             }
         }
+        hi
+    }
+
+    /// Whether some cell starts exactly at `t` (its slot is within one of ⌊t/Δ⌋, as the cells'
+    /// starts are kΔ + c·h rounded).
+    fn starts_a_cell_at(&self, t: &S) -> bool {
+        let cells = self.table.cells();
+        let q = (t.to_f64() / self.delta.to_f64()).floor();
+        if !(0.0..1e15).contains(&q) {
+            return false;
+        }
+        let k0 = q as u64;
+        (k0.saturating_sub(1)..=k0 + 1).any(|k| {
+            // The first of slot k's cells that starts at or after t.
+            let (mut lo, mut hi) = (0, cells);
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if self.cell_start(k, mid) < *t {
+                    lo = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo < cells && self.cell_start(k, lo) == *t
+        })
     }
 
     /// Decide every cell that starts at or before `t` (strictly before when `strict`).
@@ -600,6 +729,107 @@ impl<S: Scalar> Attack<S> for Optimal<S> {
     fn attacked_windows(&self) -> &[u64] {
         &self.attacked
     }
+    fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
+        if self.driven {
+            FrozenAnswers::Steps(self)
+        } else {
+            FrozenAnswers::InOrder
+        }
+    }
+    /// Not where a cell starts exactly at the horizon with no query there certain (a query
+    /// there decides that cell, `finish` does not, and one may come or not), in exact
+    /// arithmetic (the bucket is compared with the level at every cell,
+    /// `Optimal::level_mismatches`), in the tests' cell-by-cell runs, once driven, or beyond
+    /// [`MAX_DRIVEN_CELLS`] cells.
+    fn frozen_target(&self, horizon: &S, queried_at_horizon: bool) -> Option<usize> {
+        let cells_left = (horizon.to_f64() / self.delta.to_f64() - self.slot as f64 + 1.0)
+            * self.table.cells() as f64;
+        let exact = !S::EXACT
+            && self.fast_forward
+            && !self.driven
+            && cells_left <= MAX_DRIVEN_CELLS
+            && (queried_at_horizon || !self.starts_a_cell_at(horizon));
+        exact.then_some(self.target)
+    }
+    /// The cells are decided as the time-ordered queries decide them: a cell's decision reads
+    /// only the target's attempts before its start, which [`Attack::jammed`] reports before it
+    /// decides the cells after them; the other agents' queries and [`Attack::budget`] only
+    /// decide cells earlier, which changes no decision. So the target's attempts to the
+    /// horizon, then every cell starting before it (as [`Attack::finish`] decides them), give
+    /// the intervals, the attacked windows and the violations of the in-order run. A query at
+    /// t then reads the first interval ending at or after t ([`Step`]): jammed iff it starts
+    /// by t, which is what `jammed` answers after deciding the cells starting by t (the last of
+    /// them jammed, or t the end of the run just closed); b(t) by the bucket's own formulas.
+    ///
+    /// A cell starting exactly at the horizon is decided by a query there, not by `finish`:
+    /// here iff `queried_at_horizon` ([`Attack::frozen_target`] refuses the other case).
+    fn drive_frozen(
+        &mut self,
+        attempts: &[(u64, S)],
+        horizon: &S,
+        queried_at_horizon: bool,
+    ) -> bool {
+        if self.frozen_target(horizon, queried_at_horizon).is_none() {
+            return false;
+        }
+        self.recording_steps = Some(Vec::new());
+        for (k, t) in attempts {
+            self.decide_until(t, false);
+            self.target_attempt = Some((*k, t.clone()));
+        }
+        // (as a query at the horizon, then `finish`, decide)
+        self.decide_until(horizon, !queried_at_horizon);
+        let mut steps = self.recording_steps.take().unwrap_or_default();
+        // The run still open ends where `finish` will close it: at the next cell's start,
+        // after the horizon.
+        let (last_end, b_end) = match &self.run {
+            Some((a, b_a)) => {
+                let end = self.cell_start(self.slot, self.cell);
+                let b = self.bucket.during(b_a, a, &end);
+                steps.push(Step::after(
+                    &self.bucket,
+                    a.clone(),
+                    end.clone(),
+                    b_a.clone(),
+                ));
+                (end, b)
+            }
+            None => (self.bucket.last_end().clone(), self.bucket.b_end().clone()),
+        };
+        steps.push(Step {
+            a: S::far_future(),
+            end: S::far_future(),
+            b_a: self.bucket.kappa().clone(),
+            last_end,
+            b_end,
+        });
+        self.frozen_steps = steps;
+        self.frozen_next = 0;
+        self.driven = true;
+        true
+    }
+}
+
+/// The intervals decided by [`Attack::drive_frozen`], handed over in order.
+impl<S: Scalar> StepSource<S> for Optimal<S> {
+    fn next_steps(&mut self, until: &S, max: usize, out: &mut Vec<Step<S>>) -> bool {
+        let limit = out.len() + max;
+        while out.len() < limit {
+            let Some(step) = self.frozen_steps.get(self.frozen_next) else {
+                return true;
+            };
+            self.frozen_next += 1;
+            let covers = step.end > *until || self.frozen_next == self.frozen_steps.len();
+            out.push(step.clone());
+            if covers {
+                return true;
+            }
+        }
+        false
+    }
+    fn bucket(&self) -> &Bucket<S> {
+        &self.bucket
+    }
 }
 
 #[cfg(test)]
@@ -692,6 +922,48 @@ mod tests {
         assert_eq!(a.attacked_windows(), &[0, 2]);
         assert_eq!(a.level_mismatches(), 0);
         assert!(a.take_violations().is_empty());
+    }
+
+    /// The first cell starting after a time, by bisection, is the first a scan finds: every
+    /// slot range c..end of a 64-cell slot, times at cell starts (the attacker's own values),
+    /// just before and after them, and between. (In a run the attacked cells are decided after
+    /// the target's attempt is reported only if they start after it, so the bisection is not
+    /// reached through `jammed`: this is its test.)
+    #[test]
+    fn the_first_cell_after_a_time_is_the_first_a_scan_finds() {
+        let shape = TableShape {
+            gamma: 2,
+            cells: 64,
+            capacity: 100,
+            refill: 1,
+            cost: 3,
+            unit: r(1, 19_200),
+        };
+        let a = Optimal::<f64>::new(
+            Arc::new(JamTable::from_fn(shape, (0, 1), |_, _, _, _| false).unwrap()),
+            0,
+        );
+        let mut checked = 0;
+        for k in [0u64, 1, 7, 1_000_003] {
+            for c in 0..64 {
+                for end in c + 1..=64 {
+                    let start = a.cell_start(k, c);
+                    for j in c..end {
+                        let at = a.cell_start(k, j);
+                        for x in [at, at.next_down(), at.next_up(), at + 0.3 * (a.h)] {
+                            let want = (c..end).find(|&i| x < a.cell_start(k, i)).unwrap_or(end);
+                            assert_eq!(
+                                a.first_start_after(k, c, end, &start, &x),
+                                want,
+                                "k {k} c {c} end {end} x {x}"
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 100_000);
     }
 
     /// The idle windows taken a slot at a time give what the cell-by-cell loop gives: random

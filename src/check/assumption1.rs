@@ -381,6 +381,12 @@ impl<S: Scalar> Attack<S> for Recording<S> {
     fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
         self.inner.frozen_answers()
     }
+    fn frozen_target(&self, horizon: &S, at_horizon: bool) -> Option<usize> {
+        self.inner.frozen_target(horizon, at_horizon)
+    }
+    fn drive_frozen(&mut self, attempts: &[(u64, S)], horizon: &S, at_horizon: bool) -> bool {
+        self.inner.drive_frozen(attempts, horizon, at_horizon)
+    }
     fn wants_blocked(&self) -> bool {
         true
     }

@@ -27,6 +27,13 @@
 //! `paper-deterministic` (duty 0.8, γⁱ = 589 … 834) a window's first success comes after a few
 //! attempts, so most of the window is skipped.
 //!
+//! An attack answered in time order whose intervals depend on one agent's attempts alone (the
+//! window-optimal attacker and its target, [`crate::attack::Attack::frozen_target`]) is first
+//! handed that agent's attempts to the horizon, drawn from a copy of its stream
+//! ([`AttemptTimes::future_attempts`]); it then decides its intervals as the in-order queries
+//! would and answers as [`FrozenAnswers::Steps`], so the phase runs agent by agent too
+//! (`drive_target`; not where the two could differ, `Optimal`'s `drive_frozen`).
+//!
 //! The outcome is the in-order loop's ([`Engine::run_frozen_in_order`]): each agent's draws come
 //! in the same order from its own stream, the answers are the same functions of t computed by
 //! the same formulas ([`crate::attack::Step`]), φ̂ⁱ and the budgets are per-agent lists, and
@@ -54,6 +61,9 @@ thread_local! {
     /// Look aheads after a hold expiry that used up the agent's attempts (its queued attempt
     /// then cancelled), on this thread.
     pub(super) static LISTS_ENDED_AHEAD: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+    /// Attacks driven to the horizon by their target's attempts (`drive_target`), on this
+    /// thread.
+    pub(super) static DRIVEN: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
 /// The answers of one chunk.
@@ -167,6 +177,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// ([`Self::run_frozen_in_order`]).
     pub(super) fn run_frozen(&mut self) {
         let fast = self.frozen_by_agent && self.times.streams_per_agent();
+        if fast && matches!(self.attack.frozen_answers(), FrozenAnswers::InOrder) {
+            self.drive_target();
+        }
         match self.attack.frozen_answers() {
             FrozenAnswers::Pure(_) | FrozenAnswers::Steps(_) if fast => self.run_frozen_by_agent(),
             FrozenAnswers::Slots(_) if self.by_slot => self.run_frozen_by_slot(),
@@ -174,6 +187,56 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 self.run_frozen_in_order(None);
             }
         }
+    }
+
+    /// An attack whose intervals depend on one agent's attempts alone
+    /// ([`crate::attack::Attack::frozen_target`]) is handed that agent's attempts to the
+    /// horizon, its pending one and the later ones its stream will give
+    /// ([`AttemptTimes::future_attempts`], drawn from a copy): its answers are then
+    /// [`FrozenAnswers::Steps`] and the phase runs agent by agent. Otherwise nothing changes.
+    fn drive_target(&mut self) {
+        let horizon = self.sys.horizon.clone();
+        // The in-order loop asks b(W) at every window start W ≤ the horizon.
+        let at_horizon =
+            self.windows.is_some() && (0..self.agents.len()).any(|i| self.window_at(i, &horizon));
+        let Some(j) = self.attack.frozen_target(&horizon, at_horizon) else {
+            return;
+        };
+        if j >= self.agents.len() {
+            return;
+        }
+        let mut attempts = Vec::new();
+        if let Some(t) = self.pending[j].clone().filter(|t| *t <= horizon) {
+            let k = self.agents[j].slot;
+            // One attempt a slot (Def:Communication): room for the slots to the horizon, so
+            // that the list is allocated once (capped: the protocol may list fewer).
+            let slots = (horizon.to_f64() / self.sys.deltas[j].to_f64()).ceil() - k as f64;
+            attempts.reserve((slots.clamp(0.0, 1e6) as usize) + 2);
+            attempts.push((k, t));
+            if !self
+                .times
+                .future_attempts(j, k + 1, &horizon, &mut attempts)
+            {
+                return;
+            }
+        }
+        let driven = self.attack.drive_frozen(&attempts, &horizon, at_horizon);
+        #[cfg(test)]
+        DRIVEN.with(|c| c.set(c.get() + u64::from(driven)));
+        let _ = driven;
+    }
+
+    /// Whether one of agent i's window starts still to come is exactly at `t`
+    /// ([`window_time`]: (wγⁱ)Δⁱ, nondecreasing in w, so only w next to t/(γⁱΔⁱ) can be).
+    fn window_at(&self, i: usize, t: &S) -> bool {
+        let first = self.agents[i].next_window;
+        let length = self.sys.gammas[i] as f64 * self.sys.deltas[i].to_f64();
+        let q = (t.to_f64() / length).round();
+        if !(0.0..1e15).contains(&q) {
+            return false;
+        }
+        let w = q as u64;
+        (w.saturating_sub(1)..=w + 1).any(|w| w >= first && window_time(self.sys, i, w) == *t)
     }
 
     /// The events other than attempts and window starts still queued, counted as the in-order
@@ -447,7 +510,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 
 #[cfg(test)]
 pub(super) mod tests {
-    use super::{merge_runs, LISTS_ENDED_AHEAD, PASSED_OVER};
+    use super::{merge_runs, DRIVEN, LISTS_ENDED_AHEAD, PASSED_OVER};
     use crate::attack::{
         Attack, AttemptContext, Aware, BudgetViolation, FrozenAnswers, JamForm, NoAttack, Periodic,
         RandomOnOff, Schedule,
@@ -504,6 +567,12 @@ pub(super) mod tests {
         }
         fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
             self.inner.frozen_answers()
+        }
+        fn frozen_target(&self, horizon: &S, at_horizon: bool) -> Option<usize> {
+            self.inner.frozen_target(horizon, at_horizon)
+        }
+        fn drive_frozen(&mut self, attempts: &[(u64, S)], horizon: &S, at_horizon: bool) -> bool {
+            self.inner.drive_frozen(attempts, horizon, at_horizon)
         }
         /// Only forwarding, `jammed` is the inner one's: so is its form (the engine then
         /// answers in place of the attacker, which the in-order runs ask).
@@ -746,6 +815,126 @@ pub(super) mod tests {
             Box::new(Schedule::new(r(1, 5), r(4, 5), schedule.clone()))
         };
         (sys, make)
+    }
+
+    /// The window-optimal attacker driven to the horizon by its target's attempts gives the
+    /// in-order loop's outcome, jammed times, intervals and attacked windows, and is driven
+    /// where that is exact. A common Δ = 2⁻¹⁰ with 8 cells a slot (every cell start a dyadic,
+    /// exact in f64), γ = 3, a random admissible policy (ρ = 1/4 and κ = 40/2¹⁵, ρ = 1/2 and
+    /// κ = 40/2¹⁴), on agent 1 and on agent 4. Horizons: off the cell grid, at 12 places in a window (driven); on 4 window
+    /// starts (driven: the in-order loop's b(W) there decides the cell starting there); on a
+    /// cell start where no window starts, or on a window start with no windows recorded (not
+    /// driven: an attempt there may decide that cell or not).
+    #[test]
+    fn optimal_driven_by_its_target_equals_in_order() {
+        use crate::attack::{JamTable, Optimal, TableShape};
+        use std::sync::Arc;
+        let delta = 1.0 / 1024.0;
+        let mut state = 99u64;
+        let bits: Vec<bool> = (0..4096)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1);
+                state >> 62 != 0
+            })
+            .collect();
+        // ρ = R/H = 1/4 and 1/2, κ = 40u (u = h/H).
+        let tables: Vec<Arc<JamTable>> = [(4u64, 15u32), (2, 14)]
+            .into_iter()
+            .map(|(cost, bits_u)| {
+                let shape = TableShape {
+                    gamma: 3,
+                    cells: 8,
+                    capacity: 40,
+                    refill: 1,
+                    cost,
+                    unit: BigRational::new(1.into(), (1i64 << bits_u).into()),
+                };
+                Arc::new(
+                    JamTable::from_fn(shape, (0, 1), |s, c, b, seen| {
+                        b + 1 >= cost
+                            && bits[((s * 8 + c) * 41 + b) as usize * 2 % 4096 + usize::from(seen)]
+                    })
+                    .unwrap(),
+                )
+            })
+            .collect();
+        let h = delta / 8.0;
+        // A window start (slot 8190 = 3 · 2730) a little before t = 8.
+        let base = 8190.0 * delta;
+        let mut horizons: Vec<(f64, bool, bool)> = (0..24)
+            .step_by(2)
+            .map(|j| (base + (j as f64 + 1.0 / 3.0) * h, true, true))
+            .collect();
+        horizons.extend((0..4).map(|w| (base + 3.0 * delta * w as f64, true, true)));
+        horizons.extend([(base + h, true, false), (base, false, false)]);
+        let driven = || DRIVEN.with(|c| c.get());
+        let (mut open_at_end, mut attacked_at_end) = (0, 0);
+        for (table, target) in tables.iter().flat_map(|t| [(t, 0), (t, 3)]) {
+            for &(horizon, windows, takes_it) in &horizons {
+                let mut sys = system(horizon);
+                sys.deltas = vec![delta; 6];
+                sys.holds = vec![delta / 1.01; 6];
+                sys.gammas = vec![3; 6];
+                let shared = table.clone();
+                let make = move || -> Box<dyn Attack<f64>> {
+                    Box::new(Optimal::<f64>::new(shared.clone(), target))
+                };
+                let opts = RunOptions {
+                    record_windows: windows,
+                    continue_after_settle: true,
+                    ..RunOptions::default()
+                };
+                for seed in 1..=2 {
+                    let times = || RandomizedAttempts::new(seed, sys.deltas.clone());
+                    let what = format!(
+                        "ρ = {}, target {target}, horizon {horizon}, windows {windows}, seed {seed}",
+                        table.rho()
+                    );
+                    let before = driven();
+                    let runs = both(&sys, times(), &make, &opts);
+                    assert!(runs[0].0.contains("t_settle: Some"), "{what}: settles");
+                    assert_eq!(driven() - before, u64::from(takes_it), "{what}: driven");
+                    assert_same(&what, runs);
+                    // Not recorded; as `check` records (sorted runs, only the answered ones,
+                    // so the attempts no output reads are passed over).
+                    assert_same(&what, both_with(&sys, times(), &make, &opts, false));
+                    let [(fast, part), (plain, whole)] =
+                        both_answered_only(&sys, times(), &make, &opts, true);
+                    assert!(fast == plain, "{what}: outcomes differ when passing over");
+                    assert!(
+                        within(&part, &whole),
+                        "{what}: jammed times not the in-order ones"
+                    );
+                    // The attacker's own record: intervals (a trace), attacked windows.
+                    let traced = RunOptions {
+                        trace: true,
+                        ..opts.clone()
+                    };
+                    let [a, b] = [true, false].map(|fast| {
+                        let mut attack = Optimal::<f64>::new(table.clone(), target);
+                        let out = simulate_with(&sys, times(), &mut attack, &traced, fast);
+                        let intervals = attack.intervals(&f64::INFINITY, 1 << 20);
+                        (
+                            format!("{out:?}"),
+                            intervals,
+                            attack.attacked_windows().to_vec(),
+                        )
+                    });
+                    assert!(a == b, "{what}: traced runs differ");
+                    // (how often the horizon falls in a jammed run, or in an attacked window)
+                    let last = a.1.last().map_or(0.0, |i| i.1);
+                    open_at_end += usize::from(last >= horizon);
+                    let window = (horizon / (3.0 * delta)).floor() as u64;
+                    attacked_at_end += usize::from(a.2.last() == Some(&window));
+                }
+            }
+        }
+        assert!(
+            open_at_end >= 4 && attacked_at_end >= 4,
+            "{open_at_end} {attacked_at_end}"
+        );
     }
 
     /// The same in exact rationals (a schedule, so that the intervals are exact).
