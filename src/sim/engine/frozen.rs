@@ -196,6 +196,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// [`FrozenAnswers::Steps`] and the phase runs agent by agent. Otherwise nothing changes.
     fn drive_target(&mut self) {
         let horizon = self.sys.horizon.clone();
+        // (asked first as if queried at the horizon, the weaker condition: most attackers have
+        // no target, and then the agents' windows are not looked at)
+        if self.attack.frozen_target(&horizon, true).is_none() {
+            return;
+        }
         // The in-order loop asks b(W) at every window start W ≤ the horizon.
         let at_horizon =
             self.windows.is_some() && (0..self.agents.len()).any(|i| self.window_at(i, &horizon));
@@ -236,7 +241,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             return false;
         }
         let w = q as u64;
-        (w.saturating_sub(1)..=w + 1).any(|w| w >= first && window_time(self.sys, i, w) == *t)
+        let gamma = self.sys.gammas[i];
+        (w.saturating_sub(1)..=w + 1).any(|w| {
+            // (wγⁱ beyond i64: no window start the engine reaches)
+            w >= first
+                && w.checked_mul(gamma).is_some_and(|s| s <= i64::MAX as u64)
+                && window_time(self.sys, i, w) == *t
+        })
     }
 
     /// The events other than attempts and window starts still queued, counted as the in-order
