@@ -832,10 +832,10 @@ pub(super) mod tests {
     /// in-order loop's outcome, jammed times, intervals and attacked windows, and is driven
     /// where that is exact. A common Δ = 2⁻¹⁰ with 8 cells a slot (every cell start a dyadic,
     /// exact in f64), γ = 3, a random admissible policy (ρ = 1/4 and κ = 40/2¹⁵, ρ = 1/2 and
-    /// κ = 40/2¹⁴), on agent 1 and on agent 4. Horizons: off the cell grid, at 12 places in a window (driven); on 4 window
-    /// starts (driven: the in-order loop's b(W) there decides the cell starting there); on a
-    /// cell start where no window starts, or on a window start with no windows recorded (not
-    /// driven: an attempt there may decide that cell or not).
+    /// κ = 40/2¹⁴), on agent 1 and on agent 4. Horizons: off the cell grid, at 12 places in a
+    /// window (driven); on 4 window starts (driven: the in-order loop's b(W) there decides the
+    /// cell starting there); on a cell start where no window starts, or on a window start with
+    /// no windows recorded (not driven: an attempt there may decide that cell or not).
     #[test]
     fn optimal_driven_by_its_target_equals_in_order() {
         use crate::attack::{JamTable, Optimal, TableShape};
