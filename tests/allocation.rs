@@ -214,17 +214,17 @@ fn no_attack_allocates_nothing_per_event() {
 #[test]
 fn optimal_attack_allocates_only_its_window_list() {
     // The attacker keeps the target's attacked windows (`Attack::attacked_windows`, read by
-    // `check` and `reproduce tightness`), one u64 per attacked window, and, driven to the
-    // horizon after settling (`Attack::drive_frozen`), its intervals as steps: two vectors that
-    // grow by doubling, so 10× the windows add at most 2·(⌈log₂ 10⌉ + 1) = 10 reallocations
-    // (the target's attempts are listed in one allocation); one allocation per event would
-    // add thousands.
+    // `check` and `reproduce tightness`), one u64 per attacked window, in a vector that grows
+    // by doubling, so 10× the windows add at most ⌈log₂ 10⌉ + 1 = 5 reallocations. Driven to
+    // the horizon after settling (`Attack::drive_frozen`) it also keeps its intervals as steps,
+    // a second such vector: at most 2·5 = 10 (the target's attempts are listed in one
+    // allocation). One allocation per event would add thousands.
     // Horizons on the cell grid (200, 2000: in time order after settling) and off it (601/3,
     // 6010/3: driven).
-    for h in [ratio(200, 1), ratio(601, 3)] {
+    for (h, lists) in [(ratio(200, 1), 1), (ratio(601, 3), 2)] {
         let ((a1, a10), (e1, e10)) = scaled(&preset("worst-case"), h.clone(), false);
         assert!(
-            a10 >= a1 && a10 - a1 <= 10,
+            a10 >= a1 && a10 - a1 <= 5 * lists,
             "worst-case to {h}: {a1} allocations for {e1} events, {a10} for {e10}"
         );
     }
