@@ -207,9 +207,8 @@ pub(super) fn checks(
         let ordered = |pick: &dyn Fn(&AgentData) -> &Bits| -> EProcess {
             let mut e = EProcess::new();
             for r in reps {
-                for b in pick(&r.agents[i]).iter() {
-                    e.push(b);
-                }
+                // (a run of equal φ̂ is one point of the path's hull: EProcess::push_run)
+                pick(&r.agents[i]).for_each_run(|b, len| e.push_run(b, len));
             }
             e
         };

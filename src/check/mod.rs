@@ -300,9 +300,15 @@ fn run_batch(
     prefix_len: usize,
     progress: &dyn Progress,
 ) -> Vec<Replicate> {
-    range
+    // (the replicates are collected into a Vec, so their number fits in usize)
+    let len = (range.end - range.start) as usize;
+    (0..len)
         .into_par_iter()
-        .map(|r| {
+        // One task per replicate: a thread that runs out of work steals single replicates, so
+        // neither waits at the end of a sweep for a chunk the other is still running.
+        .with_max_len(1)
+        .map(|o| {
+            let r = range.start + o as u64;
             let rep = run_replicate(scenario, base.wrapping_add(r), prefix_len);
             progress.tick();
             rep

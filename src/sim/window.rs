@@ -55,6 +55,39 @@ impl Bits {
         (0..self.len).map(|k| self.get(k))
     }
 
+    /// The bits in order as maximal runs of equal bits: `f(bit, length)` for each run, read a
+    /// word at a time (`trailing_ones`/`trailing_zeros`), so a run costs O(1 + length/64).
+    pub fn for_each_run(&self, mut f: impl FnMut(bool, u64)) {
+        let mut run: Option<(bool, u64)> = None;
+        for (wi, &word) in self.words.iter().enumerate() {
+            // The word's valid bits (the last word's are fewer when len is not a multiple of 64).
+            let valid = (self.len - wi * 64).min(64) as u32;
+            let mut pos = 0u32;
+            while pos < valid {
+                let rest = word >> pos;
+                let bit = rest & 1 == 1;
+                let same = if bit {
+                    rest.trailing_ones()
+                } else {
+                    rest.trailing_zeros()
+                }
+                .min(valid - pos);
+                run = match run {
+                    Some((b, len)) if b == bit => Some((b, len + u64::from(same))),
+                    Some((b, len)) => {
+                        f(b, len);
+                        Some((bit, u64::from(same)))
+                    }
+                    None => Some((bit, u64::from(same))),
+                };
+                pos += same;
+            }
+        }
+        if let Some((b, len)) = run {
+            f(b, len);
+        }
+    }
+
     fn truncate(&mut self, len: usize) {
         if len < self.len {
             self.len = len;
@@ -131,5 +164,52 @@ mod tests {
         b.truncate(65);
         assert_eq!(b.len(), 65);
         assert_eq!(b.count_ones(), 22);
+    }
+
+    /// The runs read a word at a time are the maximal runs of the bits read one by one: for
+    /// lengths around the word boundaries, with runs of every length from 1 to 200 (so some
+    /// span several words, some end on a boundary, some at the end).
+    #[test]
+    fn runs_are_the_maximal_runs_of_the_bits() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        for len in (0..=200).chain([255, 256, 257, 511, 512, 513, 1000]) {
+            for pattern in 0..6 {
+                let mut bits = Bits::default();
+                let mut b = pattern % 2 == 0;
+                while bits.len() < len {
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    // Runs of length 1..=200, skewed short or long by the pattern.
+                    let run = match pattern / 2 {
+                        0 => 1 + state % 3,
+                        1 => 1 + state % 70,
+                        _ => 1 + state % 200,
+                    };
+                    for _ in 0..run.min((len - bits.len()) as u64) {
+                        bits.push(b);
+                    }
+                    b = !b;
+                }
+                let mut want: Vec<(bool, u64)> = Vec::new();
+                for x in bits.iter() {
+                    match want.last_mut() {
+                        Some((y, n)) if *y == x => *n += 1,
+                        _ => want.push((x, 1)),
+                    }
+                }
+                let mut got = Vec::new();
+                bits.for_each_run(|x, n| got.push((x, n)));
+                assert_eq!(got, want, "length {len}, pattern {pattern}");
+            }
+        }
+        // A planted fault is seen: a bit flipped in the middle of a long run splits it.
+        let mut bits = Bits::default();
+        for k in 0..300 {
+            bits.push(k != 150);
+        }
+        let mut got = Vec::new();
+        bits.for_each_run(|x, n| got.push((x, n)));
+        assert_eq!(got, vec![(true, 150), (false, 1), (true, 149)]);
     }
 }

@@ -195,7 +195,9 @@ fn log_wealth_lo(a: &[f64; GRID], b: &[f64; GRID], f: u64, s: u64) -> f64 {
     m + sum.ln() - ln_grid() - LSE_MARGIN * (1.0 + m.abs() + ln_grid())
 }
 
-/// ln Wₙ in plain `f64` against a bound `b` ∈ (0, 1) (displays only).
+/// ln Wₙ in plain `f64` against a bound `b` ∈ (0, 1) (displays only), its coefficients
+/// computed at the point: the reference for [`log_wealth_with`].
+#[cfg(test)]
 fn log_wealth_approx(b: f64, f: u64, s: u64) -> f64 {
     let o = b / (1.0 - b);
     let mut m = f64::NEG_INFINITY;
@@ -207,7 +209,27 @@ fn log_wealth_approx(b: f64, f: u64, s: u64) -> f64 {
     m + terms.iter().map(|t| (t - m).exp()).sum::<f64>().ln() - ln_grid()
 }
 
+/// The plain-`f64` coefficients of ln Wₙ against `b`: ln(1 + rⱼo) and ln(1 − rⱼ), computed
+/// once for all the points of a path.
+fn approx_coeffs(b: f64) -> [(f64, f64); GRID] {
+    let o = b / (1.0 - b);
+    std::array::from_fn(|j| ((r(j) * o).ln_1p(), (-r(j)).ln_1p()))
+}
+
+/// ln Wₙ at `f` failures and `s` successes from [`approx_coeffs`] (the same operations, in
+/// the same order, as computing the coefficients at each point).
+fn log_wealth_with(coeffs: &[(f64, f64); GRID], f: u64, s: u64) -> f64 {
+    let mut m = f64::NEG_INFINITY;
+    let mut terms = [0.0f64; GRID];
+    for (t, &(a, b)) in terms.iter_mut().zip(coeffs) {
+        *t = f as f64 * a + s as f64 * b;
+        m = m.max(*t);
+    }
+    m + terms.iter().map(|t| (t - m).exp()).sum::<f64>().ln() - ln_grid()
+}
+
 /// ln W′ₙ of the mirrored test of P ≤ b (successes are the evidence), plain `f64`.
+#[cfg(test)]
 fn log_wealth_mirror_approx(b: f64, f: u64, s: u64) -> f64 {
     log_wealth_approx(1.0 - b, s, f)
 }
@@ -294,8 +316,19 @@ impl EProcess {
 
     /// Append the next outcome.
     pub fn push(&mut self, success: bool) {
-        self.n += 1;
-        self.k += u64::from(success);
+        self.push_run(success, 1);
+    }
+
+    /// Append `count` equal outcomes at once. The path's points in between lie on the segment
+    /// from its last point to the new one (slope 1 for successes, 0 for failures), so they are
+    /// never vertices of the strict hulls, which the monotone chain keeps: the hulls are the
+    /// ones `count` single pushes leave (`runs_push_what_single_outcomes_push`).
+    pub(crate) fn push_run(&mut self, success: bool, count: u64) {
+        if count == 0 {
+            return;
+        }
+        self.n += count;
+        self.k += if success { count } else { 0 };
         let p = (self.n, self.k);
         // Every vertex is (t, sₜ) with sₜ ≤ t ≤ n.
         let max = self.n;
@@ -393,9 +426,10 @@ impl EProcess {
     pub fn upper_confidence(&self, level: f64) -> f64 {
         let thr = (1.0 / level).ln();
         let sup = |b: f64| {
+            let coeffs = approx_coeffs(b);
             self.lower
                 .iter()
-                .map(|&(t, s)| log_wealth_approx(b, t - s, s))
+                .map(|&(t, s)| log_wealth_with(&coeffs, t - s, s))
                 .fold(0.0f64, f64::max)
         };
         if self.n == self.k || sup(1.0 - 1e-15) < thr {
@@ -408,10 +442,12 @@ impl EProcess {
     /// against P ≤ b′), approximate `f64`, for display.
     pub fn lower_confidence(&self, level: f64) -> f64 {
         let thr = (1.0 / level).ln();
+        // (log_wealth_mirror_approx(b, t − s, s) at every vertex, its coefficients computed once)
         let sup = |b: f64| {
+            let coeffs = approx_coeffs(1.0 - b);
             self.upper
                 .iter()
-                .map(|&(t, s)| log_wealth_mirror_approx(b, t - s, s))
+                .map(|&(t, s)| log_wealth_with(&coeffs, s, t - s))
                 .fold(0.0f64, f64::max)
         };
         if self.k == 0 || sup(1e-15) < thr {
@@ -494,7 +530,8 @@ pub fn betting_power(b: f64, n: u64, level: f64) -> Option<Power> {
         return None;
     }
     let thr = threshold_up(level);
-    let k_c = critical(n, |k| log_wealth_approx(b, n - k, k) >= thr)?;
+    let coeffs = approx_coeffs(b);
+    let k_c = critical(n, |k| log_wealth_with(&coeffs, n - k, k) >= thr)?;
     Some(Power {
         shortfall: shortfall_for(b, n, k_c),
         level,
@@ -654,6 +691,115 @@ mod tests {
             .fold(0.0f64, f64::max);
         assert_eq!(brute, hull);
         assert!(e.lower_hull().len() < path.len() / 4);
+    }
+
+    /// Runs of equal outcomes pushed at once leave the hulls (and counts) that pushing them one
+    /// by one leaves, for paths of short and long runs; and the order of the runs matters (a
+    /// planted fault: the same runs reversed give other hulls).
+    #[test]
+    fn runs_push_what_single_outcomes_push() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        for case in 0..400u64 {
+            let mut one_by_one = EProcess::new();
+            let mut by_runs = EProcess::new();
+            let mut runs = Vec::new();
+            let mut x = case % 2 == 0;
+            for _ in 0..(1 + case % 40) {
+                state = state
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                let len = match case % 4 {
+                    0 => (state >> 60) % 3,
+                    1 => (state >> 56) % 20,
+                    _ => (state >> 50) % 500,
+                };
+                for _ in 0..len {
+                    one_by_one.push(x);
+                }
+                by_runs.push_run(x, len);
+                runs.push((x, len));
+                // Sometimes the same outcome again: a run split in two is still one segment.
+                if state >> 63 == 1 {
+                    one_by_one.push(x);
+                    by_runs.push_run(x, 1);
+                    runs.push((x, 1));
+                }
+                x = !x;
+            }
+            assert_eq!(by_runs, one_by_one, "case {case}");
+            let mut reversed = EProcess::new();
+            for &(x, len) in runs.iter().rev() {
+                reversed.push_run(x, len);
+            }
+            if case == 3 {
+                assert!(
+                    reversed.lower_hull() != one_by_one.lower_hull(),
+                    "case {case}"
+                );
+            }
+        }
+    }
+
+    /// The displays computed with the coefficients once per bound are the ones computed at
+    /// every point, bit for bit: the confidence sequence's two ends (a bisection over b of the
+    /// sup over the hull) and the power's critical count.
+    #[test]
+    fn coefficients_once_give_the_per_point_wealth() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        for case in 0..60u64 {
+            let mut e = EProcess::new();
+            for _ in 0..(50 + 40 * case) {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                // Success frequencies from ≈ 0.05 to ≈ 0.95.
+                e.push(state % 20 < 1 + case % 19);
+            }
+            let level: f64 = [1e-3, 2e-5, 0.05][(case % 3) as usize];
+            let thr = (1.0 / level).ln();
+            let sup_lower = |b: f64| {
+                e.lower_hull()
+                    .iter()
+                    .map(|&(t, s)| log_wealth_approx(b, t - s, s))
+                    .fold(0.0f64, f64::max)
+            };
+            let want_hi = if e.trials() == e.successes() || sup_lower(1.0 - 1e-15) < thr {
+                1.0
+            } else {
+                bisect_increasing(sup_lower, thr)
+            };
+            assert_eq!(
+                e.upper_confidence(level).to_bits(),
+                want_hi.to_bits(),
+                "{case}"
+            );
+            let sup_upper = |b: f64| {
+                e.upper
+                    .iter()
+                    .map(|&(t, s)| log_wealth_mirror_approx(b, t - s, s))
+                    .fold(0.0f64, f64::max)
+            };
+            let want_lo = if e.successes() == 0 || sup_upper(1e-15) < thr {
+                0.0
+            } else {
+                1.0 - bisect_increasing(|x| sup_upper(1.0 - x), thr)
+            };
+            assert_eq!(
+                e.lower_confidence(level).to_bits(),
+                want_lo.to_bits(),
+                "{case}"
+            );
+            let b = 0.05 + 0.9 * (case as f64 / 60.0);
+            let n = e.trials();
+            let thr = threshold_up(level);
+            let k_c = critical(n, |k| log_wealth_approx(b, n - k, k) >= thr);
+            let want = k_c.map(|k| shortfall_for(b, n, k));
+            assert_eq!(
+                betting_power(b, n, level).map(|p| p.shortfall.to_bits()),
+                want.map(f64::to_bits),
+                "{case}"
+            );
+        }
     }
 
     /// Independent derivation of the wealth: the direct product over the outcomes in exact

@@ -267,9 +267,12 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
     let mut done = 0u64;
     while done < args.runs {
         let end = done.saturating_add(CHUNK).min(args.runs);
-        let chunk: Vec<(RunReport, Option<String>)> = (done..end)
+        // One task per run (a chunk holds at most CHUNK runs): a thread that runs out of work
+        // steals single runs, so neither waits at the chunk's end for a piece of it.
+        let chunk: Vec<(RunReport, Option<String>)> = (0..(end - done) as usize)
             .into_par_iter()
-            .map(one)
+            .with_max_len(1)
+            .map(|o| one(done + o as u64))
             .collect::<anyhow::Result<_>>()?;
         for (r, t) in chunk {
             if let (Some(path), Some(text)) = (&args.trace, &t) {
