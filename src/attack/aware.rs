@@ -75,10 +75,11 @@ impl<S: Scalar> Aware<S> {
 
     /// Enter slot ctx.slot if no attempt of it (or of a later slot) has asked yet: the only
     /// place where [`Attack::jammed`] changes the attacker.
+    /// `latest`: the latest of `ctx.pending`'s times, when the caller knows it.
     #[inline(always)]
-    fn enter_if_new(&mut self, t: &S, ctx: &AttemptContext<'_, S>) {
+    fn enter_if_new(&mut self, t: &S, ctx: &AttemptContext<'_, S>, latest: Option<&S>) {
         if !matches!(self.slot, Some(s) if ctx.slot <= s) {
-            self.enter_slot(t, ctx);
+            self.enter_slot(t, ctx, latest);
         }
     }
 
@@ -86,7 +87,7 @@ impl<S: Scalar> Aware<S> {
     /// compute this one's from the pending attempts (out of line: once per slot, while every
     /// attempt asks [`Attack::jammed`]).
     #[inline(never)]
-    fn enter_slot(&mut self, t: &S, ctx: &AttemptContext<'_, S>) {
+    fn enter_slot(&mut self, t: &S, ctx: &AttemptContext<'_, S>, latest: Option<&S>) {
         let start = S::from_i64(ctx.slot as i64) * self.delta.clone();
         self.pass(&start, false);
         if let Some((a, e, b_a)) = self.current.take() {
@@ -94,9 +95,15 @@ impl<S: Scalar> Aware<S> {
             self.bucket.jam_from(&b_a, &a, &e);
         }
         let next = start.clone() + self.delta.clone();
-        let t_bar = match &self.targets {
-            None => latest_before(t, ctx.pending.iter().flatten(), &next),
-            Some(targets) => {
+        let t_bar = match (&self.targets, latest) {
+            // Every pending attempt is at most `latest`, which is before the next slot: the
+            // running maximum of latest_before is `latest`, or t if it is later (the same
+            // value, whichever entry holds it).
+            (None, Some(m)) if *m < next => {
+                std::hint::select_unpredictable(*m > *t, m.clone(), t.clone())
+            }
+            (None, _) => latest_before(t, ctx.pending.iter().flatten(), &next),
+            (Some(targets), _) => {
                 // The targets' attempts of this slot (the attempting agent's entry is t).
                 let pending = targets.iter().filter_map(|&j| ctx.pending.get(j)).flatten();
                 latest_before(&start, pending, &next)
@@ -173,7 +180,7 @@ impl<S: Scalar> Attack<S> for Aware<S> {
         "aware"
     }
     fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
-        self.enter_if_new(t, ctx);
+        self.enter_if_new(t, ctx, None);
         matches!(&self.current, Some((a, e, _)) if a <= t && t <= e)
     }
     fn budget(&mut self, t: &S) -> S {
@@ -213,7 +220,18 @@ impl<S: Scalar> SlotAnswers<S> for Aware<S> {
     /// [`Attack::jammed`]'s slot entry; the slot's interval is [kΔ, kΔ + s̲ₖ], and `jammed`
     /// answers a ≤ t ≤ e from it until the next slot (or until `budget` finishes it past e).
     fn jammed_interval(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> Option<(S, S)> {
-        self.enter_if_new(t, ctx);
+        self.enter_if_new(t, ctx, None);
+        self.current
+            .as_ref()
+            .map(|(a, e, _)| (a.clone(), e.clone()))
+    }
+    fn jammed_interval_knowing(
+        &mut self,
+        t: &S,
+        ctx: &AttemptContext<'_, S>,
+        latest: &S,
+    ) -> Option<(S, S)> {
+        self.enter_if_new(t, ctx, Some(latest));
         self.current
             .as_ref()
             .map(|(a, e, _)| (a.clone(), e.clone()))

@@ -138,6 +138,19 @@ pub trait SlotAnswers<S> {
     /// is new) and return the slot's jammed interval [a, e]: the attempt at t, and every later
     /// attempt t' of the slot, is jammed iff a ≤ t' ≤ e.
     fn jammed_interval(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> Option<(S, S)>;
+
+    /// [`SlotAnswers::jammed_interval`] from a caller that knows `latest`, the latest of the
+    /// times in `ctx.pending` (the slot-by-slot path has it from its own pass over them): the
+    /// attacker may use it instead of a pass of its own. Default: `jammed_interval`.
+    fn jammed_interval_knowing(
+        &mut self,
+        t: &S,
+        ctx: &AttemptContext<'_, S>,
+        latest: &S,
+    ) -> Option<(S, S)> {
+        let _ = latest;
+        self.jammed_interval(t, ctx)
+    }
 }
 
 /// An attacker whose answers are closed-form functions of the query time

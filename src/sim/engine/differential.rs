@@ -11,18 +11,26 @@
 //! attempts passed over after settling) each have tests on chosen systems; this one draws the
 //! systems, so that their combinations and edge cases are met too: budget-starved attackers
 //! (duty > ρ), slots of different lengths, holds longer than a slot, targets, self-triggered
-//! times, windows and runs past settling; and, from 2¹⁶ agents, the large queue's calendar,
+//! times, windows and runs past settling; window-optimal attackers of random admissible
+//! policies (`optimal_case`: driven to the horizon after settling, or kept in time order where
+//! a cell starts at the horizon); and, from 2¹⁶ agents, the large queue's calendar,
 //! prefetches and one-block streams, with every attack kind. Every case runs in a worker thread
 //! with a time limit, so a shortcut that does not end fails the test instead of stalling it:
 //! with the loop in `live` that `benches/difffuzz.py` found put back, the random systems stop at
 //! case 20 (`a_look_ahead_past_several_chunks_returns` regresses that loop itself).
 use super::frozen::tests::{assert_same, both_with, both_with_runs, MakeAttack};
+use super::frozen::DRIVEN;
 use super::{RunOptions, System};
-use crate::attack::{Aware, Clairvoyant, NoAttack, Periodic, Pinpoint, RandomOnOff, Schedule};
+use crate::attack::{
+    Aware, Clairvoyant, JamTable, NoAttack, Optimal, Periodic, Pinpoint, RandomOnOff, Schedule,
+    TableShape,
+};
 use crate::graph::Graph;
 use crate::protocol::{AttemptTimes, RandomizedAttempts, SelfTriggered};
+use num_rational::BigRational;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::sync::Arc;
 
 /// Random systems drawn (each with one attack and one set of options).
 const CASES: u64 = 1000;
@@ -219,21 +227,106 @@ fn compare_with<A: AttemptTimes<f64> + Clone>(what: &str, case: &Case, times: A)
     );
 }
 
+/// Random systems against the window-optimal attacker of a random admissible policy (a jam
+/// bit per slot, cell, bucket level and attempt seen, set only where the bucket can pay for
+/// it): a common Δ = 2⁻ᵏ split into m cells, ρ = R/H, κ = Ku, γ slots per window, any target,
+/// and horizons off the cell grid, on window starts and on cell starts that are not window
+/// starts (where the frozen phase must keep the queue).
+fn optimal_case(c: u64) -> Case {
+    let mut rng = ChaCha8Rng::seed_from_u64(c ^ 0x0b7a_11ed);
+    let n = rng.random_range(2..=10usize);
+    let graph = graph(&mut rng, n);
+    let delta = 1.0 / f64::from(1u32 << rng.random_range(7..=10));
+    let cells = [1u64, 2, 4, 8][rng.random_range(0..4)];
+    let cost = rng.random_range(2..=4u64);
+    let refill = rng.random_range(1..cost);
+    let capacity = rng.random_range(cost..=40);
+    let gamma = rng.random_range(1..=3u64);
+    let h = delta / cells as f64;
+    let shape = TableShape {
+        gamma,
+        cells,
+        capacity,
+        refill,
+        cost,
+        // u = h/H = Δ/(mH), exact: Δ is a power of two
+        unit: BigRational::from_float(h).expect("finite") / BigRational::from_integer(cost.into()),
+    };
+    let p = [0.3, 0.7, 0.95][rng.random_range(0..3)];
+    let bits: Vec<bool> = (0..(gamma * cells * (capacity + 1) * 2))
+        .map(|_| rng.random_bool(p))
+        .collect();
+    let table = Arc::new(
+        JamTable::from_fn(shape, (0, 1), |s, cell, b, seen| {
+            b + refill >= cost
+                && bits
+                    [(((s * cells + cell) * (capacity + 1) + b) * 2) as usize + usize::from(seen)]
+        })
+        .expect("an admissible policy"),
+    );
+    let target = rng.random_range(0..n);
+    let divisor = [1.01, 1.5, 3.0, 0.7][rng.random_range(0..4)];
+    let window = gamma as f64 * delta;
+    let base = [0.5, 1.0, 3.0][rng.random_range(0..3)];
+    let horizon = match rng.random_range(0..4) {
+        // a window start, a cell start that is not one, or off the grid
+        0 => (base / window).floor() * window,
+        1 if cells > 1 || gamma > 1 => (base / window).floor() * window + h,
+        _ => base + h * rng.random_range(0.01..0.99),
+    };
+    let sys = System {
+        graph,
+        x0: (0..n).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        deltas: vec![delta; n],
+        holds: vec![delta / divisor; n],
+        epsilon: [0.02, 0.05, 0.1, 0.2][rng.random_range(0..4)],
+        gammas: vec![gamma; n],
+        horizon,
+    };
+    let windows = rng.random_bool(0.5);
+    Case {
+        sys,
+        attack: Box::new(move || Box::new(Optimal::<f64>::new(table.clone(), target))),
+        what: format!(
+            "optimal, target {target}, γ = {gamma}, m = {cells}, H = {cost}, R = {refill}, \
+             K = {capacity}, p = {p}"
+        ),
+        opts: RunOptions {
+            record_windows: windows,
+            continue_after_settle: windows || rng.random_bool(0.5),
+            // (a trace holds the attacker's intervals: a cell decided at the horizon shows)
+            trace: rng.random_bool(0.3),
+            ..RunOptions::default()
+        },
+        self_triggered: rng.random_bool(0.1),
+        seed: rng.random(),
+    }
+}
+
 /// Run `cases` in a worker thread, each within `limit` seconds (a case that does not end
 /// fails the test, naming it, instead of stalling it).
 fn within_limit(cases: impl Iterator<Item = (u64, Case)> + Send + 'static, limit: u64) {
+    within_limit_then(cases, limit, || ());
+}
+
+/// [`within_limit`], then `after` in the worker thread (to read its thread-local counters).
+fn within_limit_then<R: Send + 'static>(
+    cases: impl Iterator<Item = (u64, Case)> + Send + 'static,
+    limit: u64,
+    after: impl FnOnce() -> R + Send + 'static,
+) -> R {
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
         for (c, case) in cases {
             let _ = tx.send(Err(c));
             compare(c, case);
         }
-        let _ = tx.send(Ok(()));
+        let _ = tx.send(Ok(after()));
     });
     let mut last = None;
     loop {
         match rx.recv_timeout(std::time::Duration::from_secs(limit)) {
-            Ok(Ok(())) => break,
+            Ok(Ok(r)) => return r,
             Ok(Err(c)) => last = Some(c),
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
                 panic!("case {last:?} does not end")
@@ -251,6 +344,20 @@ fn within_limit(cases: impl Iterator<Item = (u64, Case)> + Send + 'static, limit
 fn shortcuts_equal_the_plain_loop_on_random_systems() {
     within_limit((0..CASES).map(|c| (c, case(c))), 60);
 }
+
+/// The shortcuts give what the plain loop gives against window-optimal attackers of random
+/// admissible policies ([`optimal_case`]), driven to the horizon after settling or kept in time
+/// order; some cases are driven.
+#[test]
+fn shortcuts_equal_the_plain_loop_against_random_window_policies() {
+    let driven = within_limit_then((0..OPTIMAL_CASES).map(|c| (c, optimal_case(c))), 60, || {
+        DRIVEN.with(|d| d.get())
+    });
+    assert!(driven >= 20, "runs driven to the horizon: {driven}");
+}
+
+/// Random systems against window-optimal attackers.
+const OPTIMAL_CASES: u64 = 1000;
 
 /// The same on large systems (from 2¹⁶ agents: the calendar queue, the prefetches and the
 /// one-block streams): a random case of each attack kind (a budget-starved random one too),

@@ -312,7 +312,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 pending: &self.pending,
             };
             let interval = match self.attack.frozen_answers() {
-                FrozenAnswers::Slots(s) => s.jammed_interval(&f, &ctx),
+                // m, the slot's last attempt, is the latest pending time (`first`/`last` above).
+                FrozenAnswers::Slots(s) => s.jammed_interval_knowing(&f, &ctx, &m),
                 _ => unreachable!("checked by run_frozen"),
             };
             let jammed_at = |t: &S| matches!(&interval, Some((a, e)) if a <= t && t <= e);
