@@ -531,7 +531,13 @@ pub fn decide_family<'a>(checks: impl IntoIterator<Item = &'a mut Check>, alpha:
     // logarithms: the costly part), so they run in parallel; Holm's step-down in between sees
     // the p-values in row order.
     let mut rows: Vec<&mut Check> = checks.into_iter().collect();
-    let member: Vec<bool> = rows.par_iter_mut().map(|c| c.prepare()).collect();
+    // (one task per row: their costs differ by orders of magnitude, so that a thread which
+    // runs out of rows steals single ones)
+    let member: Vec<bool> = rows
+        .par_iter_mut()
+        .with_max_len(1)
+        .map(|c| c.prepare())
+        .collect();
     let mut members: Vec<&mut Check> = rows
         .into_iter()
         .zip(member)
@@ -542,6 +548,7 @@ pub fn decide_family<'a>(checks: impl IntoIterator<Item = &'a mut Check>, alpha:
     let m = members.len();
     members
         .par_iter_mut()
+        .with_max_len(1)
         .zip(holm)
         .for_each(|(c, (rejected, level))| c.decide(rejected, level, alpha, m));
     m
