@@ -187,12 +187,19 @@ pub fn monitor_runs<S: Scalar>(
     let mut from = 0;
     // The first interval whose end + tol is not before the current time.
     let mut c = 0;
+    // Interval c widened by tol, [a − tol, e + tol] (none past the last interval): computed
+    // when c moves, not for every time.
+    let widened = |c: usize| {
+        m.get(c)
+            .map(|(a, e)| (a.clone() - tol.clone(), e.clone() + tol.clone()))
+    };
     for to in run_starts.iter().copied().chain([blocked.len()]) {
         let run = &blocked[from.min(to)..to];
         from = to;
         let Some(first) = run.first() else { continue };
         // From where the last run ended, either way.
         c = first_not_before(m, c, first, tol);
+        let mut w = widened(c);
         for t in run {
             // (a run is sorted, so the rest is past the limit too; skipping, not stopping,
             // keeps every time within the limit counted even if one were not)
@@ -200,10 +207,11 @@ pub fn monitor_runs<S: Scalar>(
                 continue;
             }
             // Forward only: a run is sorted (and the test is the search's first step).
-            if c < m.len() && m[c].1.clone() + tol.clone() < *t {
+            if matches!(&w, Some((_, hi)) if hi < t) {
                 c = first_not_before(m, c, t, tol);
+                w = widened(c);
             }
-            let inside = c < m.len() && m[c].0.clone() - tol.clone() <= *t;
+            let inside = matches!(&w, Some((lo, _)) if lo <= t);
             uncovered += usize::from(!inside);
         }
     }

@@ -246,10 +246,10 @@ fn run_replicate(scenario: &Scenario, seed: u64, prefix_len: usize) -> Replicate
     if let Some(w) = &out.windows {
         for (i, a) in agents.iter_mut().enumerate() {
             let bits = &w.phi_hat[i];
+            a.phi = bits.clone();
             let mut hits = 0u64;
             for (k, b) in bits.iter().enumerate() {
                 let s = stratum_of(w.budgets[i][k], kappa);
-                a.phi.push(b);
                 a.strata[s].push(b);
                 a.last_strata[s].push(w.last_phi[i].get(k));
                 if k < prefix_len {
