@@ -222,6 +222,32 @@ fn block_attempt<S: Scalar>(blocks: &mut Blocks<S>, agent: usize, slot: u64) -> 
     slot_time(slot, u, &r.delta)
 }
 
+/// [`AttemptTimes::future_attempts`] of one stream: the (slot, time) pairs from `slot` on while
+/// the time is at most `until`, each time from the next 53-bit draw `next_u53`; true, or false
+/// with `out` as it was beyond [`MAX_FUTURE_ATTEMPTS`] of them.
+fn list_ahead<S: Scalar>(
+    mut next_u53: impl FnMut() -> u64,
+    delta: &S,
+    slot: u64,
+    until: &S,
+    out: &mut Vec<(u64, S)>,
+) -> bool {
+    let first = out.len();
+    for k in slot.. {
+        let t = slot_time(k, next_u53(), delta);
+        if t > *until {
+            return true;
+        }
+        if out.len() - first == MAX_FUTURE_ATTEMPTS {
+            out.truncate(first);
+            return false;
+        }
+        out.push((k, t));
+    }
+    out.truncate(first);
+    false
+}
+
 impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     // Always inlined: the engine's loops of attempts taken ahead draw here.
     #[inline(always)]
@@ -262,27 +288,27 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
     fn earliest_attempt_of_all(&self, slot: u64) -> Option<S> {
         self.least_delta.as_ref().map(|d| slot_time(slot, 0, d))
     }
-    /// A copy of agent i's stream draws them (the small systems' layout only: from
-    /// [`BLOCK_STREAMS_FROM`] agents, false; and false beyond [`MAX_FUTURE_ATTEMPTS`] of them).
+    /// A copy of agent i's stream draws them, in either layout (its `ChaCha8Rng`, or its
+    /// one-block stream from [`BLOCK_STREAMS_FROM`] agents); false beyond
+    /// [`MAX_FUTURE_ATTEMPTS`] of them.
     fn future_attempts(&self, agent: usize, slot: u64, until: &S, out: &mut Vec<(u64, S)>) -> bool {
-        let (Some(rng), Some(delta)) = (self.rngs.get(agent), self.deltas.get(agent)) else {
+        if let (Some(rng), Some(delta)) = (self.rngs.get(agent), self.deltas.get(agent)) {
+            let mut rng = rng.clone();
+            return list_ahead(|| next_u53(&mut rng), delta, slot, until, out);
+        }
+        let Some(r) = self.blocks.records.get(agent) else {
             return false;
         };
-        let mut rng = rng.clone();
-        let first = out.len();
-        for k in slot.. {
-            let t = slot_time(k, next_u53(&mut rng), delta);
-            if t > *until {
-                return true;
-            }
-            if out.len() - first == MAX_FUTURE_ATTEMPTS {
-                out.truncate(first);
-                return false;
-            }
-            out.push((k, t));
-        }
-        out.truncate(first);
-        false
+        let mut words = r.words.clone();
+        let key = &self.blocks.key;
+        let draw = || {
+            next_u53(&mut KeyedStream {
+                words: &mut words,
+                key,
+                stream: agent as u64 + 1,
+            })
+        };
+        list_ahead(draw, &r.delta, slot, until, out)
     }
     /// Each [`AttemptTimes::attempt`] takes one `next_u64` of agent i's ChaCha8 stream, which
     /// is two 32-bit words of it whatever the position (`rand_core`'s `BlockRng`), so `count`
@@ -504,6 +530,29 @@ mod tests {
                 let i = order.random_range(0..deltas.len());
                 match step % 97 {
                     13 => assert_eq!(buffered.take_word(i), blocks.take_word(i)),
+                    // The attempts listed ahead by a copy are the ones drawn next, in both
+                    // layouts (the draws below check them against each other).
+                    47 => {
+                        // (mid-slot: some attempts of that slot are listed, some not)
+                        let until =
+                            slot_time(slot[i] + order.random_range(0..30), 1 << 52, &deltas[i]);
+                        let (mut a, mut b) = (Vec::new(), Vec::new());
+                        assert!(buffered.future_attempts(i, slot[i], &until, &mut a));
+                        assert!(blocks.future_attempts(i, slot[i], &until, &mut b));
+                        assert_eq!(a, b, "seed {seed} step {step} agent {i}: listed ahead");
+                        for &(k, t) in &a {
+                            assert_eq!(k, slot[i]);
+                            assert!(t <= until);
+                            assert_eq!(blocks.attempt(i, k), Some(t));
+                            assert_eq!(buffered.attempt(i, k), Some(t));
+                            slot[i] += 1;
+                        }
+                        // ... up to the first one past `until`, which is not listed.
+                        let next = blocks.attempt(i, slot[i]);
+                        assert!(next.is_some_and(|t| t > until));
+                        assert_eq!(buffered.attempt(i, slot[i]), next);
+                        slot[i] += 1;
+                    }
                     29 => {
                         let count = order.random_range(1..40);
                         let until = slot_time(slot[i] + count, 0, &deltas[i]);

@@ -359,6 +359,35 @@ fn shortcuts_equal_the_plain_loop_against_random_window_policies() {
 /// Random systems against window-optimal attackers.
 const OPTIMAL_CASES: u64 = 1000;
 
+/// The same on large systems (from 2¹⁶ agents, where the attempt times are one-block streams):
+/// random window-optimal cases laid over a ring, a grid and a random regular graph, every agent
+/// starting at 0 (settled at once, so that the frozen phase is the whole run and the attacker
+/// is driven from its start), to a horizon of up to 40 slots.
+#[test]
+fn optimal_attackers_equal_the_plain_loop_on_large_systems() {
+    let large = (0..6u64).map(|c| {
+        let mut case = optimal_case(c);
+        let graph = match c % 3 {
+            0 => Graph::ring(70_000),
+            1 => Graph::grid(260, 260),
+            _ => Graph::regular(66_000, 4, c).expect("a 4-regular graph"),
+        };
+        let n = graph.n();
+        let sys = &mut case.sys;
+        sys.x0 = vec![0.0; n];
+        sys.deltas = vec![sys.deltas[0]; n];
+        sys.holds = vec![sys.holds[0]; n];
+        sys.gammas = vec![sys.gammas[0]; n];
+        sys.horizon = sys.horizon.min(40.0 * sys.deltas[0]);
+        sys.graph = graph;
+        case.self_triggered = false;
+        case.opts.continue_after_settle = true;
+        (c, case)
+    });
+    let driven = within_limit_then(large, 600, || DRIVEN.with(|d| d.get()));
+    assert!(driven >= 1, "runs driven to the horizon: {driven}");
+}
+
 /// The same on large systems (from 2¹⁶ agents: the calendar queue, the prefetches and the
 /// one-block streams): a random case of each attack kind (a budget-starved random one too),
 /// its Δⁱ, Tⁱ and x(0) laid over a ring, a grid or a random regular graph of 66 000–70 000
