@@ -120,6 +120,21 @@ impl<S: Scalar> Aware<S> {
         self.slot = Some(ctx.slot);
     }
 
+    /// Enter ctx.slot if it is new (`latest`: as [`Self::enter_if_new`]) and return its
+    /// interval [a, e] ([`SlotAnswers`]).
+    #[inline(always)]
+    fn slot_interval_entered(
+        &mut self,
+        t: &S,
+        ctx: &AttemptContext<'_, S>,
+        latest: Option<&S>,
+    ) -> Option<(S, S)> {
+        self.enter_if_new(t, ctx, latest);
+        self.current
+            .as_ref()
+            .map(|(a, e, _)| (a.clone(), e.clone()))
+    }
+
     /// The interval of slot k: [kΔ, kΔ + s̲ₖ] given t̄ₖ.
     pub fn slot_interval(&self, k: u64, t_bar: &S) -> (S, S) {
         let start = S::from_i64(k as i64) * self.delta.clone();
@@ -220,10 +235,7 @@ impl<S: Scalar> SlotAnswers<S> for Aware<S> {
     /// [`Attack::jammed`]'s slot entry; the slot's interval is [kΔ, kΔ + s̲ₖ], and `jammed`
     /// answers a ≤ t ≤ e from it until the next slot (or until `budget` finishes it past e).
     fn jammed_interval(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> Option<(S, S)> {
-        self.enter_if_new(t, ctx, None);
-        self.current
-            .as_ref()
-            .map(|(a, e, _)| (a.clone(), e.clone()))
+        self.slot_interval_entered(t, ctx, None)
     }
     fn jammed_interval_knowing(
         &mut self,
@@ -231,9 +243,6 @@ impl<S: Scalar> SlotAnswers<S> for Aware<S> {
         ctx: &AttemptContext<'_, S>,
         latest: &S,
     ) -> Option<(S, S)> {
-        self.enter_if_new(t, ctx, Some(latest));
-        self.current
-            .as_ref()
-            .map(|(a, e, _)| (a.clone(), e.clone()))
+        self.slot_interval_entered(t, ctx, Some(latest))
     }
 }

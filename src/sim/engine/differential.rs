@@ -356,6 +356,16 @@ fn shortcuts_equal_the_plain_loop_against_random_window_policies() {
     assert!(driven >= 20, "runs driven to the horizon: {driven}");
 }
 
+/// Large system `k`'s graph (from 2¹⁶ agents): a ring, a grid or a random 4-regular graph
+/// (from `seed`), by k mod 3.
+fn large_graph(k: u64, seed: u64) -> Graph {
+    match k % 3 {
+        0 => Graph::ring(70_000),
+        1 => Graph::grid(260, 260),
+        _ => Graph::regular(66_000, 4, seed).expect("a 4-regular graph"),
+    }
+}
+
 /// Random systems against window-optimal attackers.
 const OPTIMAL_CASES: u64 = 1000;
 
@@ -367,11 +377,7 @@ const OPTIMAL_CASES: u64 = 1000;
 fn optimal_attackers_equal_the_plain_loop_on_large_systems() {
     let large = (0..6u64).map(|c| {
         let mut case = optimal_case(c);
-        let graph = match c % 3 {
-            0 => Graph::ring(70_000),
-            1 => Graph::grid(260, 260),
-            _ => Graph::regular(66_000, 4, c).expect("a 4-regular graph"),
-        };
+        let graph = large_graph(c, c);
         let n = graph.n();
         let sys = &mut case.sys;
         sys.x0 = vec![0.0; n];
@@ -425,11 +431,7 @@ fn shortcuts_equal_the_plain_loop_on_large_systems() {
     }
     let large = chosen.into_iter().flatten().enumerate().map(|(k, c)| {
         let mut case = case(c);
-        let graph = match k % 3 {
-            0 => Graph::ring(70_000),
-            1 => Graph::grid(260, 260),
-            _ => Graph::regular(66_000, 4, c).expect("a 4-regular graph"),
-        };
+        let graph = large_graph(k as u64, c);
         let (n, m) = (graph.n(), case.sys.graph.n());
         let sys = &mut case.sys;
         let lay = |v: &[f64]| (0..n).map(|i| v[i % m]).collect::<Vec<_>>();
