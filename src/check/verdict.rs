@@ -45,9 +45,12 @@ use crate::stats::{
     betting_power, binomial_power, clopper_pearson, lower_tail_pvalue, trials_to_refute, EProcess,
     PValue, Power,
 };
+use num_bigint::BigInt;
 use rayon::prelude::*;
 use serde::Serialize;
+use std::collections::HashMap;
 use std::fmt;
+use std::sync::Mutex;
 
 /// The outcome of a check.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -90,7 +93,7 @@ impl fmt::Display for Verdict {
 }
 
 /// The procedure that produced a row's verdict.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TestKind {
     /// Certified exact binomial test: independent trials (one per run, or attack-independent
@@ -416,6 +419,18 @@ impl Check {
     /// Decide a family member: Holm `rejected` it at `level`; `alpha` is the family-wise level
     /// and `family` the number of members.
     pub fn decide(&mut self, rejected: bool, level: f64, alpha: f64, family: usize) {
+        self.decide_with(rejected, level, alpha, family, &BoundFacts::default());
+    }
+
+    /// [`Check::decide`], taking what depends on the row's bound and trials alone from `facts`.
+    fn decide_with(
+        &mut self,
+        rejected: bool,
+        level: f64,
+        alpha: f64,
+        family: usize,
+        facts: &BoundFacts,
+    ) {
         self.level = level;
         let Kind::Frequency { bound } = &self.kind else {
             return;
@@ -431,30 +446,11 @@ impl Check {
             self.note = format!("no trials observed; {}", self.note);
             return;
         }
-        // Could any outcome of n trials refute the bound at the most lenient level, α?
-        let refutable = match self.test {
-            TestKind::ExactBinomial => {
-                lower_tail_pvalue(&bound, 0, self.trials).certainly_at_most(alpha)
-            }
-            // Two-sided: 0 hits refute when 2·P[Bin(n, v) = 0] ≤ α (or n hits by symmetry).
-            TestKind::ExactTwoSided => {
-                let one_sided = alpha / 2.0;
-                lower_tail_pvalue(&bound, 0, self.trials).certainly_at_most(one_sided)
-                    || bound.exact_value().is_some_and(|v| {
-                        let flip =
-                            Certified::exact(num_rational::BigRational::from_integer(1.into()) - v);
-                        lower_tail_pvalue(&flip, 0, self.trials).certainly_at_most(one_sided)
-                    })
-            }
-            _ => EProcess::refutable(&bound, self.trials, alpha),
-        };
+        let key = FactsKey::new(self.test, &bound, self.trials, alpha, family);
+        let refutable = facts.refutable(&key, &bound);
         if !refutable {
             self.verdict = Verdict::Vacuous;
-            self.trials_needed = match self.test {
-                TestKind::ExactBinomial => trials_to_refute(&bound, alpha),
-                TestKind::ExactTwoSided => trials_to_refute(&bound, alpha / 2.0),
-                _ => betting_windows_needed(&bound, alpha),
-            };
+            self.trials_needed = facts.trials_needed(&key, &bound);
             self.note = format!(
                 "no outcome of {} trials could refute it at α = {alpha}{}; {}",
                 self.trials,
@@ -466,12 +462,7 @@ impl Check {
             );
             return;
         }
-        self.power = match self.test {
-            TestKind::ExactBinomial => binomial_power(b, self.trials, strict),
-            // Shortfalls below the value, by the lower tail at half the level.
-            TestKind::ExactTwoSided => binomial_power(b, self.trials, strict / 2.0),
-            _ => betting_power(b, self.trials, strict),
-        };
+        self.power = facts.power(&key, b, strict);
         if rejected {
             self.verdict = Verdict::Refuted;
             return;
@@ -515,6 +506,128 @@ impl Check {
     }
 }
 
+/// A row's test, bound, trials and family (α, m): everything the [`BoundFacts`] of a row
+/// depend on.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+struct FactsKey {
+    test: TestKind,
+    /// The bound's exact value (numerator, denominator) and its enclosure: all of a
+    /// [`Certified`].
+    bound: (Option<(BigInt, BigInt)>, Interval),
+    trials: u64,
+    alpha: u64,
+    family: usize,
+}
+
+impl FactsKey {
+    fn new(test: TestKind, bound: &Certified, trials: u64, alpha: f64, family: usize) -> Self {
+        Self {
+            test,
+            bound: (
+                bound
+                    .exact_value()
+                    .map(|r| (r.numer().clone(), r.denom().clone())),
+                bound.enclosure().clone(),
+            ),
+            trials,
+            alpha: alpha.to_bits(),
+            family,
+        }
+    }
+}
+
+/// Facts remembered per [`FactsKey`].
+type Memo<T> = Mutex<HashMap<FactsKey, T>>;
+
+/// What a row's verdict takes from its test, bound, trials and family alone, not from its data
+/// or its Holm level: whether some outcome of n trials could refute the bound at α, the trials
+/// it would need, and the power at α/m. A family tests one bound on many rows (about 20 per
+/// agent: every stratum of every agent), so [`decide_family`] computes each distinct key once
+/// (the certified tails and logarithms of the first two are the costly part of a vacuous row);
+/// the remembered values are the computed ones, since each is a function of its key.
+#[derive(Debug, Default)]
+struct BoundFacts {
+    refutable: Memo<bool>,
+    trials_needed: Memo<Option<Interval>>,
+    power: Memo<Option<Power>>,
+}
+
+/// `f()`, remembered in `memo` under `key` (computed outside the lock: two threads may both
+/// compute a key, with the same value).
+fn remembered<T: Clone>(memo: &Memo<T>, key: &FactsKey, f: impl FnOnce() -> T) -> T {
+    let lock = || memo.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(v) = lock().get(key) {
+        return v.clone();
+    }
+    let v = f();
+    lock().insert(key.clone(), v.clone());
+    v
+}
+
+impl BoundFacts {
+    /// Whether any outcome of n trials refutes `bound` at the most lenient level, α.
+    fn refutable(&self, key: &FactsKey, bound: &Certified) -> bool {
+        remembered(&self.refutable, key, || {
+            refutable_computed(key.test, bound, key.trials, f64::from_bits(key.alpha))
+        })
+    }
+
+    /// The trials a vacuous row would need at α (they do not depend on its trials).
+    fn trials_needed(&self, key: &FactsKey, bound: &Certified) -> Option<Interval> {
+        let key = FactsKey {
+            trials: 0,
+            ..key.clone()
+        };
+        remembered(&self.trials_needed, &key, || {
+            trials_needed_computed(key.test, bound, f64::from_bits(key.alpha))
+        })
+    }
+
+    /// The power at `strict` = α/m against `b`, the bound's approximation.
+    fn power(&self, key: &FactsKey, b: f64, strict: f64) -> Option<Power> {
+        remembered(&self.power, key, || {
+            power_computed(key.test, b, key.trials, strict)
+        })
+    }
+}
+
+/// [`BoundFacts::refutable`], computed.
+fn refutable_computed(test: TestKind, bound: &Certified, trials: u64, alpha: f64) -> bool {
+    match test {
+        TestKind::ExactBinomial => lower_tail_pvalue(bound, 0, trials).certainly_at_most(alpha),
+        // Two-sided: 0 hits refute when 2·P[Bin(n, v) = 0] ≤ α (or n hits by symmetry).
+        TestKind::ExactTwoSided => {
+            let one_sided = alpha / 2.0;
+            lower_tail_pvalue(bound, 0, trials).certainly_at_most(one_sided)
+                || bound.exact_value().is_some_and(|v| {
+                    let flip =
+                        Certified::exact(num_rational::BigRational::from_integer(1.into()) - v);
+                    lower_tail_pvalue(&flip, 0, trials).certainly_at_most(one_sided)
+                })
+        }
+        _ => EProcess::refutable(bound, trials, alpha),
+    }
+}
+
+/// [`BoundFacts::trials_needed`], computed.
+fn trials_needed_computed(test: TestKind, bound: &Certified, alpha: f64) -> Option<Interval> {
+    match test {
+        TestKind::ExactBinomial => trials_to_refute(bound, alpha),
+        TestKind::ExactTwoSided => trials_to_refute(bound, alpha / 2.0),
+        _ => betting_windows_needed(bound, alpha),
+    }
+}
+
+/// [`BoundFacts::power`], computed.
+fn power_computed(test: TestKind, b: f64, trials: u64, strict: f64) -> Option<Power> {
+    match test {
+        TestKind::ExactBinomial => binomial_power(b, trials, strict),
+        // Shortfalls below the value, by the lower tail at half the level.
+        TestKind::ExactTwoSided => binomial_power(b, trials, strict / 2.0),
+        _ => betting_power(b, trials, strict),
+    }
+}
+
 /// Pathwise power: with R independent runs, a claim violated on a run with probability p is
 /// caught with probability 1 − (1 − p)^R ≥ 0.9 iff p ≥ 1 − 0.1^{1/R}.
 fn path_power(runs: u64) -> Option<Power> {
@@ -546,11 +659,12 @@ pub fn decide_family<'a>(checks: impl IntoIterator<Item = &'a mut Check>, alpha:
     let pv: Vec<f64> = members.iter().map(|c| c.p_upper.unwrap_or(1.0)).collect();
     let holm = crate::stats::holm_reject(&pv, alpha);
     let m = members.len();
+    let facts = BoundFacts::default();
     members
         .par_iter_mut()
         .with_max_len(1)
         .zip(holm)
-        .for_each(|(c, (rejected, level))| c.decide(rejected, level, alpha, m));
+        .for_each(|(c, (rejected, level))| c.decide_with(rejected, level, alpha, m, &facts));
     m
 }
 
@@ -600,6 +714,71 @@ mod tests {
             } else {
                 assert_eq!(rows[0].verdict, Verdict::Refuted);
             }
+        }
+    }
+
+    /// The facts a family remembers per (test, bound, trials) are the ones each row computes
+    /// alone: a family of rows that repeat bounds and trials (the binomial test's vacuity
+    /// threshold 65/66 at 1/10 from `vacuity_and_trials_needed_agree`, the betting test's on
+    /// the same bounds and trials, an enclosed bound and an exact one with the same
+    /// enclosure) decided by [`decide_family`] is, row by row, the same as each row decided
+    /// by [`Check::decide`] at its Holm level.
+    #[test]
+    fn remembered_facts_are_the_computed_ones() {
+        let enclosed = |p: i64, q: i64| Certified::enclosed(c(p, q).enclosure().clone());
+        let path = |k: u64, n: u64| {
+            let mut e = EProcess::new();
+            (0..n).for_each(|i| e.push(i < k));
+            e
+        };
+        let mut rows = Vec::new();
+        for round in 0..3u64 {
+            for (bound, n) in [
+                (c(1, 10), 65),
+                (c(1, 10), 66),
+                (enclosed(1, 10), 66),
+                (c(1, 3), 20),
+                (enclosed(1, 3), 20),
+                (c(9, 2048), 300),
+                (c(1, 2), 1),
+                (c(1, 2), 12),
+                (c(1, 2), 13),
+                (c(1, 2), 40),
+                (enclosed(1, 3), 60),
+            ] {
+                for k in [0, n / 3, n] {
+                    let row = Check::frequency("s", "x", None, None, bound.clone(), (k, n), "");
+                    rows.push(row.clone().exact_binomial());
+                    rows.push(row.clone().with_path(path(k, n)));
+                    if round == 0 {
+                        rows.push(row);
+                    }
+                }
+            }
+        }
+        let mut alone = rows.clone();
+        let m = decide_family(rows.iter_mut(), 1e-3);
+        let members: Vec<&mut Check> = alone
+            .iter_mut()
+            .filter_map(|c| c.prepare().then_some(c))
+            .collect();
+        let pv: Vec<f64> = members.iter().map(|c| c.p_upper.unwrap_or(1.0)).collect();
+        assert_eq!(members.len(), m);
+        for (c, (rejected, level)) in members
+            .into_iter()
+            .zip(crate::stats::holm_reject(&pv, 1e-3))
+        {
+            c.decide(rejected, level, 1e-3, m);
+        }
+        let verdicts = |rows: &[Check], v: Verdict| rows.iter().filter(|c| c.verdict == v).count();
+        let counts =
+            [Verdict::Vacuous, Verdict::Refuted, Verdict::Consistent].map(|v| verdicts(&rows, v));
+        assert!(
+            counts[0] > 20 && counts[1] > 5 && counts[2] > 5,
+            "{counts:?}"
+        );
+        for (k, (a, b)) in rows.iter().zip(&alone).enumerate() {
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "row {k}");
         }
     }
 
