@@ -213,7 +213,52 @@ fn log_wealth_approx(b: f64, f: u64, s: u64) -> f64 {
 /// once for all the points of a path.
 fn approx_coeffs(b: f64) -> [(f64, f64); GRID] {
     let o = b / (1.0 - b);
-    std::array::from_fn(|j| ((r(j) * o).ln_1p(), (-r(j)).ln_1p()))
+    let fail = approx_fail_coeffs();
+    std::array::from_fn(|j| ((r(j) * o).ln_1p(), fail[j]))
+}
+
+/// ln(1 − rⱼ) in plain `f64`: the half of [`approx_coeffs`] that does not depend on b,
+/// computed once (the same operation on the same value).
+fn approx_fail_coeffs() -> &'static [f64; GRID] {
+    static FAIL: OnceLock<[f64; GRID]> = OnceLock::new();
+    FAIL.get_or_init(|| std::array::from_fn(|j| (-r(j)).ln_1p()))
+}
+
+/// Whether max(0, maxₚ ln Wₚ) < `thr` over the points p = (failures, successes) of `points`,
+/// given by [`approx_coeffs`]: the confidence sequences' bisection test. It stops at the first
+/// point that reaches `thr`, and tries first the point that reached it last (`hint`); a NaN
+/// wealth is ignored, as `f64::max` ignores it, so the answer is that of the maximum.
+fn below(
+    coeffs: &[(f64, f64); GRID],
+    points: &[(u64, u64)],
+    point: impl Fn(&(u64, u64)) -> (u64, u64),
+    thr: f64,
+    hint: &std::cell::Cell<usize>,
+) -> bool {
+    let reaches = |p: &(u64, u64)| {
+        let (f, s) = point(p);
+        let v = log_wealth_with(coeffs, f, s);
+        !(v.is_nan() || v < thr)
+    };
+    // (max(0, …) < thr needs 0 < thr)
+    if thr.is_nan() || thr <= 0.0 {
+        return false;
+    }
+    let first = hint.get().min(points.len().saturating_sub(1));
+    if points.get(first).is_some_and(reaches) {
+        return false;
+    }
+    match points
+        .iter()
+        .enumerate()
+        .find(|&(k, p)| k != first && reaches(p))
+    {
+        Some((k, _)) => {
+            hint.set(k);
+            false
+        }
+        None => true,
+    }
 }
 
 /// ln Wₙ at `f` failures and `s` successes from [`approx_coeffs`] (the same operations, in
@@ -425,17 +470,21 @@ impl EProcess {
     /// approximate `f64`, for display). The test rejects b exactly when b is above it.
     pub fn upper_confidence(&self, level: f64) -> f64 {
         let thr = (1.0 / level).ln();
-        let sup = |b: f64| {
-            let coeffs = approx_coeffs(b);
-            self.lower
-                .iter()
-                .map(|&(t, s)| log_wealth_with(&coeffs, t - s, s))
-                .fold(0.0f64, f64::max)
+        // (whether supₙ ln Wₙ(b), at least 0, is below thr: the wealth at every vertex)
+        let hint = std::cell::Cell::new(0);
+        let below = |b: f64| {
+            below(
+                &approx_coeffs(b),
+                &self.lower,
+                |&(t, s)| (t - s, s),
+                thr,
+                &hint,
+            )
         };
-        if self.n == self.k || sup(1.0 - 1e-15) < thr {
+        if self.n == self.k || below(1.0 - 1e-15) {
             return 1.0;
         }
-        bisect_increasing(sup, thr)
+        bisect_increasing(below)
     }
 
     /// The lower end of the mirrored one-sided confidence sequence (successes as evidence
@@ -443,23 +492,47 @@ impl EProcess {
     pub fn lower_confidence(&self, level: f64) -> f64 {
         let thr = (1.0 / level).ln();
         // (log_wealth_mirror_approx(b, t − s, s) at every vertex, its coefficients computed once)
-        let sup = |b: f64| {
-            let coeffs = approx_coeffs(1.0 - b);
-            self.upper
-                .iter()
-                .map(|&(t, s)| log_wealth_with(&coeffs, s, t - s))
-                .fold(0.0f64, f64::max)
+        let hint = std::cell::Cell::new(0);
+        let below = |b: f64| {
+            below(
+                &approx_coeffs(1.0 - b),
+                &self.upper,
+                |&(t, s)| (s, t - s),
+                thr,
+                &hint,
+            )
         };
-        if self.k == 0 || sup(1e-15) < thr {
+        if self.k == 0 || below(1e-15) {
             return 0.0;
         }
         // sup decreases in b: the lower end is where it crosses thr.
-        1.0 - bisect_increasing(|x| sup(1.0 - x), thr)
+        1.0 - bisect_increasing(|x| below(1.0 - x))
     }
 }
 
-/// The b ∈ (0, 1) where the increasing `f` crosses `thr` (60 bisection steps).
-fn bisect_increasing(f: impl Fn(f64) -> f64, thr: f64) -> f64 {
+/// The b ∈ (0, 1) where an increasing f crosses a threshold, given `below(b)`: whether f(b) is
+/// below it (60 bisection steps).
+///
+/// A step is a function of (lo, hi) alone, so once a step leaves them as they were (lo and hi
+/// adjacent `f64`s, or equal: the midpoint rounds to one of them), every later step repeats it,
+/// and the loop stops there with the same lo. Above 2⁻⁸ that saves up to 7 of the 60 steps.
+fn bisect_increasing(below: impl Fn(f64) -> bool) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        let (l, h) = if below(mid) { (mid, hi) } else { (lo, mid) };
+        if l.to_bits() == lo.to_bits() && h.to_bits() == hi.to_bits() {
+            break;
+        }
+        (lo, hi) = (l, h);
+    }
+    lo
+}
+
+/// The bisection as it was before [`bisect_increasing`] stopped at a fixed point and took
+/// `below` instead of f: all 60 steps, `f(mid) < thr` (the reference of its tests).
+#[cfg(test)]
+fn bisect_plain(f: impl Fn(f64) -> f64, thr: f64) -> f64 {
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
@@ -740,22 +813,42 @@ mod tests {
         }
     }
 
-    /// The displays computed with the coefficients once per bound are the ones computed at
-    /// every point, bit for bit: the confidence sequence's two ends (a bisection over b of the
-    /// sup over the hull) and the power's critical count.
+    /// The displays computed with the coefficients once per bound, the bisection stopped at its
+    /// fixed point and the sup's test stopped at the first vertex that reaches the threshold
+    /// are the ones computed at every point over all 60 steps, bit for bit: the confidence
+    /// sequence's two ends (a bisection over b of the sup over the hull) and the power's
+    /// critical count. The paths: long ones with success frequencies from 0.05 to 0.95, and
+    /// short ones (1–40 windows, mostly or all successes, as a report's strata are), at levels
+    /// from 0.5 to the Holm levels of a family of 10⁶ rows, and at 1, 2 and NaN.
     #[test]
     fn coefficients_once_give_the_per_point_wealth() {
         let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        for case in 0..60u64 {
+        for case in 0..260u64 {
             let mut e = EProcess::new();
-            for _ in 0..(50 + 40 * case) {
+            let (len, hits) = if case < 60 {
+                (50 + 40 * case, 1 + case % 19)
+            } else {
+                (1 + case % 40, [20, 19, 17, 10][(case % 4) as usize])
+            };
+            for _ in 0..len {
                 state ^= state << 13;
                 state ^= state >> 7;
                 state ^= state << 17;
-                // Success frequencies from ≈ 0.05 to ≈ 0.95.
-                e.push(state % 20 < 1 + case % 19);
+                // Success frequencies from ≈ 0.05 to ≈ 0.95 (long paths), ≥ 0.5 (short).
+                e.push(state % 20 < hits);
             }
-            let level: f64 = [1e-3, 2e-5, 0.05][(case % 3) as usize];
+            let levels = [
+                1e-3,
+                2e-5,
+                0.05,
+                0.5,
+                1e-9,
+                1.0 / (1e6 - 17.0) * 1e-3,
+                1.0,
+                2.0,
+                f64::NAN,
+            ];
+            let level: f64 = levels[(case % levels.len() as u64) as usize];
             let thr = (1.0 / level).ln();
             let sup_lower = |b: f64| {
                 e.lower_hull()
@@ -766,7 +859,7 @@ mod tests {
             let want_hi = if e.trials() == e.successes() || sup_lower(1.0 - 1e-15) < thr {
                 1.0
             } else {
-                bisect_increasing(sup_lower, thr)
+                bisect_plain(sup_lower, thr)
             };
             assert_eq!(
                 e.upper_confidence(level).to_bits(),
@@ -782,14 +875,14 @@ mod tests {
             let want_lo = if e.successes() == 0 || sup_upper(1e-15) < thr {
                 0.0
             } else {
-                1.0 - bisect_increasing(|x| sup_upper(1.0 - x), thr)
+                1.0 - bisect_plain(|x| sup_upper(1.0 - x), thr)
             };
             assert_eq!(
                 e.lower_confidence(level).to_bits(),
                 want_lo.to_bits(),
                 "{case}"
             );
-            let b = 0.05 + 0.9 * (case as f64 / 60.0);
+            let b = 0.05 + 0.9 * ((case % 60) as f64 / 60.0);
             let n = e.trials();
             let thr = threshold_up(level);
             let k_c = critical(n, |k| log_wealth_approx(b, n - k, k) >= thr);
@@ -800,6 +893,56 @@ mod tests {
                 "{case}"
             );
         }
+    }
+
+    /// The sup's test stopped at the first vertex that reaches the threshold, from whatever
+    /// hint, is the test of the maximum: max(0, maxₚ ln Wₚ) < thr, with NaN wealths ignored
+    /// (as `f64::max` ignores them), over random points, bounds (one NaN) and thresholds
+    /// around the wealths (and NaN, 0, negative).
+    #[test]
+    fn below_is_the_test_of_the_maximum() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = |m: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % m
+        };
+        let (mut hits, mut misses) = (0, 0);
+        for case in 0..4000 {
+            let len = 1 + next(8) as usize;
+            let points: Vec<(u64, u64)> = (0..len).map(|_| (next(60), next(60))).collect();
+            let b = if case % 97 == 5 {
+                f64::NAN
+            } else {
+                (1 + next(999)) as f64 / 1000.0
+            };
+            let coeffs = approx_coeffs(b);
+            let values: Vec<f64> = points
+                .iter()
+                .map(|&(f, s)| log_wealth_with(&coeffs, f, s))
+                .collect();
+            let sup = values.iter().copied().fold(0.0f64, f64::max);
+            let pick = values[next(len as u64) as usize];
+            let pick = if pick.is_nan() { 1.0 } else { pick };
+            let thr = match case % 7 {
+                0 => f64::NAN,
+                1 => -0.5,
+                2 => 0.0,
+                3 => sup,
+                4 if sup > 0.0 => f64::from_bits(sup.to_bits() + 1),
+                _ => pick + (next(2001) as f64 - 1000.0) / 500.0,
+            };
+            let hint = std::cell::Cell::new(next(len as u64 + 2) as usize);
+            let got = below(&coeffs, &points, |&p| p, thr, &hint);
+            assert_eq!(got, sup < thr, "case {case}: {points:?} b {b} thr {thr}");
+            if got {
+                hits += 1;
+            } else {
+                misses += 1;
+            }
+        }
+        assert!(hits > 400 && misses > 400, "{hits} {misses}");
     }
 
     /// Independent derivation of the wealth: the direct product over the outcomes in exact
