@@ -204,6 +204,35 @@ fn results_do_not_depend_on_thread_count() {
     assert_eq!(a, b);
 }
 
+/// `check --json` writes its report row by row: the bytes are those of the whole JSON value
+/// pretty printed, for a suite with frequency, pathwise and worst-case rows, and for a report
+/// without rows.
+#[test]
+fn json_written_row_by_row_is_the_pretty_printed_report() {
+    let s = vec![
+        Scenario::preset("nonvacuous", false).unwrap(),
+        Scenario::preset("worst-case", false).unwrap(),
+    ];
+    let mut report = check_suite(&s, &cfg(4)).unwrap();
+    assert!(
+        report
+            .scenarios
+            .iter()
+            .map(|s| s.checks.len())
+            .sum::<usize>()
+            > 20
+    );
+    for _ in 0..2 {
+        let mut written = Vec::new();
+        report.write_json(&mut written).unwrap();
+        let whole = serde_json::to_string_pretty(&report.to_json()).unwrap();
+        assert_eq!(String::from_utf8(written).unwrap(), whole);
+        for s in &mut report.scenarios {
+            s.checks.clear();
+        }
+    }
+}
+
 /// A suite of two scenarios (run in parallel, one family) gives the same report on 1 and 2
 /// threads, and its family covers the rows of both.
 #[test]

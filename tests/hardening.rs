@@ -222,6 +222,39 @@ fn huge_run_counts_are_refused_with_their_limit() {
         &["check", "--preset", "paper-aware", "--replicates", "1e7"],
         &["1 GiB", "at most"],
     );
+    // 10⁶ agents fit two replicates in 1 GiB, but their report's 2.3·10⁷ rows do not fit in
+    // 4 GiB (23 rows of 2 KB per agent: 91 180 agents at most): refused before anything runs.
+    refused(
+        &[
+            "check",
+            "--preset",
+            "paper-aware",
+            "--graph",
+            "ring:1000000",
+            "--replicates",
+            "2",
+        ],
+        &["2.300e7 rows", "4 GiB", "at most 91180 agents", "--graph"],
+    );
+}
+
+/// The report's rows stay quiet below their limit: 91 180 agents is the most allowed, and a
+/// 90 000-agent report passes that check (it is then refused by the replicates' 1 GiB with
+/// 10⁴ replicates, a check that comes after it).
+#[test]
+fn rows_below_their_limit_pass() {
+    refused(
+        &[
+            "check",
+            "--preset",
+            "paper-aware",
+            "--graph",
+            "ring:90000",
+            "--replicates",
+            "10000",
+        ],
+        &["replicates = 10000", "1 GiB"],
+    );
 }
 
 #[test]

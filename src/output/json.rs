@@ -51,20 +51,8 @@ pub fn pretty_with_arrays(
     let mut at: Vec<(usize, usize, usize, usize, &Array<'_>)> = arrays
         .iter()
         .filter_map(|array| {
-            let key = format!("{}: ", Value::String(array.key.to_string()));
-            let line = format!("{key}{}", Value::String(placeholder(array.key)));
-            // (the first occurrence that starts its line after the indentation)
-            text.match_indices(&line).find_map(|(p, _)| {
-                let line_start = text[..p].rfind('\n').map_or(0, |k| k + 1);
-                let column = p - line_start;
-                text[line_start..p].bytes().all(|b| b == b' ').then_some((
-                    p,
-                    key.len(),
-                    line.len(),
-                    column,
-                    array,
-                ))
-            })
+            let (p, key_len, len, column) = placeholder_line(&text, array.key)?;
+            Some((p, key_len, len, column, array))
         })
         .collect();
     if at.len() != arrays.len() {
@@ -84,6 +72,24 @@ pub fn pretty_with_arrays(
     Ok(out)
 }
 
+/// Where the placeholder of array `key` is in the pretty `text`: (its position, the length of
+/// `"key": `, the length of the line's text, its column), at the first occurrence that starts
+/// its line after the indentation.
+fn placeholder_line(text: &str, key: &str) -> Option<(usize, usize, usize, usize)> {
+    let key_text = format!("{}: ", Value::String(key.to_string()));
+    let line = format!("{key_text}{}", Value::String(placeholder(key)));
+    text.match_indices(&line).find_map(|(p, _)| {
+        let line_start = text[..p].rfind('\n').map_or(0, |k| k + 1);
+        let column = p - line_start;
+        text[line_start..p].bytes().all(|b| b == b' ').then_some((
+            p,
+            key_text.len(),
+            line.len(),
+            column,
+        ))
+    })
+}
+
 /// Append `items` as serde_json's pretty array whose key is at `depth` spaces: each item on a
 /// line of its own at `depth + 2` spaces (`write` is given that indentation), `[]` if none.
 pub fn push_list<'a, T: 'a>(
@@ -92,10 +98,22 @@ pub fn push_list<'a, T: 'a>(
     items: impl IntoIterator<Item = &'a T>,
     write: impl Fn(&mut String, &T, &str),
 ) {
+    // (a flush that keeps everything cannot fail)
+    let _ = list_into(out, depth, items, write, &mut |_| Ok(()));
+}
+
+/// [`push_list`], handing `out` to `flush` after each item (which may drain it).
+fn list_into<'a, T: 'a>(
+    out: &mut String,
+    depth: usize,
+    items: impl IntoIterator<Item = &'a T>,
+    mut write: impl FnMut(&mut String, &T, &str),
+    flush: &mut dyn FnMut(&mut String) -> std::io::Result<()>,
+) -> std::io::Result<()> {
     let mut items = items.into_iter().peekable();
     if items.peek().is_none() {
         out.push_str("[]");
-        return;
+        return Ok(());
     }
     let item = " ".repeat(depth + 2);
     out.push('[');
@@ -106,10 +124,54 @@ pub fn push_list<'a, T: 'a>(
         out.push('\n');
         out.push_str(&item);
         write(out, v, &item);
+        flush(out)?;
     }
     out.push('\n');
     out.push_str(&item[2..]);
     out.push(']');
+    Ok(())
+}
+
+/// `serde_json::to_string_pretty` of a value with one long array of objects, written to `w`
+/// as it goes: `small` is the value with the array at `key` replaced by its [`placeholder`],
+/// and `item(x)` the JSON of one of `items`. Only one item's value and text are held at a time
+/// (a `check` of 10⁵ agents has 2·10⁶ rows: their values would take ≈ 20 GB). `full()` (the
+/// whole value) is printed instead if the placeholder is not found on a line of its own.
+///
+/// # Errors
+/// The writer's, or serde_json's (as an I/O error) if it cannot print a value.
+pub fn write_pretty_with_list<T>(
+    w: &mut dyn std::io::Write,
+    small: &Value,
+    key: &str,
+    items: &[T],
+    item: impl Fn(&T) -> Value,
+    full: &dyn Fn() -> Value,
+) -> std::io::Result<()> {
+    let text = serde_json::to_string_pretty(small)?;
+    let Some((p, key_len, len, column)) = placeholder_line(&text, key) else {
+        return w.write_all(serde_json::to_string_pretty(&full())?.as_bytes());
+    };
+    w.write_all(&text.as_bytes()[..p + key_len])?;
+    let mut out = String::new();
+    let mut error = None;
+    let write = |out: &mut String, x: &T, indent: &str| match serde_json::to_string_pretty(&item(x))
+    {
+        Ok(t) => push_nested(out, &t, indent),
+        Err(e) => error = error.take().or(Some(e)),
+    };
+    list_into(&mut out, column, items, write, &mut |out| {
+        if out.len() >= 1 << 16 {
+            w.write_all(out.as_bytes())?;
+            out.clear();
+        }
+        Ok(())
+    })?;
+    if let Some(e) = error {
+        return Err(e.into());
+    }
+    w.write_all(out.as_bytes())?;
+    w.write_all(&text.as_bytes()[p + len..])
 }
 
 /// Append `text` with `indent` after every line feed (as `jamcheck simulate` nests a pretty
@@ -195,5 +257,61 @@ mod tests {
         }];
         let got = pretty_with_arrays(&full(false), &ghost, 2, 0, &|| full(false)).unwrap();
         assert_eq!(got, reference(&full(false), 2));
+    }
+
+    /// A long array of objects written to a writer as it goes is the pretty printed value:
+    /// none, one and 3000 rows (past the 64 KB flush), rows with nested objects, arrays and
+    /// strings that hold the placeholder's text, the array first, last and nested; and the
+    /// whole value when the placeholder is not there.
+    #[test]
+    fn a_list_written_as_it_goes_is_the_pretty_printed_value() {
+        let row = |k: &u64| {
+            json!({
+                "k": k,
+                "name": format!("\"checks\": \"\\u0001checks\" {k}"),
+                "inner": {"a": [k, k + 1], "b": null, "c": {}},
+                "list": [],
+                "x": *k as f64 / 7.0,
+            })
+        };
+        for n in [0u64, 1, 3000] {
+            let items: Vec<u64> = (0..n).collect();
+            let rows = || Value::Array(items.iter().map(row).collect());
+            let shapes = [
+                |v: Value| json!({"checks": v, "z": 1}),
+                |v: Value| json!({"a": "\u{1}checks", "checks": v}),
+                |v: Value| json!({"a": 1, "checks": v, "zz": {"checks": 2}}),
+            ];
+            for shape in shapes {
+                let mut got = Vec::new();
+                write_pretty_with_list(
+                    &mut got,
+                    &shape(Value::String(placeholder("checks"))),
+                    "checks",
+                    &items,
+                    row,
+                    &|| shape(rows()),
+                )
+                .unwrap();
+                assert_eq!(
+                    String::from_utf8(got).unwrap(),
+                    reference(&shape(rows()), 0),
+                    "{n} rows"
+                );
+            }
+            // No placeholder: the whole value.
+            let mut got = Vec::new();
+            let full = json!({"checks": rows()});
+            write_pretty_with_list(
+                &mut got,
+                &json!({"other": 1}),
+                "checks",
+                &items,
+                row,
+                &|| full.clone(),
+            )
+            .unwrap();
+            assert_eq!(String::from_utf8(got).unwrap(), reference(&full, 0));
+        }
     }
 }

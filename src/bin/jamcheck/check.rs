@@ -1,7 +1,7 @@
 //! `jamcheck check`: the paper's claims next to what the simulator measures (the main job).
 use crate::progress::Bars;
 use anyhow::{Context, Result};
-use jamcheck::check::{check_suite_with, CheckConfig, DEFAULT_SUITE};
+use jamcheck::check::{check_suite_with, CheckConfig, DEFAULT_SUITE, MAX_ROWS_PER_AGENT};
 use jamcheck::exact::parse_natural;
 use jamcheck::scenario::Scenario;
 use num_rational::BigRational;
@@ -82,6 +82,13 @@ pub const MAX_REPLICATES: u64 = 10_000_000;
 pub const MAX_WINDOWS: u64 = 1_000_000;
 /// Memory the kept replicates may take, in bytes (1 GiB).
 pub const MAX_MEMORY: f64 = 1_073_741_824.0;
+/// Memory the rows of a report may take until it is printed, in bytes (4 GiB: about 10⁵
+/// agents).
+pub const MAX_ROWS_MEMORY: f64 = 4_294_967_296.0;
+/// Bytes one row of a report takes until it is printed: the row with its e-process and text
+/// (at 2·10⁴ agents, 1.6 KB a row with `--json` and 2.1 KB with the text report, whose text is
+/// built whole).
+pub const ROW_BYTES: f64 = 2048.0;
 /// Most worker threads (`--threads`; spawning 10⁵ threads takes minutes).
 pub const MAX_THREADS: usize = 1024;
 /// Largest expected number of attempts of one replicate (Σᵢ horizon/Δⁱ).
@@ -149,6 +156,19 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
         }
         _ => None,
     };
+    // Every row of every scenario is kept until the report is printed: at most
+    // MAX_ROWS_PER_AGENT per agent.
+    let agents: f64 = scenarios.iter().map(|s| s.n() as f64).sum();
+    let rows = agents * MAX_ROWS_PER_AGENT as f64;
+    if crate::limits::exceeds(rows * ROW_BYTES, MAX_ROWS_MEMORY) {
+        anyhow::bail!(
+            "the report would keep up to {rows:.3e} rows ({MAX_ROWS_PER_AGENT} per agent of \
+             {agents} agents in all), about {:.3e} bytes, above the limit of 4 GiB for a \
+             report's rows; at most {} agents per report (--graph, or the scenarios' agents)",
+            rows * ROW_BYTES,
+            (MAX_ROWS_MEMORY / (ROW_BYTES * MAX_ROWS_PER_AGENT as f64)).floor()
+        );
+    }
     // Every kept replicate holds, per agent, its window counts and φ̂ bits.
     for sc in &scenarios {
         // With N windows the runs are extended to (N + 1)·max Δ̂ⁱ (as `check` does): that
@@ -221,12 +241,15 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
     };
     let report = check_suite_with(&scenarios, &cfg, &Bars::on_stderr(args.json))?;
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&report.to_json())?)?;
+        crate::out::print_with(|w| {
+            report.write_json(w)?;
+            w.write_all(b"\n")
+        })?;
     } else {
         if args.quiet {
             out!("{}", report.summary())?;
         } else {
-            out!("{}", report.to_human())?;
+            crate::out::print_with(|w| report.write_human(w))?;
         }
     }
     Ok(if report.any_refuted() {

@@ -18,6 +18,20 @@ pub fn print(text: &str) -> Result<(), StdoutError> {
         .map_err(StdoutError)
 }
 
+/// Write to standard output through `write` (buffered), and flush it: for outputs too large
+/// to build as one string first.
+///
+/// # Errors
+/// [`StdoutError`] with the system's error (ENOSPC, EPIPE, …).
+pub fn print_with(
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), StdoutError> {
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
+    write(&mut out)
+        .and_then(|()| out.flush())
+        .map_err(StdoutError)
+}
+
 /// Whether `e` is a closed standard output pipe (the reader went away): not an error.
 pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
