@@ -8,7 +8,9 @@
 mod util;
 use util::jamcheck;
 
-use jamcheck::check::{check_scenario, check_suite, CheckConfig, ScenarioReport, Verdict};
+use jamcheck::check::{
+    check_scenario, check_suite, CheckConfig, ScenarioReport, Verdict, MAX_ROWS_PER_AGENT,
+};
 use jamcheck::scenario::Scenario;
 use std::path::Path;
 
@@ -202,6 +204,40 @@ fn results_do_not_depend_on_thread_count() {
     let a = check_suite(&s, &one).unwrap().to_json();
     let b = check_suite(&s, &two).unwrap().to_json();
     assert_eq!(a, b);
+}
+
+/// No agent has more than `MAX_ROWS_PER_AGENT` rows (the CLI's memory limit counts on it), and
+/// the optimal attacker's target reaches it: 1 + 2·8 strata + 2 Proposition 3 rows + 2 tight
+/// rows + `worst_case_exact` = 22.
+#[test]
+fn rows_per_agent_stay_within_their_bound() {
+    let mut most = 0;
+    let mut reports: Vec<ScenarioReport> = [
+        "paper-deterministic",
+        "paper-aware",
+        "worst-case",
+        "aware-gamma2",
+    ]
+    .iter()
+    .map(|p| check_scenario(&Scenario::preset(p, false).unwrap(), &cfg(2)))
+    .collect();
+    reports.push(check_scenario(
+        &scenario("clairvoyant.toml", false),
+        &cfg(2),
+    ));
+    for r in &reports {
+        let n = r.checks.iter().filter_map(|c| c.agent).max().unwrap_or(0);
+        for agent in 1..=n {
+            let rows = r.checks.iter().filter(|c| c.agent == Some(agent)).count() as u64;
+            assert!(
+                rows <= MAX_ROWS_PER_AGENT,
+                "{}: agent {agent} has {rows} rows",
+                r.name
+            );
+            most = most.max(rows);
+        }
+    }
+    assert_eq!(most, MAX_ROWS_PER_AGENT);
 }
 
 /// `check --json` writes its report row by row: the bytes are those of the whole JSON value

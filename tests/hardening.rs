@@ -222,8 +222,9 @@ fn huge_run_counts_are_refused_with_their_limit() {
         &["check", "--preset", "paper-aware", "--replicates", "1e7"],
         &["1 GiB", "at most"],
     );
-    // 10⁶ agents fit two replicates in 1 GiB, but their report's 2.3·10⁷ rows do not fit in
-    // 4 GiB (23 rows of 2 KB per agent: 91 180 agents at most): refused before anything runs.
+    // 10⁶ agents fit two replicates in 1 GiB, but their report's 2.2·10⁷ rows do not fit in
+    // 4 GiB (22 rows of 2 KB per agent: ⌊2³²/(2048·22)⌋ = 95 325 agents at most): refused before
+    // anything runs.
     refused(
         &[
             "check",
@@ -234,12 +235,12 @@ fn huge_run_counts_are_refused_with_their_limit() {
             "--replicates",
             "2",
         ],
-        &["2.300e7 rows", "4 GiB", "at most 91180 agents", "--graph"],
+        &["2.200e7 rows", "4 GiB", "at most 95325 agents", "--graph"],
     );
 }
 
-/// The report's rows stay quiet below their limit: 91 180 agents is the most allowed, and a
-/// 90 000-agent report passes that check (it is then refused by the replicates' 1 GiB with
+/// The report's rows stay quiet below their limit: 95 325 agents is the most allowed, and a
+/// 95 000-agent report passes that check (it is then refused by the replicates' 1 GiB with
 /// 10⁴ replicates, a check that comes after it).
 #[test]
 fn rows_below_their_limit_pass() {
@@ -249,7 +250,7 @@ fn rows_below_their_limit_pass() {
             "--preset",
             "paper-aware",
             "--graph",
-            "ring:90000",
+            "ring:95000",
             "--replicates",
             "10000",
         ],

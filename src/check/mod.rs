@@ -61,12 +61,13 @@ pub const DEFAULT_SUITE: &[&str] = &[
 /// eq:last-prob's conditional probability is exactly 0 on `aware-gamma2` (b ≤ 0.45κ,
 /// proofs/lemma2.md E2) is covered by whole strata: [0, 1/8), [1/8, 1/4), [1/4, 3/8).
 pub const STRATA: usize = 8;
-/// The most frequency rows one agent has in a report: Lemma 2 on all windows, on each budget
-/// stratum and on each stratum's last attempt (1 + 2·STRATA), Proposition 3 twice and Lemma 2
-/// tight once (aware-like attacks), and Proposition 1, its improvement and its tail
-/// (deterministic-like attacks; attackers that know the attempt times are both, without the
-/// tight row): 2·STRATA + 7.
-pub const MAX_ROWS_PER_AGENT: u64 = 2 * STRATA as u64 + 7;
+/// The most frequency rows one agent has in a report. Aware-like attacks: Lemma 2 on all
+/// windows, on each budget stratum and on each stratum's last attempt (1 + 2·STRATA),
+/// Proposition 3 twice, Lemma 2 tight (communication-aware attacks), and for the optimal
+/// attacker's target its exact tight row and `worst_case_exact` (2·STRATA + 6). Attackers that
+/// know the attempt times have the same Lemma 2 and Proposition 3 rows and Proposition 1, its
+/// improvement and its tail instead (2·STRATA + 6); attempt-independent attacks, those three.
+pub const MAX_ROWS_PER_AGENT: u64 = 2 * STRATA as u64 + 6;
 /// At most this many runs with float monitor violations are replayed exactly per claim.
 pub const MAX_REPLAYS: usize = 3;
 /// Replicates per batch in sequential mode.
