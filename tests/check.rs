@@ -9,7 +9,8 @@ mod util;
 use util::jamcheck;
 
 use jamcheck::check::{
-    check_scenario, check_suite, CheckConfig, ScenarioReport, Verdict, MAX_ROWS_PER_AGENT,
+    check_scenario, check_suite, max_rows_per_agent, CheckConfig, ScenarioReport, Verdict,
+    MAX_ROWS_PER_AGENT,
 };
 use jamcheck::scenario::Scenario;
 use std::path::Path;
@@ -206,38 +207,50 @@ fn results_do_not_depend_on_thread_count() {
     assert_eq!(a, b);
 }
 
-/// No agent has more than `MAX_ROWS_PER_AGENT` rows (the CLI's memory limit counts on it), and
-/// the optimal attacker's target reaches it: 1 + 2·8 strata + 2 Proposition 3 rows + 2 tight
-/// rows + `worst_case_exact` = 22.
+/// No agent has more rows than `max_rows_per_agent` gives for its scenario's attack (the CLI's
+/// memory limit counts on it), nor than `MAX_ROWS_PER_AGENT`; the attempt-independent attack
+/// reaches its 3 (Proposition 1, its improvement and its tail), and the optimal attacker's
+/// target `MAX_ROWS_PER_AGENT`: 1 + 2·8 strata + 2 Proposition 3 rows + 2 tight rows +
+/// `worst_case_exact` = 22.
 #[test]
 fn rows_per_agent_stay_within_their_bound() {
-    let mut most = 0;
-    let mut reports: Vec<ScenarioReport> = [
+    let mut scenarios: Vec<Scenario> = [
         "paper-deterministic",
         "paper-aware",
         "worst-case",
         "aware-gamma2",
+        "nonvacuous",
     ]
     .iter()
-    .map(|p| check_scenario(&Scenario::preset(p, false).unwrap(), &cfg(2)))
+    .map(|p| Scenario::preset(p, false).unwrap())
     .collect();
-    reports.push(check_scenario(
-        &scenario("clairvoyant.toml", false),
-        &cfg(2),
-    ));
-    for r in &reports {
+    scenarios.push(scenario("clairvoyant.toml", false));
+    let mut most = Vec::new();
+    for s in &scenarios {
+        let r = check_scenario(s, &cfg(2));
+        let bound = max_rows_per_agent(s);
+        assert!(bound <= MAX_ROWS_PER_AGENT);
         let n = r.checks.iter().filter_map(|c| c.agent).max().unwrap_or(0);
-        for agent in 1..=n {
-            let rows = r.checks.iter().filter(|c| c.agent == Some(agent)).count() as u64;
-            assert!(
-                rows <= MAX_ROWS_PER_AGENT,
-                "{}: agent {agent} has {rows} rows",
-                r.name
-            );
-            most = most.max(rows);
-        }
+        let rows = (1..=n)
+            .map(|agent| r.checks.iter().filter(|c| c.agent == Some(agent)).count() as u64)
+            .max()
+            .unwrap_or(0);
+        assert!(
+            rows <= bound,
+            "{}: {rows} rows for an agent, bound {bound}",
+            r.name
+        );
+        most.push((r.name.clone(), rows, bound));
     }
-    assert_eq!(most, MAX_ROWS_PER_AGENT);
+    assert!(
+        most.iter()
+            .any(|(_, rows, bound)| *rows == 3 && *bound == 3),
+        "{most:?}"
+    );
+    assert!(
+        most.iter().any(|(_, rows, _)| *rows == MAX_ROWS_PER_AGENT),
+        "{most:?}"
+    );
 }
 
 /// `check --json` writes its report row by row: the bytes are those of the whole JSON value

@@ -239,22 +239,43 @@ fn huge_run_counts_are_refused_with_their_limit() {
     );
 }
 
-/// The report's rows stay quiet below their limit: 95 325 agents is the most allowed, and a
-/// 95 000-agent report passes that check (it is then refused by the replicates' 1 GiB with
-/// 10⁴ replicates, a check that comes after it).
+/// The report's rows stay quiet up to their limit and fire just past it: 95 325 agents of
+/// paper-aware (communication-aware: 22 rows of 2 KB each) is the most allowed, so it passes
+/// that check (and is then refused by the replicates' 1 GiB with 10⁴ replicates, a check that
+/// comes after it), and 95 326 is refused by the rows; an attempt-independent preset has 3 rows
+/// per agent, so 95 326 of its agents pass.
 #[test]
 fn rows_below_their_limit_pass() {
+    let run = |preset: &str, n: u64| {
+        let graph = format!("ring:{n}");
+        let args = [
+            "check",
+            "--preset",
+            preset,
+            "--graph",
+            &graph,
+            "--replicates",
+            "10000",
+        ];
+        refused(&args, &["replicates = 10000", "1 GiB"]);
+    };
+    run("paper-aware", 95_325);
+    run("paper-deterministic", 95_326);
     refused(
         &[
             "check",
             "--preset",
             "paper-aware",
             "--graph",
-            "ring:95000",
+            "ring:95326",
             "--replicates",
             "10000",
         ],
-        &["replicates = 10000", "1 GiB"],
+        &[
+            "rows",
+            "4 GiB",
+            "scenario paper-aware: 95326 agents, up to 22 rows each",
+        ],
     );
 }
 

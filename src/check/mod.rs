@@ -61,13 +61,24 @@ pub const DEFAULT_SUITE: &[&str] = &[
 /// eq:last-prob's conditional probability is exactly 0 on `aware-gamma2` (b ≤ 0.45κ,
 /// proofs/lemma2.md E2) is covered by whole strata: [0, 1/8), [1/8, 1/4), [1/4, 3/8).
 pub const STRATA: usize = 8;
-/// The most frequency rows one agent has in a report. Aware-like attacks: Lemma 2 on all
-/// windows, on each budget stratum and on each stratum's last attempt (1 + 2·STRATA),
-/// Proposition 3 twice, Lemma 2 tight (communication-aware attacks), and for the optimal
-/// attacker's target its exact tight row and `worst_case_exact` (2·STRATA + 6). Attackers that
-/// know the attempt times have the same Lemma 2 and Proposition 3 rows and Proposition 1, its
-/// improvement and its tail instead (2·STRATA + 6); attempt-independent attacks, those three.
+/// The most frequency rows one agent has in a report, whatever the attack: see
+/// [`max_rows_per_agent`] (2·STRATA + 6).
 pub const MAX_ROWS_PER_AGENT: u64 = 2 * STRATA as u64 + 6;
+
+/// The most frequency rows one agent of `scenario` has in its report (the CLI's memory limit
+/// counts them), by the attack's class:
+/// - attempt-independent: Proposition 1, its improvement and its tail (3);
+/// - communication-aware: Lemma 2 on all windows, on each budget stratum and on each stratum's
+///   last attempt (1 + 2·STRATA), Proposition 3 twice, Lemma 2 tight, and for the optimal
+///   attacker's target its exact tight row and `worst_case_exact` (2·STRATA + 6);
+/// - knowing the attempt times: the same Lemma 2 and Proposition 3 rows, and Proposition 1's
+///   three instead of the tight ones (2·STRATA + 6).
+pub fn max_rows_per_agent(scenario: &Scenario) -> u64 {
+    match scenario.attack().class() {
+        crate::attack::AttackClass::AttemptIndependent => 3,
+        _ => MAX_ROWS_PER_AGENT,
+    }
+}
 /// At most this many runs with float monitor violations are replayed exactly per claim.
 pub const MAX_REPLAYS: usize = 3;
 /// Replicates per batch in sequential mode.

@@ -325,10 +325,10 @@ impl CheckReport {
                 "power / tightness",
             ]
             .map(String::from);
-            let mut width = header.clone().map(|h| h.chars().count());
+            let mut width = header.each_ref().map(|h| h.chars().count());
             for c in &s.checks {
-                for (w, cell) in width.iter_mut().zip(cells(c).iter()) {
-                    *w = (*w).max(cell.chars().count());
+                for (most, cell) in width.iter_mut().zip(cells(c).iter()) {
+                    *most = (*most).max(cell.chars().count());
                 }
             }
             let mut l = String::new();

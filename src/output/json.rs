@@ -154,22 +154,23 @@ pub fn write_pretty_with_list<T>(
     };
     w.write_all(&text.as_bytes()[..p + key_len])?;
     let mut out = String::new();
-    let mut error = None;
+    // (an item that cannot be printed stops the list at the next flush)
+    let error = std::cell::Cell::new(None);
     let write = |out: &mut String, x: &T, indent: &str| match serde_json::to_string_pretty(&item(x))
     {
         Ok(t) => push_nested(out, &t, indent),
-        Err(e) => error = error.take().or(Some(e)),
+        Err(e) => error.set(Some(e)),
     };
     list_into(&mut out, column, items, write, &mut |out| {
+        if let Some(e) = error.take() {
+            return Err(e.into());
+        }
         if out.len() >= 1 << 16 {
             w.write_all(out.as_bytes())?;
             out.clear();
         }
         Ok(())
     })?;
-    if let Some(e) = error {
-        return Err(e.into());
-    }
     w.write_all(out.as_bytes())?;
     w.write_all(&text.as_bytes()[p + len..])
 }
@@ -261,8 +262,8 @@ mod tests {
 
     /// A long array of objects written to a writer as it goes is the pretty printed value:
     /// none, one and 3000 rows (past the 64 KB flush), rows with nested objects, arrays and
-    /// strings that hold the placeholder's text, the array first, last and nested; and the
-    /// whole value when the placeholder is not there.
+    /// strings that hold the placeholder's text, the array first, last and next to a nested
+    /// key of the same name; and the whole value when the placeholder is not there.
     #[test]
     fn a_list_written_as_it_goes_is_the_pretty_printed_value() {
         let row = |k: &u64| {
@@ -299,6 +300,27 @@ mod tests {
                     "{n} rows"
                 );
             }
+            // A writer that fails (a full disk, a closed pipe) stops the list with its error.
+            struct Full(usize);
+            impl std::io::Write for Full {
+                fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+                    if self.0 < b.len() {
+                        return Err(std::io::ErrorKind::StorageFull.into());
+                    }
+                    self.0 -= b.len();
+                    Ok(b.len())
+                }
+                fn flush(&mut self) -> std::io::Result<()> {
+                    Ok(())
+                }
+            }
+            let small = json!({"checks": placeholder("checks")});
+            let full = || json!({"checks": rows()});
+            let e = write_pretty_with_list(&mut Full(5000), &small, "checks", &items, row, &full);
+            assert_eq!(
+                e.map_err(|e| e.kind()).err(),
+                (n == 3000).then_some(std::io::ErrorKind::StorageFull)
+            );
             // No placeholder: the whole value.
             let mut got = Vec::new();
             let full = json!({"checks": rows()});

@@ -472,7 +472,7 @@ impl EProcess {
         let thr = (1.0 / level).ln();
         // (whether supₙ ln Wₙ(b), at least 0, is below thr: the wealth at every vertex)
         let hint = std::cell::Cell::new(0);
-        let below = |b: f64| {
+        let is_below = |b: f64| {
             below(
                 &approx_coeffs(b),
                 &self.lower,
@@ -481,10 +481,10 @@ impl EProcess {
                 &hint,
             )
         };
-        if self.n == self.k || below(1.0 - 1e-15) {
+        if self.n == self.k || is_below(1.0 - 1e-15) {
             return 1.0;
         }
-        bisect_increasing(below)
+        bisect_increasing(is_below)
     }
 
     /// The lower end of the mirrored one-sided confidence sequence (successes as evidence
@@ -493,7 +493,7 @@ impl EProcess {
         let thr = (1.0 / level).ln();
         // (log_wealth_mirror_approx(b, t − s, s) at every vertex, its coefficients computed once)
         let hint = std::cell::Cell::new(0);
-        let below = |b: f64| {
+        let is_below = |b: f64| {
             below(
                 &approx_coeffs(1.0 - b),
                 &self.upper,
@@ -502,11 +502,11 @@ impl EProcess {
                 &hint,
             )
         };
-        if self.k == 0 || below(1e-15) {
+        if self.k == 0 || is_below(1e-15) {
             return 0.0;
         }
         // sup decreases in b: the lower end is where it crosses thr.
-        1.0 - bisect_increasing(|x| below(1.0 - x))
+        1.0 - bisect_increasing(|x| is_below(1.0 - x))
     }
 }
 
@@ -515,7 +515,8 @@ impl EProcess {
 ///
 /// A step is a function of (lo, hi) alone, so once a step leaves them as they were (lo and hi
 /// adjacent `f64`s, or equal: the midpoint rounds to one of them), every later step repeats it,
-/// and the loop stops there with the same lo. Above 2⁻⁸ that saves up to 7 of the 60 steps.
+/// and the loop stops there with the same lo. That saves up to 6 of the 60 steps (for results
+/// in [1/2, 1)), none below 2⁻⁶.
 fn bisect_increasing(below: impl Fn(f64) -> bool) -> f64 {
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     for _ in 0..60 {

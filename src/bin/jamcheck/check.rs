@@ -1,7 +1,9 @@
 //! `jamcheck check`: the paper's claims next to what the simulator measures (the main job).
 use crate::progress::Bars;
 use anyhow::{Context, Result};
-use jamcheck::check::{check_suite_with, CheckConfig, DEFAULT_SUITE, MAX_ROWS_PER_AGENT};
+use jamcheck::check::{
+    check_suite_with, max_rows_per_agent, CheckConfig, DEFAULT_SUITE, MAX_ROWS_PER_AGENT,
+};
 use jamcheck::exact::parse_natural;
 use jamcheck::scenario::Scenario;
 use num_rational::BigRational;
@@ -85,9 +87,9 @@ pub const MAX_MEMORY: f64 = 1_073_741_824.0;
 /// Memory the rows of a report may take until it is printed, in bytes (4 GiB: about 10⁵
 /// agents).
 pub const MAX_ROWS_MEMORY: f64 = 4_294_967_296.0;
-/// Bytes one row of a report takes until it is printed: the row with its e-process and text
-/// (at 2·10⁴ agents, 1.6 KB a row with `--json` and 2.1 KB with the text report, whose text is
-/// built whole).
+/// Bytes one row of a report takes until it is printed: the row with its e-process and
+/// strings (measured ≈ 1.5 KB a row at 7·10⁴ agents, text or `--json`; 2.1 KB when the text
+/// report was built whole).
 pub const ROW_BYTES: f64 = 2048.0;
 /// Most worker threads (`--threads`; spawning 10⁵ threads takes minutes).
 pub const MAX_THREADS: usize = 1024;
@@ -157,16 +159,31 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
         _ => None,
     };
     // Every row of every scenario is kept until the report is printed: at most
-    // MAX_ROWS_PER_AGENT per agent.
-    let agents: f64 = scenarios.iter().map(|s| s.n() as f64).sum();
-    let rows = agents * MAX_ROWS_PER_AGENT as f64;
+    // max_rows_per_agent per agent (and a few per scenario).
+    let rows: f64 = scenarios
+        .iter()
+        .map(|s| s.n() as f64 * max_rows_per_agent(s) as f64)
+        .sum();
     if crate::limits::exceeds(rows * ROW_BYTES, MAX_ROWS_MEMORY) {
+        let most = scenarios
+            .iter()
+            .max_by_key(|s| s.n() as u64 * max_rows_per_agent(s))
+            .map(|s| {
+                format!(
+                    "; scenario {}: {} agents, up to {} rows each",
+                    s.name(),
+                    s.n(),
+                    max_rows_per_agent(s)
+                )
+            })
+            .unwrap_or_default();
         anyhow::bail!(
-            "the report would keep up to {rows:.3e} rows ({MAX_ROWS_PER_AGENT} per agent of \
-             {agents} agents in all), about {:.3e} bytes, above the limit of 4 GiB for a \
-             report's rows; at most {} agents per report (--graph, or the scenarios' agents)",
+            "the report would keep about {rows:.3e} rows, about {:.3e} bytes, above the limit \
+             of 4 GiB for a report's rows (at most {} agents with {MAX_ROWS_PER_AGENT} rows \
+             each, {} with 3; --graph, or the scenarios' agents){most}",
             rows * ROW_BYTES,
-            (MAX_ROWS_MEMORY / (ROW_BYTES * MAX_ROWS_PER_AGENT as f64)).floor()
+            (MAX_ROWS_MEMORY / (ROW_BYTES * MAX_ROWS_PER_AGENT as f64)).floor(),
+            (MAX_ROWS_MEMORY / (ROW_BYTES * 3.0)).floor(),
         );
     }
     // Every kept replicate holds, per agent, its window counts and φ̂ bits.

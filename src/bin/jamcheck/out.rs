@@ -1,5 +1,6 @@
 //! Standard output that reports its errors instead of panicking (`println!` panics on a full
-//! disk or a closed pipe): every command prints through [`print`].
+//! disk or a closed pipe): every command prints through [`print`], or through [`print_with`]
+//! when its output is written as it goes.
 use std::io::Write;
 
 /// A failed write to standard output (the OS's message is kept).
