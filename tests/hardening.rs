@@ -243,7 +243,7 @@ fn huge_run_counts_are_refused_with_their_limit() {
 /// paper-aware (communication-aware: 22 rows of 2 KB each) is the most allowed, so it passes
 /// that check (and is then refused by the replicates' 1 GiB with 10⁴ replicates, a check that
 /// comes after it), and 95 326 is refused by the rows; an attempt-independent preset has 3 rows
-/// per agent, so 95 326 of its agents pass.
+/// per agent, so 95 326 of its agents pass; with `--until-decided`, half as many.
 #[test]
 fn rows_below_their_limit_pass() {
     let run = |preset: &str, n: u64| {
@@ -277,6 +277,24 @@ fn rows_below_their_limit_pass() {
             "scenario paper-aware: 95326 agents, up to 22 rows each",
         ],
     );
+    // --until-decided decides a copy of the rows at each look: half as many agents,
+    // ⌊2³²/(2·2048·22)⌋ = 47 662.
+    let sequential = |n: u64, expect: &[&str]| {
+        let graph = format!("ring:{n}");
+        let args = [
+            "check",
+            "--preset",
+            "paper-aware",
+            "--graph",
+            &graph,
+            "--replicates",
+            "10000",
+            "--until-decided",
+        ];
+        refused(&args, expect);
+    };
+    sequential(47_662, &["replicates = 10000", "1 GiB"]);
+    sequential(47_663, &["rows", "--until-decided", "at most 47662 agents"]);
 }
 
 #[test]

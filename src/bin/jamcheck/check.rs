@@ -159,12 +159,14 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
         _ => None,
     };
     // Every row of every scenario is kept until the report is printed: at most
-    // max_rows_per_agent per agent (and a few per scenario).
+    // max_rows_per_agent per agent (and a few per scenario); with --until-decided each look
+    // decides a copy of the rows next to them.
+    let copies = if args.until_decided { 2.0 } else { 1.0 };
     let rows: f64 = scenarios
         .iter()
         .map(|s| s.n() as f64 * max_rows_per_agent(s) as f64)
         .sum();
-    if crate::limits::exceeds(rows * ROW_BYTES, MAX_ROWS_MEMORY) {
+    if crate::limits::exceeds(copies * rows * ROW_BYTES, MAX_ROWS_MEMORY) {
         let most = scenarios
             .iter()
             .max_by_key(|s| s.n() as u64 * max_rows_per_agent(s))
@@ -178,12 +180,17 @@ pub fn run(args: CheckArgs) -> Result<ExitCode> {
             })
             .unwrap_or_default();
         anyhow::bail!(
-            "the report would keep about {rows:.3e} rows, about {:.3e} bytes, above the limit \
-             of 4 GiB for a report's rows (at most {} agents with {MAX_ROWS_PER_AGENT} rows \
-             each, {} with 3; --graph, or the scenarios' agents){most}",
-            rows * ROW_BYTES,
-            (MAX_ROWS_MEMORY / (ROW_BYTES * MAX_ROWS_PER_AGENT as f64)).floor(),
-            (MAX_ROWS_MEMORY / (ROW_BYTES * 3.0)).floor(),
+            "the report would keep about {rows:.3e} rows, about {:.3e} bytes{}, above the \
+             limit of 4 GiB for a report's rows (at most {} agents with {MAX_ROWS_PER_AGENT} \
+             rows each, {} with 3; --graph, or the scenarios' agents){most}",
+            copies * rows * ROW_BYTES,
+            if args.until_decided {
+                " with the copy each look of --until-decided decides"
+            } else {
+                ""
+            },
+            (MAX_ROWS_MEMORY / (copies * ROW_BYTES * MAX_ROWS_PER_AGENT as f64)).floor(),
+            (MAX_ROWS_MEMORY / (copies * ROW_BYTES * 3.0)).floor(),
         );
     }
     // Every kept replicate holds, per agent, its window counts and φ̂ bits.
