@@ -246,9 +246,10 @@ fn huge_run_counts_are_refused_with_their_limit() {
 /// per agent, so 95 326 of its agents pass; with `--until-decided`, half as many.
 #[test]
 fn rows_below_their_limit_pass() {
-    let run = |preset: &str, n: u64| {
+    // `check --preset P --graph ring:N --replicates 10000 [extra]`, refused with `expect`.
+    let check = |preset: &str, n: u64, extra: &[&str], expect: &[&str]| {
         let graph = format!("ring:{n}");
-        let args = [
+        let mut args = vec![
             "check",
             "--preset",
             preset,
@@ -257,20 +258,16 @@ fn rows_below_their_limit_pass() {
             "--replicates",
             "10000",
         ];
-        refused(&args, &["replicates = 10000", "1 GiB"]);
+        args.extend_from_slice(extra);
+        refused(&args, expect);
     };
-    run("paper-aware", 95_325);
-    run("paper-deterministic", 95_326);
-    refused(
-        &[
-            "check",
-            "--preset",
-            "paper-aware",
-            "--graph",
-            "ring:95326",
-            "--replicates",
-            "10000",
-        ],
+    let replicates = ["replicates = 10000", "1 GiB"];
+    check("paper-aware", 95_325, &[], &replicates);
+    check("paper-deterministic", 95_326, &[], &replicates);
+    check(
+        "paper-aware",
+        95_326,
+        &[],
         &[
             "rows",
             "4 GiB",
@@ -279,22 +276,14 @@ fn rows_below_their_limit_pass() {
     );
     // --until-decided decides a copy of the rows at each look: half as many agents,
     // ⌊2³²/(2·2048·22)⌋ = 47 662.
-    let sequential = |n: u64, expect: &[&str]| {
-        let graph = format!("ring:{n}");
-        let args = [
-            "check",
-            "--preset",
-            "paper-aware",
-            "--graph",
-            &graph,
-            "--replicates",
-            "10000",
-            "--until-decided",
-        ];
-        refused(&args, expect);
-    };
-    sequential(47_662, &["replicates = 10000", "1 GiB"]);
-    sequential(47_663, &["rows", "--until-decided", "at most 47662 agents"]);
+    let sequential = ["--until-decided"];
+    check("paper-aware", 47_662, &sequential, &replicates);
+    check(
+        "paper-aware",
+        47_663,
+        &sequential,
+        &["rows", "--until-decided", "at most 47662 agents"],
+    );
 }
 
 #[test]

@@ -13,10 +13,7 @@ pub struct StdoutError(#[source] pub std::io::Error);
 /// # Errors
 /// [`StdoutError`] with the system's error (ENOSPC, EPIPE, …).
 pub fn print(text: &str) -> Result<(), StdoutError> {
-    let mut lock = std::io::stdout().lock();
-    lock.write_all(text.as_bytes())
-        .and_then(|()| lock.flush())
-        .map_err(StdoutError)
+    print_with(|w| w.write_all(text.as_bytes()))
 }
 
 /// Write to standard output through `write` (buffered), and flush it: for outputs too large
