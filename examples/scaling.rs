@@ -21,6 +21,18 @@
 //! valgrind --tool=cachegrind --cache-sim=yes --I1=32768,8,64 --D1=32768,8,64 \
 //!     --LL=8388608,8,4096 target/release/examples/scaling one ring:300000 4
 //! ```
+//!
+//! `memory [MB] [REPEATS]` measures what a cache line read at random costs this machine in a
+//! buffer of MB megabytes (default 512, about a 10⁶-agent run's state): one after the other
+//! (a chain of dependent loads: the latency, page walks included), independent loads (as many
+//! in flight as the core allows: the throughput a perfectly prefetched engine could reach),
+//! and independent read-modify-writes. At n = 10⁶ an attempt touches a few such lines (its
+//! agent's record, generator and pending time, its neighbours' records on a success, queue
+//! entries), which no layout of a random attempt order keeps in cache; their count times the
+//! independent cost is a floor under the cost per attempt beyond the n = 10² one.
+//! ```text
+//! cargo run --release --example scaling -- memory 512 3
+//! ```
 use jamcheck::attack::Periodic;
 use jamcheck::graph::{Graph, GraphSpec};
 use jamcheck::protocol::RandomizedAttempts;
@@ -140,6 +152,73 @@ fn graph(case: &str) -> Result<Graph, String> {
 }
 
 /// `one CASE SLOTS`: one run to SLOTS·Δ, its attempts printed.
+/// `memory [MB] [REPEATS]`: ns per random cache line, dependent, independent and
+/// read-modify-write, best of REPEATS, in wall time (a pass is too short for the thread's CPU
+/// time, which the kernel updates at its ticks).
+fn memory(args: &[String]) {
+    let arg = |i: usize, default: usize, what: &str, max: usize| -> usize {
+        match args.get(i) {
+            None => default,
+            Some(a) => a
+                .parse()
+                .ok()
+                .filter(|&v| v > 0 && v <= max)
+                .unwrap_or_else(|| {
+                    eprintln!("error: {what} = {a:?} must be an integer in [1, {max}]");
+                    std::process::exit(2)
+                }),
+        }
+    };
+    let mb = arg(0, 512, "MB", 8192);
+    let repeats = arg(1, 3, "REPEATS", 1000);
+    let lines = mb * (1 << 20) / 64;
+    // Line k's first word holds the index of the next line of one random cycle through all.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let mut order: Vec<usize> = (0..lines).collect();
+    for k in (1..lines).rev() {
+        order.swap(k, (rng.next_u64() % (k as u64 + 1)) as usize);
+    }
+    let mut words = vec![0u64; lines * 8];
+    for k in 0..lines {
+        words[order[k] * 8] = (order[(k + 1) % lines] * 8) as u64;
+    }
+    let reads = 16_000_000.min(16 * lines);
+    let random: Vec<usize> = (0..reads)
+        .map(|_| (rng.next_u64() % lines as u64) as usize * 8)
+        .collect();
+    let best = |f: &mut dyn FnMut() -> u64| -> f64 {
+        let mut best = f64::INFINITY;
+        for _ in 0..repeats {
+            let start = std::time::Instant::now();
+            std::hint::black_box(f());
+            best = best.min(start.elapsed().as_secs_f64());
+        }
+        best * 1e9 / reads as f64
+    };
+    let dependent = best(&mut || {
+        let mut at = order[0] * 8;
+        for _ in 0..reads {
+            at = words[at] as usize;
+        }
+        at as u64
+    });
+    let independent = best(&mut || {
+        random
+            .iter()
+            .fold(0u64, |sum, &at| sum.wrapping_add(words[at]))
+    });
+    let rmw = best(&mut || {
+        for &at in &random {
+            words[at + 1] = words[at + 1].wrapping_add(1);
+        }
+        words[1]
+    });
+    println!(
+        "memory {mb} MB, ns per random 64-byte line (best of {repeats}): dependent {dependent:.1}, \
+         independent {independent:.1}, read-modify-write {rmw:.1}"
+    );
+}
+
 fn one(args: &[String]) {
     let usage = || -> ! {
         eprintln!("usage: scaling one CASE SLOTS (CASE as --graph; SLOTS a positive number)");
@@ -172,6 +251,9 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.first().is_some_and(|a| a == "one") {
         return one(&args[1..]);
+    }
+    if args.first().is_some_and(|a| a == "memory") {
+        return memory(&args[1..]);
     }
     let count = |i: usize, default: u64, what: &str| -> u64 {
         match args.get(i) {

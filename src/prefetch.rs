@@ -5,7 +5,10 @@
 //! miss to memory, and they used to be taken one after the other. The calendar's current day is
 //! sorted, so the engine knows the attempts of the next events and requests their agents' state
 //! several events ahead (their records, generators, and the records of their neighbours, whose
-//! slopes a success changes), so that many of these misses are in flight at once.
+//! slopes a success changes, with the queued times of those neighbours' crossings), so that
+//! many of these misses are in flight at once. The other events (hold expiries, which change
+//! an input too, and crossings) come from a queue that tells only its next one: its agent's
+//! state is requested, in stages, over the few events before it is due.
 //!
 //! Only from 2¹⁶ attempt slots on (`sim::queue`), where the data is beyond a core's
 //! caches. A prefetch changes no value, so no output depends on it.

@@ -1067,6 +1067,10 @@ impl<S: Scalar> TaggedHeap<S> {
     }
 }
 
+/// Where a [`DayHeap`] holds a slot: the entries of its part, its index among them, and
+/// whether the part is a heap.
+type Spot<'a, S> = (&'a [(S, u32)], usize, bool);
+
 /// A calendar queue with a position index, for the cold slots of a large system (window
 /// starts, hold expiries, ends of gⁱ, crossings): rescheduled and cancelled anywhere, not only
 /// at the head, so every entry's place is kept (`loc`) and taking any slot out is O(1) in a
@@ -1208,17 +1212,30 @@ impl<S: Scalar> DayHeap<S> {
 
     /// The time `slot` is scheduled at, if it is.
     pub(crate) fn key(&self, slot: usize) -> Option<&S> {
-        let at = self.loc[slot];
+        self.entry(slot).map(|e| &e.0)
+    }
+
+    /// The entry `slot` is queued at, if it is, where its position entry says.
+    #[inline(always)]
+    fn entry(&self, slot: usize) -> Option<&(S, u32)> {
+        let (part, i, _) = self.place_of(slot)?;
+        part.get(i)
+    }
+
+    /// Where `slot` is queued, if it is: the entries of its part, its index among them, and
+    /// whether the part is a heap (`front`, `far`) rather than a bucket.
+    #[inline(always)]
+    fn place_of(&self, slot: usize) -> Option<Spot<'_, S>> {
+        let at = *self.loc.get(slot)?;
         if at == LOC_NONE {
             return None;
         }
         let i = (at & u32::MAX as u64) as usize;
-        let entry = match at & !(u32::MAX as u64) {
-            LOC_FRONT => self.front.heap.get(i),
-            LOC_FAR => self.far.heap.get(i),
-            tag => self.buckets[(tag >> 32) as usize].get(i),
-        };
-        entry.map(|e| &e.0)
+        match at & !(u32::MAX as u64) {
+            LOC_FRONT => Some((&self.front.heap, i, true)),
+            LOC_FAR => Some((&self.far.heap, i, true)),
+            tag => Some((self.buckets.get((tag >> 32) as usize)?, i, false)),
+        }
     }
 
     /// Make the current day `day`, or the first day with an entry if `day` is `None`:
@@ -1316,6 +1333,24 @@ impl<S: Scalar> DayHeap<S> {
     pub(crate) fn prefetch(&self, slot: usize) {
         if let Some(p) = self.loc.get(slot) {
             crate::prefetch::prefetch(p);
+        }
+    }
+
+    /// Request the entry `slot` is queued at, if it is, and in a heap its parent, which
+    /// taking the entry out compares with (a hint; it reads the position entry, which
+    /// [`Self::prefetch`] should have requested some events before).
+    #[inline(always)]
+    pub(crate) fn prefetch_entry(&self, slot: usize) {
+        let Some((part, i, heap)) = self.place_of(slot) else {
+            return;
+        };
+        if let Some(e) = part.get(i) {
+            crate::prefetch::prefetch(e);
+        }
+        if heap && i > 0 {
+            if let Some(parent) = part.get((i - 1) / ARITY) {
+                crate::prefetch::prefetch(parent);
+            }
         }
     }
 }
@@ -1506,11 +1541,30 @@ impl<S: Scalar> EventQueue<S> {
         }
     }
 
+    /// When [`Self::prefetches`], the slot at the head of the cold part's current day (the
+    /// next hold expiry, end of gⁱ, crossing or window start, unless an attempt comes first).
+    #[inline(always)]
+    pub(crate) fn cold_head(&self) -> Option<usize> {
+        match self {
+            Self::Split(_) | Self::Heap(_) => None,
+            Self::Large(q) => q.cold.front_peek().map(|(_, s)| s),
+        }
+    }
+
     /// When large, request the cold part's position entry of `slot` (a hint).
     #[inline(always)]
     pub(crate) fn prefetch_cold(&self, slot: usize) {
         if let Self::Large(q) = self {
             q.cold.prefetch(slot);
+        }
+    }
+
+    /// When large, request the cold part's entry of `slot`, where its time is (a hint that
+    /// reads the position entry: [`Self::prefetch_cold`] it some events before).
+    #[inline(always)]
+    pub(crate) fn prefetch_cold_entry(&self, slot: usize) {
+        if let Self::Large(q) = self {
+            q.cold.prefetch_entry(slot);
         }
     }
 
@@ -1912,6 +1966,16 @@ mod tests {
                 }
                 let probe = rng.random_range(0..slots);
                 assert_eq!(days.key(probe), heap.key(probe), "seed {seed} step {step}");
+                // The entry a position points to (what `prefetch_entry` requests) is the
+                // slot's own; a slot beyond the queue has none.
+                assert_eq!(
+                    days.entry(probe).map(|e| (e.0, e.1 as usize)),
+                    heap.key(probe).map(|k| (*k, probe)),
+                    "seed {seed} step {step}"
+                );
+                days.prefetch_entry(probe);
+                assert!(days.entry(slots + step).is_none());
+                days.prefetch_entry(slots + step);
                 let dh = days.peek().map(|(t, s)| (*t, s));
                 assert_eq!(
                     dh,

@@ -280,7 +280,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let a = &self.agents[i];
         match (a.pi(), a.g_on) {
             (Some(pi), true) => {
-                let end = pi.clone() + self.sys.holds[i].clone();
+                // (Tⁱ from the agent's record, which the attempt has just read, not from the
+                // scenario's list: on large graphs that is one cache miss less.)
+                let end = pi.clone() + a.hold.clone();
                 let by_expiry =
                     matches!(self.queue.key(EventKind::Expiry.slot(n, i)), Some(k) if *k == end);
                 if by_expiry {
@@ -297,7 +299,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.check_piece(i, t);
         self.lemma1_check(i, 0, t, "hold expiry");
         let a = &self.agents[i];
-        if a.g_on && matches!(a.pi(), Some(pi) if pi.clone() + self.sys.holds[i].clone() == *t) {
+        if a.g_on && matches!(a.pi(), Some(pi) if pi.clone() + a.hold.clone() == *t) {
             self.g_end(i, t);
         }
         self.set_u(i, 0, t);

@@ -280,6 +280,9 @@ struct Engine<'a, S: Scalar, A> {
     skipped: Vec<S>,
     /// How many of them.
     skipped_len: Vec<u8>,
+    /// The cold head whose state is being requested and the stage reached
+    /// ([`Engine::prefetch_cold_head`]; a hint's bookkeeping, read by no value).
+    cold_prefetch: std::cell::Cell<(usize, u8)>,
     /// A lazily generated attack's intervals, answered by the engine (with `skip_jammed`).
     live: Option<live::LiveSteps<S>>,
     /// May the aware attack's slots be played slot by slot (`slots`): quiet ones before
@@ -425,6 +428,7 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
             Vec::new()
         },
         skipped_len: vec![0; if skip_jammed { n } else { 0 }],
+        cold_prefetch: std::cell::Cell::new((usize::MAX, 0)),
         live,
         by_slot,
         quiet_from: 0,
@@ -512,8 +516,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     ///
     /// A success changes the neighbours' slopes (`set_u`), so their records are requested
     /// too, in three stages: the row index [`PREFETCH_AHEAD`]·3 events ahead, the row
-    /// ·2, the neighbours' records at [`PREFETCH_AHEAD`] (each stage reads what the one
-    /// before requested).
+    /// ·2, the neighbours' records and their crossings' positions in the cold queue at
+    /// [`PREFETCH_AHEAD`] (each stage reads what the one before requested), and at
+    /// [`PREFETCH_AHEAD`]/2 the cold queue's entries those positions point to (the times
+    /// `refresh_status_at` compares with, and the attempt's own hold expiry and end of gⁱ).
+    /// The cold queue's head event is requested too ([`Self::prefetch_cold_head`]).
     #[inline(always)]
     fn prefetch_next(&self, attempts: &std::ops::Range<usize>) {
         let agent = |d: usize| {
@@ -528,23 +535,102 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
         if let Some(j) = agent(PREFETCH_AHEAD) {
             self.prefetch_agent(j);
-            let n = self.agents.len();
-            for kind in [EventKind::Expiry, EventKind::GEnd, EventKind::Cross] {
-                self.queue.prefetch_cold(kind.slot(n, j));
-            }
-            for &k in graph.neighbors(j) {
-                if let Some(a) = self.agents.get(k as usize) {
-                    crate::prefetch::prefetch(a);
-                    self.queue
-                        .prefetch_cold(EventKind::Cross.slot(n, k as usize));
-                }
-            }
+            self.prefetch_cold_slots(j);
+            self.prefetch_neighbours(j);
+        }
+        if let Some(j) = agent(PREFETCH_AHEAD / 2) {
+            // The queued times that the attempt compares with or moves: its own hold expiry
+            // and end of gⁱ, and its neighbours' crossings, whose positions were requested at
+            // PREFETCH_AHEAD.
+            self.prefetch_cold_entries(j);
         }
         if let Some(j) = agent(2 * PREFETCH_AHEAD) {
             graph.prefetch_row(j);
         }
         if let Some(j) = agent(3 * PREFETCH_AHEAD) {
             graph.prefetch_offsets(j);
+        }
+        self.prefetch_cold_head(attempts);
+    }
+
+    /// Request the state the cold part's head event will read: a hold expiry, end of gⁱ or
+    /// crossing of agent j reads j's record and Tʲ (Lemma 1's monitor), an expiry changes uʲ
+    /// (`set_u`: its neighbours' records and their crossings' queue positions). The cold
+    /// queue tells only its head, a few events before it is due, so the requests are staged
+    /// over the events while it stays the head, each stage reading only what the one before
+    /// requested: j's record, Tʲ, its row index and its slots' positions; then its row; then
+    /// its neighbours' records and positions; then the entries those positions point to.
+    #[inline(always)]
+    fn prefetch_cold_head(&self, attempts: &std::ops::Range<usize>) {
+        let Some(slot) = self.queue.cold_head() else {
+            return;
+        };
+        let n = self.agents.len();
+        if slot >= attempts.start && slot < attempts.end || n == 0 {
+            return;
+        }
+        let j = slot % n;
+        let (last, stage) = self.cold_prefetch.get();
+        let stage = if last == slot { stage } else { 0 };
+        let graph = &self.sys.graph;
+        match stage {
+            0 => {
+                if let Some(a) = self.agents.get(j) {
+                    crate::prefetch::prefetch(a);
+                }
+                if let Some(h) = self.sys.holds.get(j) {
+                    crate::prefetch::prefetch(h);
+                }
+                graph.prefetch_offsets(j);
+                self.prefetch_cold_slots(j);
+            }
+            1 => graph.prefetch_row(j),
+            2 => self.prefetch_neighbours(j),
+            3 => self.prefetch_cold_entries(j),
+            _ => {}
+        }
+        self.cold_prefetch.set((slot, stage.saturating_add(1)));
+    }
+
+    /// Request the cold part's position entries of agent j's hold expiry, end of gʲ and
+    /// crossing (hints).
+    #[inline(always)]
+    fn prefetch_cold_slots(&self, j: usize) {
+        let n = self.agents.len();
+        for kind in [EventKind::Expiry, EventKind::GEnd, EventKind::Cross] {
+            self.queue.prefetch_cold(kind.slot(n, j));
+        }
+    }
+
+    /// Request what a change of uʲ reads of j's neighbours k (`set_u`): their records, the
+    /// cold part's position entries of their crossings, and dᵏ (their row index entries),
+    /// which the monitor at the end of k's piece reads (hints that read j's row).
+    #[inline(always)]
+    fn prefetch_neighbours(&self, j: usize) {
+        let (n, graph) = (self.agents.len(), &self.sys.graph);
+        for &k in graph.neighbors(j) {
+            if let Some(a) = self.agents.get(k as usize) {
+                crate::prefetch::prefetch(a);
+                self.queue
+                    .prefetch_cold(EventKind::Cross.slot(n, k as usize));
+                graph.prefetch_offsets(k as usize);
+            }
+        }
+    }
+
+    /// Request the cold part's entries of agent j's hold expiry, end of gʲ and crossing, and
+    /// of its neighbours' crossings (hints that read the position entries and j's row).
+    #[inline(always)]
+    fn prefetch_cold_entries(&self, j: usize) {
+        let n = self.agents.len();
+        for kind in [EventKind::Expiry, EventKind::GEnd, EventKind::Cross] {
+            self.queue.prefetch_cold_entry(kind.slot(n, j));
+        }
+        for &k in self.sys.graph.neighbors(j) {
+            if (k as usize) < n {
+                self.queue
+                    .prefetch_cold_entry(EventKind::Cross.slot(n, k as usize));
+            }
         }
     }
 
