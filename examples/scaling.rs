@@ -23,7 +23,7 @@
 //! ```
 //!
 //! `memory [MB] [REPEATS]` measures what a cache line read at random costs this machine in a
-//! buffer of MB megabytes (default 512, about a 10⁶-agent run's state): one after the other
+//! buffer of MB MiB (default 512, about a 10⁶-agent run's state): one after the other
 //! (a chain of dependent loads: the latency, page walks included), independent loads (as many
 //! in flight as the core allows: the throughput a perfectly prefetched engine could reach),
 //! and independent read-modify-writes. At n = 10⁶ an attempt touches a few such lines (its
@@ -151,7 +151,6 @@ fn graph(case: &str) -> Result<Graph, String> {
         .map_err(|e| format!("case {case:?}: {e}"))
 }
 
-/// `one CASE SLOTS`: one run to SLOTS·Δ, its attempts printed.
 /// `memory [MB] [REPEATS]`: ns per random cache line, dependent, independent and
 /// read-modify-write, best of REPEATS, in wall time (a pass is too short for the thread's CPU
 /// time, which the kernel updates at its ticks).
@@ -214,11 +213,12 @@ fn memory(args: &[String]) {
         words[1]
     });
     println!(
-        "memory {mb} MB, ns per random 64-byte line (best of {repeats}): dependent {dependent:.1}, \
+        "memory {mb} MiB, ns per random 64-byte line (best of {repeats}): dependent {dependent:.1}, \
          independent {independent:.1}, read-modify-write {rmw:.1}"
     );
 }
 
+/// `one CASE SLOTS`: one run to SLOTS·Δ, its attempts printed.
 fn one(args: &[String]) {
     let usage = || -> ! {
         eprintln!("usage: scaling one CASE SLOTS (CASE as --graph; SLOTS a positive number)");

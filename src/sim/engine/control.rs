@@ -280,8 +280,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let a = &self.agents[i];
         match (a.pi(), a.g_on) {
             (Some(pi), true) => {
-                // (Tⁱ from the agent's record, which the attempt has just read, not from the
-                // scenario's list: on large graphs that is one cache miss less.)
+                // (Tⁱ from the agent's record, which the event calling this has just read,
+                // not from the scenario's list: on large graphs that is one cache miss less.)
                 let end = pi.clone() + a.hold.clone();
                 let by_expiry =
                     matches!(self.queue.key(EventKind::Expiry.slot(n, i)), Some(k) if *k == end);
