@@ -550,7 +550,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         if let Some(j) = agent(3 * PREFETCH_AHEAD) {
             graph.prefetch_offsets(j);
         }
-        self.prefetch_cold_head(attempts);
+        self.prefetch_cold_head();
     }
 
     /// Request the state the cold part's head event will read: a hold expiry, end of gⁱ or
@@ -561,12 +561,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// requested: j's record, Tʲ, its row index and its slots' positions; then its row; then
     /// its neighbours' records and positions; then the entries those positions point to.
     #[inline(always)]
-    fn prefetch_cold_head(&self, attempts: &std::ops::Range<usize>) {
+    fn prefetch_cold_head(&self) {
+        // (the cold part holds no attempt slot)
         let Some(slot) = self.queue.cold_head() else {
             return;
         };
         let n = self.agents.len();
-        if slot >= attempts.start && slot < attempts.end || n == 0 {
+        if n == 0 {
             return;
         }
         let j = slot % n;
