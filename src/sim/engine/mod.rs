@@ -151,45 +151,47 @@ impl EventKind {
     }
 }
 
-/// One agent's state. The fields a jammed attempt touches come first and share one 64-byte
-/// line (for `f64`), so that on large graphs an attempt costs one cache line of agent state;
-/// the rest fill a second (128 bytes in all: the three optional times are a value and a flag
-/// among the small fields, not an `Option` of 16 bytes each, which made 192).
+/// One agent's state, two 64-byte lines (for `f64`; 128 bytes in all: the three optional
+/// times are a value and a flag among the small fields, not an `Option` of 16 bytes each,
+/// which made 192). The first line is the protocol's, which only the agent's own events read:
+/// its counters, (tₖ, ũₖ), Tⁱ and window. The second is the dynamics': everything a change
+/// of a neighbour's input reads and writes (`set_u`: aveⁱ and its slope mⁱ, the inside
+/// status, the next crossing, and uⁱ with πⁱ for the sign-consistency monitor), so that on
+/// large graphs a neighbour costs one cache line, not two ([`Agent::dynamics_line`]).
 #[derive(Debug, Clone)]
 #[repr(C, align(64))]
 struct Agent<S> {
-    // protocol (every attempt)
+    // protocol (the agent's own events)
     slot: u64,
     attempts: u64,
     successes: u64,
     /// Attempts left in the current Δ̂ⁱ-window (γⁱ at its start).
     window_left: u64,
+    next_window: u64,
     /// The last attempt's (tₖ, ũₖ), when `has_prev` ([`Agent::prev`]).
     prev_t: S,
     /// Tⁱ.
     hold: S,
-    u: i8,
     prev_u: i8,
     phi_acc: bool,
-    inside: bool,
     g_on: bool,
     has_prev: bool,
-    has_cross: bool,
-    has_pi: bool,
-    // dynamics
+    // dynamics (also a neighbour's input change)
     m: i64,
     ave: S,
     ave_t: S,
-    x: S,
-    xt: S,
-    next_window: u64,
     /// The true next crossing of ±ε, when `has_cross` (the queue may hold an earlier, stale
     /// time: a crossing that moves later is not re-sifted, it is re-queued when the stale time
     /// pops).
     cross_t: S,
-    // monitors
-    /// πⁱ, the last input change, when `has_pi`.
+    /// πⁱ, the last input change, when `has_pi` (read by the monitors).
     pi_t: S,
+    x: S,
+    xt: S,
+    u: i8,
+    inside: bool,
+    has_cross: bool,
+    has_pi: bool,
 }
 
 impl<S> Agent<S> {
@@ -227,6 +229,12 @@ impl<S> Agent<S> {
     #[inline(always)]
     fn set_pi(&mut self, t: S) {
         (self.pi_t, self.has_pi) = (t, true);
+    }
+
+    /// The start of the dynamics' line: what a prefetch of a neighbour's state requests.
+    #[inline(always)]
+    fn dynamics_line(&self) -> &i64 {
+        &self.m
     }
 }
 
@@ -603,15 +611,15 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         }
     }
 
-    /// Request what a change of uʲ reads of j's neighbours k (`set_u`): their records, the
-    /// cold part's position entries of their crossings, and dᵏ (their row index entries),
+    /// Request what a change of uʲ reads of j's neighbours k (`set_u`): their records'
+    /// dynamics lines ([`Agent::dynamics_line`]), the cold part's position entries of their crossings, and dᵏ (their row index entries),
     /// which the monitor at the end of k's piece reads (hints that read j's row).
     #[inline(always)]
     fn prefetch_neighbours(&self, j: usize) {
         let (n, graph) = (self.agents.len(), &self.sys.graph);
         for &k in graph.neighbors(j) {
             if let Some(a) = self.agents.get(k as usize) {
-                crate::prefetch::prefetch(a);
+                crate::prefetch::prefetch(a.dynamics_line());
                 self.queue
                     .prefetch_cold(EventKind::Cross.slot(n, k as usize));
                 graph.prefetch_offsets(k as usize);
@@ -934,22 +942,67 @@ mod layout_tests {
     use super::Agent;
     use std::mem::{offset_of, size_of};
 
-    /// An agent's `f64` state is two cache lines, with every field a jammed attempt reads or
-    /// writes (counters, (tₖ, ũₖ), Tⁱ, the flags) in the first.
+    /// An agent's `f64` state is two cache lines: the protocol's first (the fields only the
+    /// agent's own events read), then the dynamics' (every field a neighbour's input change
+    /// reads or writes in `set_u`: `ave_at`, `check_piece_at`, `refresh_status_at`), which
+    /// starts where `dynamics_line` points, the one line the engine requests per neighbour.
     #[test]
-    fn agent_record_is_two_lines_with_the_attempts_fields_in_the_first() {
+    fn agent_record_is_two_lines_with_what_a_neighbour_reads_in_the_second() {
         assert_eq!(size_of::<Agent<f64>>(), 128);
-        let first_line = [
+        let protocol = [
             offset_of!(Agent<f64>, slot),
             offset_of!(Agent<f64>, attempts),
             offset_of!(Agent<f64>, successes),
             offset_of!(Agent<f64>, window_left),
+            offset_of!(Agent<f64>, next_window),
             offset_of!(Agent<f64>, prev_t),
             offset_of!(Agent<f64>, hold),
-            offset_of!(Agent<f64>, has_pi),
-            offset_of!(Agent<f64>, m),
+            offset_of!(Agent<f64>, prev_u),
+            offset_of!(Agent<f64>, phi_acc),
+            offset_of!(Agent<f64>, g_on),
+            offset_of!(Agent<f64>, has_prev),
         ];
-        assert!(first_line.iter().all(|&o| o + 8 <= 64), "{first_line:?}");
-        assert_eq!(offset_of!(Agent<f64>, ave), 64);
+        assert!(protocol.iter().all(|&o| o < 64), "{protocol:?}");
+        let dynamics = [
+            (offset_of!(Agent<f64>, m), 8),
+            (offset_of!(Agent<f64>, ave), 8),
+            (offset_of!(Agent<f64>, ave_t), 8),
+            (offset_of!(Agent<f64>, cross_t), 8),
+            (offset_of!(Agent<f64>, pi_t), 8),
+            (offset_of!(Agent<f64>, u), 1),
+            (offset_of!(Agent<f64>, inside), 1),
+            (offset_of!(Agent<f64>, has_cross), 1),
+            (offset_of!(Agent<f64>, has_pi), 1),
+        ];
+        assert!(
+            dynamics.iter().all(|&(o, len)| o >= 64 && o + len <= 128),
+            "{dynamics:?}"
+        );
+        let a = Agent::<f64> {
+            slot: 0,
+            attempts: 0,
+            successes: 0,
+            window_left: 0,
+            next_window: 0,
+            prev_t: 0.0,
+            hold: 0.0,
+            prev_u: 0,
+            phi_acc: false,
+            g_on: false,
+            has_prev: false,
+            m: 0,
+            ave: 0.0,
+            ave_t: 0.0,
+            cross_t: 0.0,
+            pi_t: 0.0,
+            x: 0.0,
+            xt: 0.0,
+            u: 0,
+            inside: false,
+            has_cross: false,
+            has_pi: false,
+        };
+        let start = std::ptr::from_ref(&a) as usize;
+        assert_eq!(std::ptr::from_ref(a.dynamics_line()) as usize - start, 64);
     }
 }
