@@ -1028,6 +1028,21 @@ impl<S: Scalar> TaggedHeap<S> {
         });
     }
 
+    /// Move the entry at `i` to time `t`, its slot staying in this heap: one sift, up if `t`
+    /// is earlier and down otherwise, where taking it out and pushing it back would sift twice.
+    fn update_at(&mut self, loc: &mut [u64], i: usize, t: S) {
+        let Some(entry) = self.heap.get_mut(i) else {
+            return;
+        };
+        let up = t < entry.0;
+        entry.0 = t;
+        if up {
+            self.sift_up(loc, i);
+        } else {
+            self.sift_down(loc, i);
+        }
+    }
+
     /// Put a slot that is in no part at `t`.
     fn push(&mut self, loc: &mut [u64], t: S, slot: u32) {
         self.heap.push((t, slot));
@@ -1197,9 +1212,26 @@ impl<S: Scalar> DayHeap<S> {
         }
     }
 
-    /// Schedule (or reschedule) `slot` at `t`.
+    /// Schedule (or reschedule) `slot` at `t`. A slot already in a heap whose new day keeps it
+    /// there (the current day's, or beyond the buckets: a crossing that moves earlier but stays
+    /// far ahead, the frequent case at n = 10⁶) is moved within that heap.
     #[inline]
     pub(crate) fn set(&mut self, slot: usize, t: S) {
+        if let (Some(per_unit), Some(&at)) = (self.per_unit, self.loc.get(slot)) {
+            let i = (at & u32::MAX as u64) as usize;
+            let part = at & !(u32::MAX as u64);
+            if at != LOC_NONE && (part == LOC_FRONT || part == LOC_FAR) {
+                let ahead = Calendar::<S>::day_of(per_unit, &t).saturating_sub(self.day);
+                if part == LOC_FRONT && ahead <= 0 {
+                    self.front.update_at(&mut self.loc, i, t);
+                    return;
+                }
+                if part == LOC_FAR && ahead > DAYS as i64 {
+                    self.far.update_at(&mut self.loc, i, t);
+                    return;
+                }
+            }
+        }
         self.take(slot);
         self.file(t, slot as u32);
     }
