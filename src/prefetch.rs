@@ -4,7 +4,7 @@
 //! attempt, generator and Δⁱ) was last touched about n events ago, so each of those reads is a
 //! miss to memory, and they used to be taken one after the other. The calendar's current day is
 //! sorted, so the engine knows the attempts of the next events and requests their agents' state
-//! several events ahead (their records, generators, and the records of their neighbours, whose
+//! several events ahead (their records, generators, and their neighbours' dynamics lines, whose
 //! slopes a success changes, with the queued times of those neighbours' crossings), so that
 //! many of these misses are in flight at once. The other events (hold expiries, which change
 //! an input too, and crossings) come from a queue that tells only its next one: its agent's
