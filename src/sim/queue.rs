@@ -1030,9 +1030,10 @@ impl<S: Scalar> TaggedHeap<S> {
 
     /// Move the entry at `i` to time `t`, its slot staying in this heap: one sift, up if `t`
     /// is earlier and down otherwise, where taking it out and pushing it back would sift twice.
-    fn update_at(&mut self, loc: &mut [u64], i: usize, t: S) {
+    /// Returns `t` if there is no entry at `i` (nothing changed).
+    fn update_at(&mut self, loc: &mut [u64], i: usize, t: S) -> Option<S> {
         let Some(entry) = self.heap.get_mut(i) else {
-            return;
+            return Some(t);
         };
         let up = t < entry.0;
         entry.0 = t;
@@ -1041,6 +1042,7 @@ impl<S: Scalar> TaggedHeap<S> {
         } else {
             self.sift_down(loc, i);
         }
+        None
     }
 
     /// Put a slot that is in no part at `t`.
@@ -1216,20 +1218,23 @@ impl<S: Scalar> DayHeap<S> {
     /// there (the current day's, or beyond the buckets: a crossing that moves earlier but stays
     /// far ahead, the frequent case at n = 10⁶) is moved within that heap.
     #[inline]
-    pub(crate) fn set(&mut self, slot: usize, t: S) {
+    pub(crate) fn set(&mut self, slot: usize, mut t: S) {
         if let (Some(per_unit), Some(&at)) = (self.per_unit, self.loc.get(slot)) {
             let i = (at & u32::MAX as u64) as usize;
             let part = at & !(u32::MAX as u64);
             if at != LOC_NONE && (part == LOC_FRONT || part == LOC_FAR) {
                 let ahead = Calendar::<S>::day_of(per_unit, &t).saturating_sub(self.day);
-                if part == LOC_FRONT && ahead <= 0 {
-                    self.front.update_at(&mut self.loc, i, t);
+                let kept = if part == LOC_FRONT && ahead <= 0 {
+                    self.front.update_at(&mut self.loc, i, t)
+                } else if part == LOC_FAR && ahead > DAYS as i64 {
+                    self.far.update_at(&mut self.loc, i, t)
+                } else {
+                    Some(t)
+                };
+                let Some(back) = kept else {
                     return;
-                }
-                if part == LOC_FAR && ahead > DAYS as i64 {
-                    self.far.update_at(&mut self.loc, i, t);
-                    return;
-                }
+                };
+                t = back;
             }
         }
         self.take(slot);

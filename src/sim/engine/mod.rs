@@ -612,8 +612,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     }
 
     /// Request what a change of uʲ reads of j's neighbours k (`set_u`): their records'
-    /// dynamics lines ([`Agent::dynamics_line`]), the cold part's position entries of their crossings, and dᵏ (their row index entries),
-    /// which the monitor at the end of k's piece reads (hints that read j's row).
+    /// dynamics lines ([`Agent::dynamics_line`]), the cold part's position entries of their
+    /// crossings, and dᵏ (their row index entries), which the monitor at the end of k's piece
+    /// reads (hints that read j's row).
     #[inline(always)]
     fn prefetch_neighbours(&self, j: usize) {
         let (n, graph) = (self.agents.len(), &self.sys.graph);
