@@ -157,7 +157,9 @@ impl EventKind {
 /// its counters, (tₖ, ũₖ), Tⁱ and window. The second is the dynamics': everything a change
 /// of a neighbour's input reads and writes (`set_u`: aveⁱ and its slope mⁱ, the inside
 /// status, the next crossing, and uⁱ with πⁱ for the sign-consistency monitor), so that on
-/// large graphs a neighbour costs one cache line, not two ([`Agent::dynamics_line`]).
+/// large graphs a neighbour costs one cache line, not two ([`Agent::dynamics_line`]). An
+/// attempt reads uⁱ there too (does it keep its input?), so it reads both lines of its own
+/// record, which the engine requests whole.
 #[derive(Debug, Clone)]
 #[repr(C, align(64))]
 struct Agent<S> {
@@ -522,9 +524,9 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// known: requested that far ahead, several agents' state is in flight at once. (The first
     /// ones of a day are requested late; the head's successor is requested too.)
     ///
-    /// A success changes the neighbours' slopes (`set_u`), so their records are requested
-    /// too, in three stages: the row index [`PREFETCH_AHEAD`]·3 events ahead, the row
-    /// ·2, the neighbours' records and their crossings' positions in the cold queue at
+    /// A success changes the neighbours' slopes (`set_u`), so their records' dynamics lines
+    /// are requested too, in three stages: the row index [`PREFETCH_AHEAD`]·3 events ahead,
+    /// the row ·2, the neighbours' lines and their crossings' positions in the cold queue at
     /// [`PREFETCH_AHEAD`] (each stage reads what the one before requested), and at
     /// [`PREFETCH_AHEAD`]/2 the cold queue's entries those positions point to (the times
     /// `refresh_status_at` compares with, and the attempt's own hold expiry and end of gⁱ).
@@ -563,11 +565,11 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 
     /// Request the state the cold part's head event will read: a hold expiry, end of gⁱ or
     /// crossing of agent j reads j's record and Tʲ (Lemma 1's monitor), an expiry changes uʲ
-    /// (`set_u`: its neighbours' records and their crossings' queue positions). The cold
+    /// (`set_u`: its neighbours' dynamics lines and their crossings' queue positions). The cold
     /// queue tells only its head, a few events before it is due, so the requests are staged
     /// over the events while it stays the head, each stage reading only what the one before
     /// requested: j's record, Tʲ, its row index and its slots' positions; then its row; then
-    /// its neighbours' records and positions; then the entries those positions point to.
+    /// its neighbours' lines and positions; then the entries those positions point to.
     #[inline(always)]
     fn prefetch_cold_head(&self) {
         // (the cold part holds no attempt slot)
@@ -950,6 +952,7 @@ mod layout_tests {
     #[test]
     fn agent_record_is_two_lines_with_what_a_neighbour_reads_in_the_second() {
         assert_eq!(size_of::<Agent<f64>>(), 128);
+        assert_eq!(std::mem::align_of::<Agent<f64>>(), 64);
         let protocol = [
             offset_of!(Agent<f64>, slot),
             offset_of!(Agent<f64>, attempts),
