@@ -1702,6 +1702,16 @@ mod tests {
                         large.remove(s);
                         heap.remove(s);
                     }
+                    (7, _) => {
+                        // Far beyond the buckets' days, over more days than they hold, and
+                        // moved there again (earlier or later) among a few slots: the
+                        // overflow heap's moves in place, whose order matters across days.
+                        let s = rng.random_range(0..slots.min(64));
+                        let now = head.map_or(0.0, |(t, _)| t);
+                        let t = now + 1e4 + rng.random_range(0..100_000) as f64 * 0.5;
+                        large.set(s, t);
+                        heap.set(s, t);
+                    }
                     _ => {
                         let s = rng.random_range(0..slots);
                         let t = rng.random_range(0..64) as f64 * 0.5;
