@@ -23,6 +23,20 @@ use crate::exact::Scalar;
 
 const NONE: u32 = u32::MAX;
 
+/// Where a slot lies against the hot range `lo..hi` of [`EventQueue::new`]: in it, below it or
+/// above it. A caller that knows it (the engine, from an event's kind) passes it to the `_in`
+/// operations, so that the small queue picks its part without comparing the slot with both
+/// ends of the range; every layout gives the same results as the plain operations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Part {
+    /// `lo ≤ slot < hi`.
+    Hot,
+    /// `slot < lo`.
+    Below,
+    /// `slot ≥ hi`.
+    Above,
+}
+
 #[derive(Debug, Clone)]
 pub(crate) struct Heap<S, const ARITY: usize = 4> {
     /// (time, slot), an ARITY-ary min-heap (4); keys
@@ -678,6 +692,40 @@ impl<S: Scalar> Split<S> {
             (&mut self.cold, slot)
         } else {
             (&mut self.cold, slot - (self.hi - self.lo))
+        }
+    }
+
+    /// Where `slot` lies against the hot range.
+    #[inline(always)]
+    fn part_of(&self, slot: usize) -> Part {
+        if slot < self.lo {
+            Part::Below
+        } else if slot < self.hi {
+            Part::Hot
+        } else {
+            Part::Above
+        }
+    }
+
+    /// [`Self::place`] for a slot known to lie in `part` (checked in debug builds).
+    #[inline(always)]
+    fn place_in(&mut self, part: Part, slot: usize) -> (&mut Scan<S>, usize) {
+        debug_assert_eq!(part, self.part_of(slot), "slot {slot}");
+        match part {
+            Part::Hot => (&mut self.hot, slot - self.lo),
+            Part::Below => (&mut self.cold, slot),
+            Part::Above => (&mut self.cold, slot - (self.hi - self.lo)),
+        }
+    }
+
+    /// [`Self::key`] for a slot known to lie in `part`.
+    #[inline(always)]
+    fn key_in(&self, part: Part, slot: usize) -> Option<&S> {
+        debug_assert_eq!(part, self.part_of(slot), "slot {slot}");
+        match part {
+            Part::Hot => self.hot.key(slot - self.lo),
+            Part::Below => self.cold.key(slot),
+            Part::Above => self.cold.key(slot - (self.hi - self.lo)),
         }
     }
 
@@ -1541,7 +1589,8 @@ impl<S: Scalar> EventQueue<S> {
         }
     }
 
-    /// Schedule (or reschedule) `slot` at `t`.
+    /// Schedule (or reschedule) `slot` at `t` (the engine uses [`Self::set_in`]).
+    #[cfg(test)]
     #[inline(always)]
     pub(crate) fn set(&mut self, slot: usize, t: S) {
         match self {
@@ -1605,7 +1654,8 @@ impl<S: Scalar> EventQueue<S> {
         }
     }
 
-    /// Cancel `slot` if scheduled.
+    /// Cancel `slot` if scheduled (the engine uses [`Self::remove_in`]).
+    #[cfg(test)]
     #[inline(always)]
     pub(crate) fn remove(&mut self, slot: usize) {
         match self {
@@ -1623,6 +1673,60 @@ impl<S: Scalar> EventQueue<S> {
     pub(crate) fn key(&self, slot: usize) -> Option<&S> {
         match self {
             Self::Split(q) => q.key(slot),
+            Self::Heap(q) => q.key(slot),
+            Self::Large(q) => q.key(slot),
+        }
+    }
+
+    /// Where `slot` lies against the hot range, as the queue's own operations find it (None
+    /// for the indexed heap, which keeps no range: every part is the same to it).
+    #[cfg(test)]
+    pub(crate) fn part_of(&self, slot: usize) -> Option<Part> {
+        let (lo, hi) = match self {
+            Self::Split(q) => (q.lo, q.hi),
+            Self::Large(q) => (q.lo, q.hi),
+            Self::Heap(_) => return None,
+        };
+        Some(if slot < lo {
+            Part::Below
+        } else if slot < hi {
+            Part::Hot
+        } else {
+            Part::Above
+        })
+    }
+
+    /// [`Self::set`] for a slot that lies in `part` of the hot range given to [`Self::new`].
+    #[inline(always)]
+    pub(crate) fn set_in(&mut self, part: Part, slot: usize, t: S) {
+        match self {
+            Self::Split(q) => {
+                let (scan, local) = q.place_in(part, slot);
+                scan.set(local, t)
+            }
+            Self::Heap(q) => q.set(slot, t),
+            Self::Large(q) => q.set(slot, t),
+        }
+    }
+
+    /// [`Self::remove`] for a slot that lies in `part`.
+    #[inline(always)]
+    pub(crate) fn remove_in(&mut self, part: Part, slot: usize) {
+        match self {
+            Self::Split(q) => {
+                let (scan, local) = q.place_in(part, slot);
+                scan.remove(local)
+            }
+            Self::Heap(q) => q.remove(slot),
+            Self::Large(q) => q.remove(slot),
+        }
+    }
+
+    /// [`Self::key`] for a slot that lies in `part`.
+    #[inline(always)]
+    pub(crate) fn key_in(&self, part: Part, slot: usize) -> Option<&S> {
+        match self {
+            Self::Split(q) => q.key_in(part, slot),
             Self::Heap(q) => q.key(slot),
             Self::Large(q) => q.key(slot),
         }

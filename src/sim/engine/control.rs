@@ -276,15 +276,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// gⁱ ends at πⁱ + Tⁱ. Under the hypotheses a hold expiry is scheduled at exactly that time
     /// and ends gⁱ too; only otherwise is a separate event needed.
     pub(super) fn sync_g_end(&mut self, i: usize) {
-        let n = self.agents.len();
         let a = &self.agents[i];
         match (a.pi(), a.g_on) {
             (Some(pi), true) => {
                 // (Tⁱ from the agent's record, which the event calling this has just read,
                 // not from the scenario's list: on large graphs that is one cache miss less.)
                 let end = pi.clone() + a.hold.clone();
-                let by_expiry =
-                    matches!(self.queue.key(EventKind::Expiry.slot(n, i)), Some(k) if *k == end);
+                let by_expiry = matches!(self.queued(EventKind::Expiry, i), Some(k) if *k == end);
                 if by_expiry {
                     self.cancel(EventKind::GEnd, i);
                 } else {

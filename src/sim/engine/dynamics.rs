@@ -6,9 +6,10 @@
 //! ẋⁱ = uⁱ,  aveⁱ = Σ_{j∈Nᵢ}(xʲ − xⁱ),  (aveⁱ)' = mⁱ = Σ_{j∈Nᵢ} uʲ − dⁱuⁱ       (eq:scalar-dynamics)
 //! V = ½ xᵀLx,  V' = P = −Σ uⁱaveⁱ,  V'' = Q = uᵀLu,  G = ∫ Σ gⁱ
 //! ```
-use super::{Engine, EventKind};
+use super::{check_piece_of, Agent, Engine, EventKind};
 use crate::exact::Scalar;
 use crate::protocol::AttemptTimes;
+use crate::sim::queue::EventQueue;
 
 impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     #[inline]
@@ -55,56 +56,13 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// [`Self::refresh_status`] with aveⁱ(t) already known (its slope mⁱ may have changed at t).
     #[inline(always)]
     pub(super) fn refresh_status_at(&mut self, i: usize, ave: S, t: &S) {
-        let eps = self.eps().clone();
-        let m = self.agents[i].m;
-        // On the boundary, inside iff the slope points inward (total_cmp's Equal is ==).
-        let inside = if ave.abs() < eps {
-            true
-        } else if ave == eps {
-            m < 0
-        } else if ave == -eps.clone() {
-            m > 0
-        } else {
-            false
+        let mut parts = StatusParts {
+            agents: &mut self.agents,
+            queue: &mut self.queue,
+            inside: &mut self.inside,
+            dirty: &mut self.dirty,
         };
-        let a = &mut self.agents[i];
-        a.ave = ave.clone();
-        a.ave_t = t.clone();
-        if inside != a.inside {
-            self.dirty = true;
-            a.inside = inside;
-            if inside {
-                self.inside += 1;
-            } else {
-                self.inside -= 1;
-            }
-        }
-        if m == 0 {
-            self.agents[i].set_cross(None);
-            return;
-        }
-        let target = if inside {
-            if m > 0 {
-                eps
-            } else {
-                -eps
-            }
-        } else if ave >= eps && m < 0 {
-            eps
-        } else if ave <= -eps.clone() && m > 0 {
-            -eps
-        } else {
-            self.agents[i].set_cross(None);
-            return;
-        };
-        let dt = (target - ave) / S::from_i64(m);
-        let tc = t.clone() + dt.max_of(S::zero());
-        let slot = EventKind::Cross.slot(self.agents.len(), i);
-        let earlier = !matches!(self.queue.key(slot), Some(k) if tc >= *k);
-        if earlier {
-            self.queue.set(slot, tc.clone());
-        }
-        self.agents[i].set_cross(Some(tc));
+        parts.refresh(&self.sys.epsilon, i, ave, t);
     }
 
     pub(super) fn crossing(&mut self, i: usize, t: &S) {
@@ -157,13 +115,22 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
             self.moving -= 1;
         }
         let sys = self.sys;
+        // (the engine's parts borrowed apart: the compiler then knows that a store to an agent
+        // does not move the agents' slice or the queue, and need not load them again)
+        let mut parts = StatusParts {
+            agents: &mut self.agents,
+            queue: &mut self.queue,
+            inside: &mut self.inside,
+            dirty: &mut self.dirty,
+        };
         for &j in sys.graph.neighbors(i) {
             let j = j as usize;
             // aveʲ(t) ends agent j's piece (old slope) and starts the next (slope + Δu).
-            let ave = self.ave_at(j, t);
-            self.check_piece_at(j, &ave, t);
-            self.agents[j].m += delta;
-            self.refresh_status_at(j, ave, t);
+            let a = &parts.agents[j];
+            let ave = S::affine(&a.ave, a.m, t, &a.ave_t);
+            check_piece_of(&mut self.monitors, sys, a, j, &ave, t);
+            parts.agents[j].m += delta;
+            parts.refresh(&sys.epsilon, j, ave, t);
         }
         self.agents[i].m -= d * delta;
         self.refresh_status_at(i, ave_i_now, t);
@@ -217,5 +184,74 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         self.q = q;
         self.vt = t.clone();
         self.changes_since_recompute = 0;
+    }
+}
+
+/// What a status refresh changes, borrowed apart from the engine ([`StatusParts::refresh`]).
+struct StatusParts<'e, S> {
+    agents: &'e mut [Agent<S>],
+    queue: &'e mut EventQueue<S>,
+    /// How many agents are inside.
+    inside: &'e mut usize,
+    /// Some status changed in the current instant.
+    dirty: &'e mut bool,
+}
+
+impl<S: Scalar> StatusParts<'_, S> {
+    /// Rebase aveⁱ at t to `ave` (aveⁱ(t); its slope mⁱ may have changed at t), recompute the
+    /// inside status and schedule the next crossing of ±ε.
+    #[inline(always)]
+    fn refresh(&mut self, eps: &S, i: usize, ave: S, t: &S) {
+        let eps = eps.clone();
+        let m = self.agents[i].m;
+        // On the boundary, inside iff the slope points inward (total_cmp's Equal is ==).
+        let inside = if ave.abs() < eps {
+            true
+        } else if ave == eps {
+            m < 0
+        } else if ave == -eps.clone() {
+            m > 0
+        } else {
+            false
+        };
+        let a = &mut self.agents[i];
+        a.ave = ave.clone();
+        a.ave_t = t.clone();
+        if inside != a.inside {
+            *self.dirty = true;
+            a.inside = inside;
+            if inside {
+                *self.inside += 1;
+            } else {
+                *self.inside -= 1;
+            }
+        }
+        if m == 0 {
+            self.agents[i].set_cross(None);
+            return;
+        }
+        let target = if inside {
+            if m > 0 {
+                eps
+            } else {
+                -eps
+            }
+        } else if ave >= eps && m < 0 {
+            eps
+        } else if ave <= -eps.clone() && m > 0 {
+            -eps
+        } else {
+            self.agents[i].set_cross(None);
+            return;
+        };
+        let dt = (target - ave) / S::from_i64(m);
+        let tc = t.clone() + dt.max_of(S::zero());
+        let slot = EventKind::Cross.slot(self.agents.len(), i);
+        let part = EventKind::Cross.part();
+        let earlier = !matches!(self.queue.key_in(part, slot), Some(k) if tc >= *k);
+        if earlier {
+            self.queue.set_in(part, slot, tc.clone());
+        }
+        self.agents[i].set_cross(Some(tc));
     }
 }

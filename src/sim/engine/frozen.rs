@@ -258,7 +258,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
         let horizon = &self.sys.horizon;
         for i in 0..n {
             for kind in [EventKind::Expiry, EventKind::GEnd, EventKind::Cross] {
-                let Some(t) = self.queue.key(kind.slot(n, i)) else {
+                let Some(t) = self.queued(kind, i) else {
                     continue;
                 };
                 if t > horizon {

@@ -34,7 +34,7 @@ mod live;
 mod slots;
 
 use super::monitor::{Monitors, Record};
-use super::queue::EventQueue;
+use super::queue::{EventQueue, Part};
 use super::trace::Trace;
 use super::window::Windows;
 use crate::attack::{Attack, FrozenAnswers, JamForm};
@@ -148,6 +148,17 @@ impl EventKind {
     #[inline]
     fn slot(self, n: usize, i: usize) -> usize {
         self as usize * n + i
+    }
+
+    /// Where this kind's slots lie against the queue's hot range, the attempts' (the slots
+    /// are numbered kind by kind, and `simulate_with` gives the queue the attempts' range).
+    #[inline(always)]
+    fn part(self) -> Part {
+        match self {
+            EventKind::Window | EventKind::Expiry | EventKind::GEnd => Part::Below,
+            EventKind::Attempt => Part::Hot,
+            EventKind::Cross => Part::Above,
+        }
     }
 }
 
@@ -302,6 +313,27 @@ struct Engine<'a, S: Scalar, A> {
     quiet_from: u64,
     /// The slot-by-slot phases' buffer of jammed times.
     slot_blocked: slots::Blocked<S>,
+}
+
+/// Sign consistency at an end of a linear piece of agent i (record `a`, aveⁱ(t) = `ave`):
+/// [`Engine::check_piece_at`], with the monitors borrowed apart from the agents.
+#[inline(always)]
+fn check_piece_of<S: Scalar>(
+    monitors: &mut Monitors<S>,
+    sys: &System<S>,
+    a: &Agent<S>,
+    i: usize,
+    ave: &S,
+    t: &S,
+) {
+    let (u, Some(pi)) = (a.u, a.pi()) else {
+        return;
+    };
+    if u == 0 {
+        return;
+    }
+    let degree = sys.graph.degree(i);
+    monitors.sign_consistency(i, u, ave, pi, degree, &sys.epsilon, t);
 }
 
 /// The most jammed attempts one agent takes ahead of the queue at once.
@@ -508,12 +540,21 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 
     #[inline(always)]
     fn push(&mut self, t: S, kind: EventKind, agent: usize) {
-        self.queue.set(kind.slot(self.agents.len(), agent), t);
+        let slot = kind.slot(self.agents.len(), agent);
+        self.queue.set_in(kind.part(), slot, t);
     }
 
     #[inline(always)]
     fn cancel(&mut self, kind: EventKind, agent: usize) {
-        self.queue.remove(kind.slot(self.agents.len(), agent));
+        let slot = kind.slot(self.agents.len(), agent);
+        self.queue.remove_in(kind.part(), slot);
+    }
+
+    /// When the event of this kind of agent i is queued, if it is.
+    #[inline(always)]
+    fn queued(&self, kind: EventKind, agent: usize) -> Option<&S> {
+        let slot = kind.slot(self.agents.len(), agent);
+        self.queue.key_in(kind.part(), slot)
     }
 
     /// On a large queue (from `queue::PREFETCH_FROM` attempt slots), request the state of the
@@ -700,7 +741,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                     None => stale = true,
                     Some(c) if *c > t => {
                         let c = c.clone();
-                        self.queue.set(slot, c);
+                        self.push(c, EventKind::Cross, i);
                         stale = true;
                     }
                     _ => {}
@@ -782,7 +823,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                     None => {}
                     Some(c) if *c > t => {
                         let c = c.clone();
-                        self.queue.set(slot, c);
+                        self.push(c, EventKind::Cross, i);
                     }
                     _ => self.events += 1,
                 },
@@ -814,16 +855,7 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
     /// [`Self::check_piece`] with aveⁱ(t) already known.
     #[inline]
     fn check_piece_at(&mut self, i: usize, ave: &S, t: &S) {
-        let a = &self.agents[i];
-        let (u, Some(pi)) = (a.u, a.pi()) else {
-            return;
-        };
-        if u == 0 {
-            return;
-        }
-        let degree = self.sys.graph.degree(i);
-        self.monitors
-            .sign_consistency(i, u, ave, pi, degree, &self.sys.epsilon, t);
+        check_piece_of(&mut self.monitors, self.sys, &self.agents[i], i, ave, t);
     }
 
     fn check_integrals(&mut self, t: &S) {
@@ -1008,5 +1040,33 @@ mod layout_tests {
         };
         let start = std::ptr::from_ref(&a) as usize;
         assert_eq!(std::ptr::from_ref(a.dynamics_line()) as usize - start, 64);
+    }
+}
+
+#[cfg(test)]
+mod part_tests {
+    use super::EventKind;
+    use crate::sim::queue::{EventQueue, PREFETCH_FROM};
+
+    /// Each kind's [`EventKind::part`] is where the queue the engine builds (its hot range the
+    /// attempts' slots) finds that kind's slots: on the small queue and on the large one (the
+    /// indexed heap keeps no range).
+    #[test]
+    fn each_kind_lies_where_the_queue_finds_it() {
+        let mut ranged = 0;
+        for n in [1, 2, 6, 12, 16, 17, PREFETCH_FROM] {
+            let attempts = EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n);
+            let q = EventQueue::<f64>::new(EventKind::ALL.len() * n, attempts);
+            for kind in EventKind::ALL {
+                for i in [0, n / 2, n - 1] {
+                    if let Some(part) = q.part_of(kind.slot(n, i)) {
+                        assert_eq!(part, kind.part(), "{kind:?} of agent {i} of {n}");
+                        ranged += 1;
+                    }
+                }
+            }
+        }
+        // (n = 1, 2, 6, 12, 16 on the small queue, 2¹⁶ on the large one; 17 on the heap)
+        assert_eq!(ranged, 6 * 5 * 3);
     }
 }

@@ -206,8 +206,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
                 a.u == 0 && a.m == 0 && a.cross().is_none() && a.prev().is_none_or(|(_, u)| u == 0)
             })
             && (0..n).all(|i| {
-                self.queue.key(EventKind::Expiry.slot(n, i)).is_none()
-                    && self.queue.key(EventKind::GEnd.slot(n, i)).is_none()
+                self.queued(EventKind::Expiry, i).is_none()
+                    && self.queued(EventKind::GEnd, i).is_none()
             })
             && self.slots_apply(k)
     }
