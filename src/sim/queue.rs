@@ -1560,6 +1560,141 @@ impl<S: Scalar> Large<S> {
     }
 }
 
+/// What the engine asks of its queue: [`EventQueue`] (any size), or the small queue
+/// [`Split`] alone, which the engine takes as its own type when the system is small, so that
+/// none of its operations asks which layout it is.
+pub(crate) trait Queue<S: Scalar> {
+    /// Schedule (or reschedule) `slot`, which lies in `part`, at `t`.
+    fn set_in(&mut self, part: Part, slot: usize, t: S);
+    /// Cancel `slot`, which lies in `part`, if scheduled.
+    fn remove_in(&mut self, part: Part, slot: usize);
+    /// The time `slot`, which lies in `part`, is scheduled at, if it is.
+    fn key_in(&self, part: Part, slot: usize) -> Option<&S>;
+    /// The time `slot` is scheduled at, if it is.
+    fn key(&self, slot: usize) -> Option<&S>;
+    /// The earliest (time, slot).
+    fn peek(&mut self) -> Option<(S, usize)>;
+    /// Remove and return the earliest slot.
+    fn pop(&mut self) -> Option<(S, usize)>;
+    /// [`EventQueue::prefetches`].
+    fn prefetches(&self) -> bool;
+    /// [`EventQueue::reschedules_cheaply`].
+    fn reschedules_cheaply(&self) -> bool;
+    /// [`EventQueue::hot_ahead`].
+    fn hot_ahead(&self, d: usize) -> Option<usize>;
+    /// [`EventQueue::cold_head`].
+    fn cold_head(&self) -> Option<usize>;
+    /// [`EventQueue::prefetch_cold`].
+    fn prefetch_cold(&self, slot: usize);
+    /// [`EventQueue::prefetch_cold_entry`].
+    fn prefetch_cold_entry(&self, slot: usize);
+}
+
+/// The small queue on its own: [`EventQueue`]'s `Split` case, operation by operation.
+impl<S: Scalar> Queue<S> for Split<S> {
+    #[inline(always)]
+    fn set_in(&mut self, part: Part, slot: usize, t: S) {
+        let (scan, local) = self.place_in(part, slot);
+        scan.set(local, t)
+    }
+    #[inline(always)]
+    fn remove_in(&mut self, part: Part, slot: usize) {
+        let (scan, local) = self.place_in(part, slot);
+        scan.remove(local)
+    }
+    #[inline(always)]
+    fn key_in(&self, part: Part, slot: usize) -> Option<&S> {
+        Split::key_in(self, part, slot)
+    }
+    #[inline(always)]
+    fn key(&self, slot: usize) -> Option<&S> {
+        Split::key(self, slot)
+    }
+    #[inline(always)]
+    fn peek(&mut self) -> Option<(S, usize)> {
+        self.find_min().map(|(t, s)| (t.clone(), s))
+    }
+    #[inline(always)]
+    fn pop(&mut self) -> Option<(S, usize)> {
+        let (t, s) = self.find_min().map(|(t, s)| (t.clone(), s))?;
+        let (part, local) = self.place(s);
+        part.remove(local);
+        Some((t, s))
+    }
+    #[inline(always)]
+    fn prefetches(&self) -> bool {
+        false
+    }
+    #[inline(always)]
+    fn reschedules_cheaply(&self) -> bool {
+        true
+    }
+    #[inline(always)]
+    fn hot_ahead(&self, _: usize) -> Option<usize> {
+        None
+    }
+    #[inline(always)]
+    fn cold_head(&self) -> Option<usize> {
+        None
+    }
+    #[inline(always)]
+    fn prefetch_cold(&self, _: usize) {}
+    #[inline(always)]
+    fn prefetch_cold_entry(&self, _: usize) {}
+}
+
+/// Every layout, through [`EventQueue`]'s own operations.
+impl<S: Scalar> Queue<S> for EventQueue<S> {
+    #[inline(always)]
+    fn set_in(&mut self, part: Part, slot: usize, t: S) {
+        EventQueue::set_in(self, part, slot, t)
+    }
+    #[inline(always)]
+    fn remove_in(&mut self, part: Part, slot: usize) {
+        EventQueue::remove_in(self, part, slot)
+    }
+    #[inline(always)]
+    fn key_in(&self, part: Part, slot: usize) -> Option<&S> {
+        EventQueue::key_in(self, part, slot)
+    }
+    #[inline(always)]
+    fn key(&self, slot: usize) -> Option<&S> {
+        EventQueue::key(self, slot)
+    }
+    #[inline(always)]
+    fn peek(&mut self) -> Option<(S, usize)> {
+        EventQueue::peek(self)
+    }
+    #[inline(always)]
+    fn pop(&mut self) -> Option<(S, usize)> {
+        EventQueue::pop(self)
+    }
+    #[inline(always)]
+    fn prefetches(&self) -> bool {
+        EventQueue::prefetches(self)
+    }
+    #[inline(always)]
+    fn reschedules_cheaply(&self) -> bool {
+        EventQueue::reschedules_cheaply(self)
+    }
+    #[inline(always)]
+    fn hot_ahead(&self, d: usize) -> Option<usize> {
+        EventQueue::hot_ahead(self, d)
+    }
+    #[inline(always)]
+    fn cold_head(&self) -> Option<usize> {
+        EventQueue::cold_head(self)
+    }
+    #[inline(always)]
+    fn prefetch_cold(&self, slot: usize) {
+        EventQueue::prefetch_cold(self, slot)
+    }
+    #[inline(always)]
+    fn prefetch_cold_entry(&self, slot: usize) {
+        EventQueue::prefetch_cold_entry(self, slot)
+    }
+}
+
 /// The engine's event queue.
 #[derive(Debug, Clone)]
 pub(crate) enum EventQueue<S> {

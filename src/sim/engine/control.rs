@@ -18,9 +18,10 @@ use super::{Agent, Engine, EventKind, System, SKIP_CAP};
 use crate::attack::{AttemptContext, FrozenAnswers};
 use crate::exact::Scalar;
 use crate::protocol::{AttemptOutcome, AttemptTimes};
+use crate::sim::queue::Queue;
 use crate::sim::window::Windows;
 
-impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     pub(super) fn attempt(&mut self, i: usize, t: &S) {
         let k = self.agents[i].slot;
         let phi = !self.jammed(i, k, t);

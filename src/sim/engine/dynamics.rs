@@ -9,9 +9,9 @@
 use super::{check_piece_of, Agent, Engine, EventKind};
 use crate::exact::Scalar;
 use crate::protocol::AttemptTimes;
-use crate::sim::queue::EventQueue;
+use crate::sim::queue::Queue;
 
-impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     #[inline]
     pub(super) fn x_at(&self, i: usize, t: &S) -> S {
         let a = &self.agents[i];
@@ -188,16 +188,16 @@ impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
 }
 
 /// What a status refresh changes, borrowed apart from the engine ([`StatusParts::refresh`]).
-struct StatusParts<'e, S> {
+struct StatusParts<'e, S, Q> {
     agents: &'e mut [Agent<S>],
-    queue: &'e mut EventQueue<S>,
+    queue: &'e mut Q,
     /// How many agents are inside.
     inside: &'e mut usize,
     /// Some status changed in the current instant.
     dirty: &'e mut bool,
 }
 
-impl<S: Scalar> StatusParts<'_, S> {
+impl<S: Scalar, Q: Queue<S>> StatusParts<'_, S, Q> {
     /// Rebase aveⁱ at t to `ave` (aveⁱ(t); its slope mⁱ may have changed at t), recompute the
     /// inside status and schedule the next crossing of ±ε.
     #[inline(always)]

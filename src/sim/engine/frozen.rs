@@ -45,6 +45,7 @@ use super::{Engine, EventKind};
 use crate::attack::{Bucket, FrozenAnswers, JamForm, PureAnswers, Step};
 use crate::exact::Scalar;
 use crate::protocol::{AttemptOutcome, AttemptTimes};
+use crate::sim::queue::Queue;
 
 /// At most this many attack intervals per chunk (or n, when larger, up to [`MAX_CHUNK_STEPS`]:
 /// a chunk's set-up visits every agent).
@@ -170,7 +171,7 @@ fn merge_runs<S: PartialOrd + Clone>(
     }
 }
 
-impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     /// The events after settling: agent by agent when the attack's answers are functions of
     /// the time and the attempt times allow it, slot by slot for an attack that decides at
     /// each slot's first attempt (`slots`), otherwise in time order

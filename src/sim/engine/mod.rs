@@ -34,7 +34,7 @@ mod live;
 mod slots;
 
 use super::monitor::{Monitors, Record};
-use super::queue::{EventQueue, Part};
+use super::queue::{EventQueue, Part, Queue};
 use super::trace::Trace;
 use super::window::Windows;
 use crate::attack::{Attack, FrozenAnswers, JamForm};
@@ -251,14 +251,15 @@ impl<S> Agent<S> {
     }
 }
 
-struct Engine<'a, S: Scalar, A> {
+struct Engine<'a, S: Scalar, A, Q> {
     sys: &'a System<S>,
     opts: &'a RunOptions,
     times: A,
     attack: &'a mut dyn Attack<S>,
     agents: Vec<Agent<S>>,
     pending: Vec<Option<S>>,
-    queue: EventQueue<S>,
+    /// The event queue: [`EventQueue`], or its small layout alone (`simulate_with`).
+    queue: Q,
     inside: usize,
     moving: usize,
     frozen: bool,
@@ -421,6 +422,68 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         FrozenAnswers::Pure(p) if skip_jammed => p.jam_form(),
         _ => None,
     };
+    let queue = EventQueue::new(
+        EventKind::ALL.len() * n,
+        EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n),
+    );
+    let setup = Setup {
+        sys,
+        opts,
+        times,
+        attack,
+        fast,
+        alpha,
+        skip_jammed,
+        blocked_ahead,
+        by_slot,
+        live,
+        queue_form,
+        ahead_form,
+    };
+    // The small queue is the engine's own type (its operations ask no layout); the others go
+    // through the enum.
+    match queue {
+        EventQueue::Split(q) => run_on(setup, q),
+        q => run_on(setup, q),
+    }
+}
+
+/// What `simulate_with` decided before building the engine.
+struct Setup<'a, S: Scalar, A> {
+    sys: &'a System<S>,
+    opts: &'a RunOptions,
+    times: A,
+    attack: &'a mut dyn Attack<S>,
+    fast: bool,
+    alpha: S,
+    skip_jammed: bool,
+    blocked_ahead: bool,
+    by_slot: bool,
+    live: Option<live::LiveSteps<S>>,
+    queue_form: Option<JamForm<S>>,
+    ahead_form: Option<JamForm<S>>,
+}
+
+/// Build the engine on `queue` and run it.
+fn run_on<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>>(
+    setup: Setup<'_, S, A>,
+    queue: Q,
+) -> Outcome<S> {
+    let Setup {
+        sys,
+        opts,
+        times,
+        attack,
+        fast,
+        alpha,
+        skip_jammed,
+        blocked_ahead,
+        by_slot,
+        live,
+        queue_form,
+        ahead_form,
+    } = setup;
+    let n = sys.graph.n();
     let mut e = Engine {
         sys,
         opts,
@@ -428,10 +491,7 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         attack,
         agents: Vec::with_capacity(n),
         pending: vec![None; n],
-        queue: EventQueue::new(
-            EventKind::ALL.len() * n,
-            EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n),
-        ),
+        queue,
         inside: 0,
         moving: 0,
         frozen: false,
@@ -483,7 +543,7 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
     e.finish()
 }
 
-impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     fn eps(&self) -> &S {
         &self.sys.epsilon
     }

@@ -47,6 +47,7 @@ use super::{Engine, EventKind};
 use crate::attack::{AttemptContext, FrozenAnswers};
 use crate::exact::Scalar;
 use crate::protocol::AttemptTimes;
+use crate::sim::queue::Queue;
 
 /// The jammed times are handed to the attack once this many are kept.
 const SPAN_ATTEMPTS: usize = 1 << 14;
@@ -131,7 +132,7 @@ fn sort_slot<S: PartialOrd + Clone>(v: &mut [S]) {
     }
 }
 
-impl<S: Scalar, A: AttemptTimes<S>> Engine<'_, S, A> {
+impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     /// The frozen phase of an attack with [`FrozenAnswers::Slots`] (see the module docs).
     pub(super) fn run_frozen_by_slot(&mut self) {
         let n = self.agents.len();
