@@ -2366,6 +2366,69 @@ mod tests {
         }
     }
 
+    /// The small queue as the engine's own type (`Queue for Split`, whose operations repeat
+    /// `EventQueue`'s `Split` case) against the indexed heap through `EventQueue`, under
+    /// random operations on every slot given with their parts, ties included: the same keys,
+    /// heads and pops at every step.
+    #[test]
+    fn small_queue_as_its_own_type_agrees_with_the_indexed_heap() {
+        use rand::{Rng, SeedableRng};
+        for (slots, hot) in [
+            (30, 18..24),
+            (5, 3..4),
+            (8, 0..8),
+            (8, 0..0),
+            (128, 48..112),
+        ] {
+            let EventQueue::Split(mut small) = EventQueue::<f64>::new(slots, hot.clone()) else {
+                panic!("{slots} slots, hot {hot:?}: not the small layout");
+            };
+            let mut heap = EventQueue::Heap(Heap::new(slots));
+            let part = |s: usize| {
+                if s < hot.start {
+                    Part::Below
+                } else if s < hot.end {
+                    Part::Hot
+                } else {
+                    Part::Above
+                }
+            };
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(slots as u64 + hot.start as u64);
+            for step in 0..20_000 {
+                let s = rng.random_range(0..slots);
+                match rng.random_range(0..8) {
+                    0..=3 => {
+                        // a coarse grid of times, so that ties are frequent
+                        let t = rng.random_range(0..40) as f64 * 0.25;
+                        Queue::set_in(&mut small, part(s), s, t);
+                        Queue::set_in(&mut heap, part(s), s, t);
+                    }
+                    4 => {
+                        Queue::remove_in(&mut small, part(s), s);
+                        Queue::remove_in(&mut heap, part(s), s);
+                    }
+                    5 => assert_eq!(Queue::pop(&mut small), Queue::pop(&mut heap), "step {step}"),
+                    _ => {}
+                }
+                assert_eq!(
+                    Queue::key_in(&small, part(s), s),
+                    Queue::key_in(&heap, part(s), s),
+                    "step {step}"
+                );
+                assert_eq!(Queue::key(&small, s), Queue::key(&heap, s), "step {step}");
+                assert_eq!(
+                    Queue::peek(&mut small),
+                    Queue::peek(&mut heap),
+                    "step {step}"
+                );
+            }
+            while let Some(p) = Queue::pop(&mut heap) {
+                assert_eq!(Queue::pop(&mut small), Some(p));
+            }
+            assert_eq!(Queue::pop(&mut small), None);
+        }
+    }
+
     fn check(q: &mut EventQueue<f64>) {
         q.set(3, 2.0);
         q.set(1, 2.0);
