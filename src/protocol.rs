@@ -39,6 +39,23 @@ impl ProtocolKind {
 pub trait AttemptTimes<S> {
     /// tₖⁱ, or `None` when agent i makes no more attempts.
     fn attempt(&mut self, agent: usize, slot: u64) -> Option<S>;
+    /// Agent i's attempts of slots `slot`, `slot` + 1, … drawn one after the other, each
+    /// handed to `more` with its slot as [`AttemptTimes::attempt`] gives it, until `more`
+    /// returns false: the same draws, in the same order, as those calls (the engine's look
+    /// ahead draws this way, so that a protocol may find agent i's state once for the whole
+    /// run of draws). Default: [`AttemptTimes::attempt`] slot by slot.
+    #[inline(always)]
+    fn draw_while(
+        &mut self,
+        agent: usize,
+        slot: u64,
+        mut more: impl FnMut(u64, Option<S>) -> bool,
+    ) {
+        let mut k = slot;
+        while more(k, self.attempt(agent, k)) {
+            k += 1;
+        }
+    }
     /// tₖⁱ for k = `slot` ≥ 1, chosen right after attempt k − 1 with its outcome. The default
     /// ignores the outcome: [`AttemptTimes::attempt`].
     fn next_attempt(
@@ -255,6 +272,25 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
         match (self.rngs.get_mut(agent), self.deltas.get(agent)) {
             (Some(rng), Some(delta)) => Some(slot_time(slot, next_u53(rng), delta)),
             _ => Some(block_attempt(&mut self.blocks, agent, slot)),
+        }
+    }
+    /// Agent i's generator and Δⁱ found once for the whole run of draws (in either layout).
+    #[inline(always)]
+    fn draw_while(
+        &mut self,
+        agent: usize,
+        slot: u64,
+        mut more: impl FnMut(u64, Option<S>) -> bool,
+    ) {
+        let mut k = slot;
+        if let (Some(rng), Some(delta)) = (self.rngs.get_mut(agent), self.deltas.get(agent)) {
+            while more(k, Some(slot_time(k, next_u53(rng), delta))) {
+                k += 1;
+            }
+        } else {
+            while more(k, Some(block_attempt(&mut self.blocks, agent, k))) {
+                k += 1;
+            }
         }
     }
     #[inline]
@@ -578,6 +614,50 @@ mod tests {
             p.rngs.is_empty()
         };
         assert!(!layout(BLOCK_STREAMS_FROM - 1) && layout(BLOCK_STREAMS_FROM));
+    }
+
+    /// `draw_while` hands over the attempts `attempt` gives slot by slot, with their slots,
+    /// and leaves each stream where those calls leave it: the randomized protocol in both
+    /// layouts (its own loop) and explicit times (the default, past the end of a list too),
+    /// for runs of draws stopped after 1 to 40 of them.
+    #[test]
+    fn drawing_while_is_drawing_one_by_one() {
+        use rand::{Rng, SeedableRng};
+        fn compare<S: Clone + PartialEq + std::fmt::Debug, A: AttemptTimes<S>>(
+            mut by_run: A,
+            mut one_by_one: A,
+            agents: usize,
+            order: &mut rand_chacha::ChaCha8Rng,
+        ) {
+            let mut slot = vec![0u64; agents];
+            for step in 0..3000 {
+                let i = order.random_range(0..agents);
+                let count = order.random_range(1..=40u64);
+                let mut drawn = Vec::new();
+                by_run.draw_while(i, slot[i], |k, t| {
+                    drawn.push((k, t));
+                    (drawn.len() as u64) < count
+                });
+                let expected: Vec<(u64, Option<S>)> = (slot[i]..slot[i] + count)
+                    .map(|k| (k, one_by_one.attempt(i, k)))
+                    .collect();
+                assert_eq!(drawn, expected, "step {step} agent {i}");
+                slot[i] += count;
+                assert_eq!(by_run.attempt(i, slot[i]), one_by_one.attempt(i, slot[i]));
+                slot[i] += 1;
+            }
+        }
+        let mut order = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let deltas: Vec<f64> = (0..7).map(|i| 0.001 + 1e-4 * f64::from(i)).collect();
+        for blocks in [false, true] {
+            let make = || RandomizedAttempts::with_layout(5, deltas.clone(), blocks);
+            compare(make(), make(), deltas.len(), &mut order);
+        }
+        let lists: Vec<Vec<f64>> = (0..3)
+            .map(|i| (0..20_000 * (i + 1)).map(|k| k as f64 * 1e-3).collect())
+            .collect();
+        let make = || ExplicitAttempts::new(lists.clone());
+        compare(make(), make(), lists.len(), &mut order);
     }
 
     /// Skipping `count` attempts leaves the stream where drawing them leaves it, from every

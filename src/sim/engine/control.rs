@@ -390,21 +390,42 @@ impl<S: Scalar, A: AttemptTimes<S>> Ahead<'_, S, A> {
             mut windows,
             times,
         } = self;
-        let mut len = 0;
-        while len < SKIP_CAP {
-            let Some(t) = pending.take_if(|t| jammed(t)) else {
-                break;
-            };
+        let Some(first) = pending.as_ref() else {
+            return 0;
+        };
+        if !jammed(first) {
+            return 0;
+        }
+        // Attempt `t` (jammed) taken: counted, its φ = 0 into φ̂ⁱ, its time kept.
+        let mut take = |a: &mut Agent<S>, t: S, len: &mut usize| {
             a.attempts += 1;
             if let Some((w, gamma)) = windows.as_mut() {
                 push_window_bit(a, w, *gamma, i, false);
             }
-            let k = a.slot;
-            *pending = times.attempt(i, k + 1);
-            a.slot = k + 1;
-            kept[len] = t;
-            len += 1;
+            kept[*len] = t;
+            *len += 1;
+        };
+        let mut len = 0;
+        if let Some(t) = pending.take() {
+            take(a, t, &mut len);
         }
+        // The next attempts drawn in slot order from agent i's stream, each taken while it is
+        // jammed and fewer than SKIP_CAP are; the first one not taken is the pending attempt.
+        let mut last = a.slot;
+        times.draw_while(i, a.slot + 1, |k, next| {
+            last = k;
+            match next {
+                Some(t) if len < SKIP_CAP && jammed(&t) => {
+                    take(a, t, &mut len);
+                    true
+                }
+                next => {
+                    *pending = next;
+                    false
+                }
+            }
+        });
+        a.slot = last;
         len
     }
 }
