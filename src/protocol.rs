@@ -39,22 +39,13 @@ impl ProtocolKind {
 pub trait AttemptTimes<S> {
     /// tₖⁱ, or `None` when agent i makes no more attempts.
     fn attempt(&mut self, agent: usize, slot: u64) -> Option<S>;
-    /// Agent i's attempts of slots `slot`, `slot` + 1, … drawn one after the other, each
-    /// handed to `more` with its slot as [`AttemptTimes::attempt`] gives it, until `more`
-    /// returns false: the same draws, in the same order, as those calls (the engine's look
-    /// ahead draws this way, so that a protocol may find agent i's state once for the whole
-    /// run of draws). Default: [`AttemptTimes::attempt`] slot by slot.
+    /// Agent i's attempts drawn one slot after another: the returned function gives for slot
+    /// k what [`AttemptTimes::attempt`]`(agent, k)` gives, the same draws in the same order
+    /// (the engine's look ahead draws a run of one agent's attempts this way, so that a
+    /// protocol may find the agent's state once for the run). Default: `attempt` each time.
     #[inline(always)]
-    fn draw_while(
-        &mut self,
-        agent: usize,
-        slot: u64,
-        mut more: impl FnMut(u64, Option<S>) -> bool,
-    ) {
-        let mut k = slot;
-        while more(k, self.attempt(agent, k)) {
-            k += 1;
-        }
+    fn drawer(&mut self, agent: usize) -> impl FnMut(u64) -> Option<S> + '_ {
+        move |k| self.attempt(agent, k)
     }
     /// tₖⁱ for k = `slot` ≥ 1, chosen right after attempt k − 1 with its outcome. The default
     /// ignores the outcome: [`AttemptTimes::attempt`].
@@ -274,23 +265,22 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
             _ => Some(block_attempt(&mut self.blocks, agent, slot)),
         }
     }
-    /// Agent i's generator and Δⁱ found once for the whole run of draws (in either layout).
+    /// Agent i's generator and Δⁱ found once for the run of draws (in either layout).
     #[inline(always)]
-    fn draw_while(
-        &mut self,
-        agent: usize,
-        slot: u64,
-        mut more: impl FnMut(u64, Option<S>) -> bool,
-    ) {
-        let mut k = slot;
-        if let (Some(rng), Some(delta)) = (self.rngs.get_mut(agent), self.deltas.get(agent)) {
-            while more(k, Some(slot_time(k, next_u53(rng), delta))) {
-                k += 1;
-            }
-        } else {
-            while more(k, Some(block_attempt(&mut self.blocks, agent, k))) {
-                k += 1;
-            }
+    fn drawer(&mut self, agent: usize) -> impl FnMut(u64) -> Option<S> + '_ {
+        let Self {
+            rngs,
+            deltas,
+            blocks,
+            ..
+        } = self;
+        let mut own = match (rngs.get_mut(agent), deltas.get(agent)) {
+            (Some(rng), Some(delta)) => Some((rng, delta)),
+            _ => None,
+        };
+        move |k| match &mut own {
+            Some((rng, delta)) => Some(slot_time(k, next_u53(rng), delta)),
+            None => Some(block_attempt(blocks, agent, k)),
         }
     }
     #[inline]
@@ -616,12 +606,12 @@ mod tests {
         assert!(!layout(BLOCK_STREAMS_FROM - 1) && layout(BLOCK_STREAMS_FROM));
     }
 
-    /// `draw_while` hands over the attempts `attempt` gives slot by slot, with their slots,
-    /// and leaves each stream where those calls leave it: the randomized protocol in both
-    /// layouts (its own loop) and explicit times (the default, past the end of a list too),
-    /// for runs of draws stopped after 1 to 40 of them.
+    /// A `drawer` gives the attempts `attempt` gives slot by slot, and leaves each stream
+    /// where those calls leave it: the randomized protocol in both layouts (its own drawer)
+    /// and explicit times (the default, past the end of a list too), for runs of 1 to 40
+    /// draws.
     #[test]
-    fn drawing_while_is_drawing_one_by_one() {
+    fn a_drawer_draws_what_attempt_draws() {
         use rand::{Rng, SeedableRng};
         fn compare<S: Clone + PartialEq + std::fmt::Debug, A: AttemptTimes<S>>(
             mut by_run: A,
@@ -633,13 +623,12 @@ mod tests {
             for step in 0..3000 {
                 let i = order.random_range(0..agents);
                 let count = order.random_range(1..=40u64);
-                let mut drawn = Vec::new();
-                by_run.draw_while(i, slot[i], |k, t| {
-                    drawn.push((k, t));
-                    (drawn.len() as u64) < count
-                });
-                let expected: Vec<(u64, Option<S>)> = (slot[i]..slot[i] + count)
-                    .map(|k| (k, one_by_one.attempt(i, k)))
+                let drawn: Vec<Option<S>> = {
+                    let mut draw = by_run.drawer(i);
+                    (slot[i]..slot[i] + count).map(&mut draw).collect()
+                };
+                let expected: Vec<Option<S>> = (slot[i]..slot[i] + count)
+                    .map(|k| one_by_one.attempt(i, k))
                     .collect();
                 assert_eq!(drawn, expected, "step {step} agent {i}");
                 slot[i] += count;

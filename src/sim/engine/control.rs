@@ -390,44 +390,48 @@ impl<S: Scalar, A: AttemptTimes<S>> Ahead<'_, S, A> {
             mut windows,
             times,
         } = self;
-        let Some(first) = pending.as_ref() else {
+        let Some(mut t) = pending.take() else {
             return 0;
         };
-        if !jammed(first) {
-            return 0;
-        }
-        // Attempt `t` (jammed) taken: counted, its φ = 0 into φ̂ⁱ, its time kept.
-        let mut take = |a: &mut Agent<S>, t: S, len: &mut usize| {
-            a.attempts += 1;
-            if let Some((w, gamma)) = windows.as_mut() {
-                push_window_bit(a, w, *gamma, i, false);
-            }
-            kept[*len] = t;
-            *len += 1;
-        };
+        // Agent i's stream, found once for the run of draws; the slot and the count in locals,
+        // written back once.
+        let mut draw = times.drawer(i);
+        let mut k = a.slot;
         let mut len = 0;
-        if let Some(t) = pending.take() {
-            take(a, t, &mut len);
-        }
-        // The next attempts drawn in slot order from agent i's stream, each taken while it is
-        // jammed and fewer than SKIP_CAP are; the first one not taken is the pending attempt.
-        let mut last = a.slot;
-        times.draw_while(i, a.slot + 1, |k, next| {
-            last = k;
-            match next {
-                Some(t) if len < SKIP_CAP && jammed(&t) => {
-                    take(a, t, &mut len);
-                    true
-                }
-                next => {
-                    *pending = next;
-                    false
-                }
+        loop {
+            if len == SKIP_CAP || !jammed(&t) {
+                *pending = Some(t);
+                break;
             }
-        });
-        a.slot = last;
+            take_jammed(a, &mut windows, i, kept, &mut len, t);
+            k += 1;
+            match draw(k) {
+                Some(next) => t = next,
+                None => break,
+            }
+        }
+        a.slot = k;
         len
     }
+}
+
+/// Agent i's jammed attempt at `t` taken ahead ([`Ahead::take`]): counted, its φ = 0 into
+/// φ̂ⁱ when windows are recorded, its time kept as the `len`-th.
+#[inline(always)]
+fn take_jammed<S>(
+    a: &mut Agent<S>,
+    windows: &mut Option<(&mut Windows<S>, u64)>,
+    i: usize,
+    kept: &mut [S],
+    len: &mut usize,
+    t: S,
+) {
+    a.attempts += 1;
+    if let Some((w, gamma)) = windows.as_mut() {
+        push_window_bit(a, w, *gamma, i, false);
+    }
+    kept[*len] = t;
+    *len += 1;
 }
 
 /// φₖ of agent i (γⁱ = `gamma`) into φ̂ of its current Δ̂ⁱ-window (eq:phi_hat_def).
