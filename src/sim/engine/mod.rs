@@ -469,26 +469,13 @@ fn run_on<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>>(
     setup: Setup<'_, S, A>,
     queue: Q,
 ) -> Outcome<S> {
-    let Setup {
-        sys,
-        opts,
-        times,
-        attack,
-        fast,
-        alpha,
-        skip_jammed,
-        blocked_ahead,
-        by_slot,
-        live,
-        queue_form,
-        ahead_form,
-    } = setup;
+    let (sys, opts, skip_jammed) = (setup.sys, setup.opts, setup.skip_jammed);
     let n = sys.graph.n();
     let mut e = Engine {
         sys,
         opts,
-        times,
-        attack,
+        times: setup.times,
+        attack: setup.attack,
         agents: Vec::with_capacity(n),
         pending: vec![None; n],
         queue,
@@ -503,7 +490,7 @@ fn run_on<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>>(
         g: S::zero(),
         g_on: 0,
         gt: S::zero(),
-        alpha,
+        alpha: setup.alpha,
         changes_since_recompute: 0,
         dirty: false,
         recompute_every: 4 * sys.graph.edges().len() as u64 + 64,
@@ -518,12 +505,12 @@ fn run_on<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>>(
         t_c: None,
         t_settle: None,
         events: 0,
-        frozen_by_agent: fast,
+        frozen_by_agent: setup.fast,
         skip_jammed,
         skip_after_expiry: false,
-        queue_form,
-        ahead_form,
-        blocked_ahead,
+        queue_form: setup.queue_form,
+        ahead_form: setup.ahead_form,
+        blocked_ahead: setup.blocked_ahead,
         skipped: if skip_jammed {
             vec![S::zero(); n * SKIP_CAP]
         } else {
@@ -531,8 +518,8 @@ fn run_on<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>>(
         },
         skipped_len: vec![0; if skip_jammed { n } else { 0 }],
         cold_prefetch: std::cell::Cell::new((usize::MAX, 0)),
-        live,
-        by_slot,
+        live: setup.live,
+        by_slot: setup.by_slot,
         quiet_from: 0,
         slot_blocked: slots::Blocked::default(),
     };
