@@ -265,7 +265,9 @@ impl<S: Scalar> AttemptTimes<S> for RandomizedAttempts<S> {
             _ => Some(block_attempt(&mut self.blocks, agent, slot)),
         }
     }
-    /// Agent i's generator and Δⁱ found once for the run of draws (in either layout).
+    /// Agent i's generator and Δⁱ found once for the run of draws (on large systems, whose
+    /// one-block streams are the other layout, only the layout is chosen once: each draw
+    /// finds the agent's record).
     #[inline(always)]
     fn drawer(&mut self, agent: usize) -> impl FnMut(u64) -> Option<S> + '_ {
         let Self {
@@ -618,7 +620,8 @@ mod tests {
             mut one_by_one: A,
             agents: usize,
             order: &mut rand_chacha::ChaCha8Rng,
-        ) {
+        ) -> usize {
+            let mut ended = 0;
             let mut slot = vec![0u64; agents];
             for step in 0..3000 {
                 let i = order.random_range(0..agents);
@@ -631,22 +634,25 @@ mod tests {
                     .map(|k| one_by_one.attempt(i, k))
                     .collect();
                 assert_eq!(drawn, expected, "step {step} agent {i}");
+                ended += drawn.iter().filter(|t| t.is_none()).count();
                 slot[i] += count;
                 assert_eq!(by_run.attempt(i, slot[i]), one_by_one.attempt(i, slot[i]));
                 slot[i] += 1;
             }
+            ended
         }
         let mut order = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let deltas: Vec<f64> = (0..7).map(|i| 0.001 + 1e-4 * f64::from(i)).collect();
         for blocks in [false, true] {
             let make = || RandomizedAttempts::with_layout(5, deltas.clone(), blocks);
-            compare(make(), make(), deltas.len(), &mut order);
+            assert_eq!(compare(make(), make(), deltas.len(), &mut order), 0);
         }
         let lists: Vec<Vec<f64>> = (0..3)
             .map(|i| (0..20_000 * (i + 1)).map(|k| k as f64 * 1e-3).collect())
             .collect();
         let make = || ExplicitAttempts::new(lists.clone());
-        compare(make(), make(), lists.len(), &mut order);
+        // (the shortest list ends within the draws: some are past its end)
+        assert!(compare(make(), make(), lists.len(), &mut order) > 0);
     }
 
     /// Skipping `count` attempts leaves the stream where drawing them leaves it, from every

@@ -2367,9 +2367,9 @@ mod tests {
     }
 
     /// The small queue as the engine's own type (`Queue for Split`, whose operations repeat
-    /// `EventQueue`'s `Split` case) against the indexed heap through `EventQueue`, under
-    /// random operations on every slot given with their parts, ties included: the same keys,
-    /// heads and pops at every step.
+    /// `EventQueue`'s `Split` case) and that case itself against the indexed heap through
+    /// `EventQueue`, under random operations on every slot given with their parts, ties
+    /// included: the same keys, heads and pops at every step.
     #[test]
     fn small_queue_as_its_own_type_agrees_with_the_indexed_heap() {
         use rand::{Rng, SeedableRng};
@@ -2383,6 +2383,7 @@ mod tests {
             let EventQueue::Split(mut small) = EventQueue::<f64>::new(slots, hot.clone()) else {
                 panic!("{slots} slots, hot {hot:?}: not the small layout");
             };
+            let mut via_enum = EventQueue::<f64>::new(slots, hot.clone());
             let mut heap = EventQueue::Heap(Heap::new(slots));
             let part = |s: usize| {
                 if s < hot.start {
@@ -2393,7 +2394,8 @@ mod tests {
                     Part::Above
                 }
             };
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(slots as u64 + hot.start as u64);
+            let seed = (slots * 10_000 + hot.start * 100 + hot.end) as u64;
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
             for step in 0..20_000 {
                 let s = rng.random_range(0..slots);
                 match rng.random_range(0..8) {
@@ -2401,13 +2403,19 @@ mod tests {
                         // a coarse grid of times, so that ties are frequent
                         let t = rng.random_range(0..40) as f64 * 0.25;
                         Queue::set_in(&mut small, part(s), s, t);
+                        Queue::set_in(&mut via_enum, part(s), s, t);
                         Queue::set_in(&mut heap, part(s), s, t);
                     }
                     4 => {
                         Queue::remove_in(&mut small, part(s), s);
+                        Queue::remove_in(&mut via_enum, part(s), s);
                         Queue::remove_in(&mut heap, part(s), s);
                     }
-                    5 => assert_eq!(Queue::pop(&mut small), Queue::pop(&mut heap), "step {step}"),
+                    5 => {
+                        let popped = Queue::pop(&mut heap);
+                        assert_eq!(Queue::pop(&mut small), popped, "step {step}");
+                        assert_eq!(Queue::pop(&mut via_enum), popped, "step {step}");
+                    }
                     _ => {}
                 }
                 assert_eq!(
@@ -2415,7 +2423,17 @@ mod tests {
                     Queue::key_in(&heap, part(s), s),
                     "step {step}"
                 );
+                assert_eq!(
+                    Queue::key_in(&via_enum, part(s), s),
+                    Queue::key_in(&heap, part(s), s),
+                    "step {step}"
+                );
                 assert_eq!(Queue::key(&small, s), Queue::key(&heap, s), "step {step}");
+                assert_eq!(
+                    Queue::peek(&mut via_enum),
+                    Queue::peek(&mut heap),
+                    "step {step}"
+                );
                 assert_eq!(
                     Queue::peek(&mut small),
                     Queue::peek(&mut heap),
@@ -2424,8 +2442,10 @@ mod tests {
             }
             while let Some(p) = Queue::pop(&mut heap) {
                 assert_eq!(Queue::pop(&mut small), Some(p));
+                assert_eq!(Queue::pop(&mut via_enum), Some(p));
             }
             assert_eq!(Queue::pop(&mut small), None);
+            assert_eq!(Queue::pop(&mut via_enum), None);
         }
     }
 

@@ -393,8 +393,8 @@ impl<S: Scalar, A: AttemptTimes<S>> Ahead<'_, S, A> {
         let Some(mut t) = pending.take() else {
             return 0;
         };
-        // Agent i's stream, found once for the run of draws; the slot and the count in locals,
-        // written back once.
+        // Agent i's stream, found once for the run of draws; the slot in a local, written back
+        // once, and the pending attempt taken once and put back once (not at every draw).
         let mut draw = times.drawer(i);
         let mut k = a.slot;
         let mut len = 0;
