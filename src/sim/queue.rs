@@ -1576,17 +1576,22 @@ pub(crate) trait Queue<S: Scalar> {
     fn peek(&mut self) -> Option<(S, usize)>;
     /// Remove and return the earliest slot.
     fn pop(&mut self) -> Option<(S, usize)>;
-    /// [`EventQueue::prefetches`].
+    /// Whether the queue is large enough for the engine to prefetch (from [`PREFETCH_FROM`]
+    /// hot slots; the smaller queues' data is in cache anyway).
     fn prefetches(&self) -> bool;
-    /// [`EventQueue::reschedules_cheaply`].
+    /// Whether rescheduling every attempt slot at once costs O(n) (false for the calendar of
+    /// the large queue, where rescheduling a slot not in its current day searches the days).
     fn reschedules_cheaply(&self) -> bool;
-    /// [`EventQueue::hot_ahead`].
+    /// When [`Queue::prefetches`], the hot slot `d` entries after the hot part's head
+    /// ([`Calendar::ahead`]).
     fn hot_ahead(&self, d: usize) -> Option<usize>;
-    /// [`EventQueue::cold_head`].
+    /// When [`Queue::prefetches`], the slot at the head of the cold part's current day (the
+    /// next hold expiry, end of gⁱ, crossing or window start, unless an attempt comes first).
     fn cold_head(&self) -> Option<usize>;
-    /// [`EventQueue::prefetch_cold`].
+    /// When large, request the cold part's position entry of `slot` (a hint).
     fn prefetch_cold(&self, slot: usize);
-    /// [`EventQueue::prefetch_cold_entry`].
+    /// When large, request the cold part's entry of `slot`, where its time is (a hint that
+    /// reads the position entry: [`Queue::prefetch_cold`] it some events before).
     fn prefetch_cold_entry(&self, slot: usize);
 }
 
@@ -1643,55 +1648,90 @@ impl<S: Scalar> Queue<S> for Split<S> {
     fn prefetch_cold_entry(&self, _: usize) {}
 }
 
-/// Every layout, through [`EventQueue`]'s own operations.
+/// Every layout: the small one through its own [`Queue`] operations, the others through
+/// theirs.
 impl<S: Scalar> Queue<S> for EventQueue<S> {
     #[inline(always)]
     fn set_in(&mut self, part: Part, slot: usize, t: S) {
-        EventQueue::set_in(self, part, slot, t)
+        match self {
+            Self::Split(q) => q.set_in(part, slot, t),
+            Self::Heap(q) => q.set(slot, t),
+            Self::Large(q) => q.set(slot, t),
+        }
     }
     #[inline(always)]
     fn remove_in(&mut self, part: Part, slot: usize) {
-        EventQueue::remove_in(self, part, slot)
+        match self {
+            Self::Split(q) => q.remove_in(part, slot),
+            Self::Heap(q) => q.remove(slot),
+            Self::Large(q) => q.remove(slot),
+        }
     }
     #[inline(always)]
     fn key_in(&self, part: Part, slot: usize) -> Option<&S> {
-        EventQueue::key_in(self, part, slot)
+        match self {
+            Self::Split(q) => Queue::key_in(q, part, slot),
+            Self::Heap(q) => q.key(slot),
+            Self::Large(q) => q.key(slot),
+        }
     }
     #[inline(always)]
     fn key(&self, slot: usize) -> Option<&S> {
-        EventQueue::key(self, slot)
+        match self {
+            Self::Split(q) => Queue::key(q, slot),
+            Self::Heap(q) => q.key(slot),
+            Self::Large(q) => q.key(slot),
+        }
     }
     #[inline(always)]
     fn peek(&mut self) -> Option<(S, usize)> {
-        EventQueue::peek(self)
+        match self {
+            Self::Split(q) => Queue::peek(q),
+            Self::Heap(q) => q.peek().map(|(t, s)| (t.clone(), s)),
+            Self::Large(q) => q.head().map(|(t, s, _)| (t.clone(), s)),
+        }
     }
     #[inline(always)]
     fn pop(&mut self) -> Option<(S, usize)> {
-        EventQueue::pop(self)
+        match self {
+            Self::Split(q) => Queue::pop(q),
+            Self::Heap(q) => q.pop(),
+            Self::Large(q) => q.pop(),
+        }
     }
     #[inline(always)]
     fn prefetches(&self) -> bool {
-        EventQueue::prefetches(self)
+        matches!(self, Self::Large(q) if q.hot.prefetch)
     }
-    #[inline(always)]
+    #[inline]
     fn reschedules_cheaply(&self) -> bool {
-        EventQueue::reschedules_cheaply(self)
+        !matches!(self, Self::Large(_))
     }
     #[inline(always)]
     fn hot_ahead(&self, d: usize) -> Option<usize> {
-        EventQueue::hot_ahead(self, d)
+        match self {
+            Self::Split(_) | Self::Heap(_) => None,
+            Self::Large(q) => q.hot.ahead(d).map(|s| s + q.lo),
+        }
     }
     #[inline(always)]
     fn cold_head(&self) -> Option<usize> {
-        EventQueue::cold_head(self)
+        match self {
+            Self::Split(_) | Self::Heap(_) => None,
+            Self::Large(q) => q.cold.front_peek().map(|(_, s)| s),
+        }
     }
     #[inline(always)]
     fn prefetch_cold(&self, slot: usize) {
-        EventQueue::prefetch_cold(self, slot)
+        if let Self::Large(q) = self {
+            q.cold.prefetch(slot);
+        }
     }
     #[inline(always)]
     fn prefetch_cold_entry(&self, slot: usize) {
-        EventQueue::prefetch_cold_entry(self, slot)
+        if let Self::Large(q) = self {
+            q.cold.prefetch_entry(slot);
+        }
     }
 }
 
@@ -1724,7 +1764,7 @@ impl<S: Scalar> EventQueue<S> {
         }
     }
 
-    /// Schedule (or reschedule) `slot` at `t` (the engine uses [`Self::set_in`]).
+    /// Schedule (or reschedule) `slot` at `t` (the engine uses [`Queue::set_in`]).
     #[cfg(test)]
     #[inline(always)]
     pub(crate) fn set(&mut self, slot: usize, t: S) {
@@ -1738,58 +1778,7 @@ impl<S: Scalar> EventQueue<S> {
         }
     }
 
-    /// Whether the queue is large enough for the engine to prefetch (from [`PREFETCH_FROM`]
-    /// hot slots; the smaller queues' data is in cache anyway).
-    #[inline(always)]
-    pub(crate) fn prefetches(&self) -> bool {
-        matches!(self, Self::Large(q) if q.hot.prefetch)
-    }
-
-    /// Whether rescheduling every attempt slot at once costs O(n) (false for the calendar of
-    /// the large queue, where rescheduling a slot not in its current day searches the days).
-    #[inline]
-    pub(crate) fn reschedules_cheaply(&self) -> bool {
-        !matches!(self, Self::Large(_))
-    }
-
-    /// When [`Self::prefetches`], the hot slot `d` entries after the hot part's head
-    /// ([`Calendar::ahead`]).
-    #[inline(always)]
-    pub(crate) fn hot_ahead(&self, d: usize) -> Option<usize> {
-        match self {
-            Self::Split(_) | Self::Heap(_) => None,
-            Self::Large(q) => q.hot.ahead(d).map(|s| s + q.lo),
-        }
-    }
-
-    /// When [`Self::prefetches`], the slot at the head of the cold part's current day (the
-    /// next hold expiry, end of gⁱ, crossing or window start, unless an attempt comes first).
-    #[inline(always)]
-    pub(crate) fn cold_head(&self) -> Option<usize> {
-        match self {
-            Self::Split(_) | Self::Heap(_) => None,
-            Self::Large(q) => q.cold.front_peek().map(|(_, s)| s),
-        }
-    }
-
-    /// When large, request the cold part's position entry of `slot` (a hint).
-    #[inline(always)]
-    pub(crate) fn prefetch_cold(&self, slot: usize) {
-        if let Self::Large(q) = self {
-            q.cold.prefetch(slot);
-        }
-    }
-
-    /// When large, request the cold part's entry of `slot`, where its time is (a hint that
-    /// reads the position entry: [`Self::prefetch_cold`] it some events before).
-    #[inline(always)]
-    pub(crate) fn prefetch_cold_entry(&self, slot: usize) {
-        if let Self::Large(q) = self {
-            q.cold.prefetch_entry(slot);
-        }
-    }
-
-    /// Cancel `slot` if scheduled (the engine uses [`Self::remove_in`]).
+    /// Cancel `slot` if scheduled (the engine uses [`Queue::remove_in`]).
     #[cfg(test)]
     #[inline(always)]
     pub(crate) fn remove(&mut self, slot: usize) {
@@ -1800,16 +1789,6 @@ impl<S: Scalar> EventQueue<S> {
             }
             Self::Heap(q) => q.remove(slot),
             Self::Large(q) => q.remove(slot),
-        }
-    }
-
-    /// The time `slot` is scheduled at, if it is.
-    #[inline(always)]
-    pub(crate) fn key(&self, slot: usize) -> Option<&S> {
-        match self {
-            Self::Split(q) => q.key(slot),
-            Self::Heap(q) => q.key(slot),
-            Self::Large(q) => q.key(slot),
         }
     }
 
@@ -1829,67 +1808,6 @@ impl<S: Scalar> EventQueue<S> {
         } else {
             Part::Above
         })
-    }
-
-    /// [`Self::set`] for a slot that lies in `part` of the hot range given to [`Self::new`].
-    #[inline(always)]
-    pub(crate) fn set_in(&mut self, part: Part, slot: usize, t: S) {
-        match self {
-            Self::Split(q) => {
-                let (scan, local) = q.place_in(part, slot);
-                scan.set(local, t)
-            }
-            Self::Heap(q) => q.set(slot, t),
-            Self::Large(q) => q.set(slot, t),
-        }
-    }
-
-    /// [`Self::remove`] for a slot that lies in `part`.
-    #[inline(always)]
-    pub(crate) fn remove_in(&mut self, part: Part, slot: usize) {
-        match self {
-            Self::Split(q) => {
-                let (scan, local) = q.place_in(part, slot);
-                scan.remove(local)
-            }
-            Self::Heap(q) => q.remove(slot),
-            Self::Large(q) => q.remove(slot),
-        }
-    }
-
-    /// [`Self::key`] for a slot that lies in `part`.
-    #[inline(always)]
-    pub(crate) fn key_in(&self, part: Part, slot: usize) -> Option<&S> {
-        match self {
-            Self::Split(q) => q.key_in(part, slot),
-            Self::Heap(q) => q.key(slot),
-            Self::Large(q) => q.key(slot),
-        }
-    }
-
-    /// The earliest (time, slot).
-    #[inline(always)]
-    pub(crate) fn peek(&mut self) -> Option<(S, usize)> {
-        match self {
-            Self::Split(q) => q.find_min().map(|(t, s)| (t.clone(), s)),
-            Self::Heap(q) => q.peek().map(|(t, s)| (t.clone(), s)),
-            Self::Large(q) => q.head().map(|(t, s, _)| (t.clone(), s)),
-        }
-    }
-
-    /// Remove and return the earliest slot.
-    #[inline(always)]
-    pub(crate) fn pop(&mut self) -> Option<(S, usize)> {
-        match self {
-            Self::Split(q) => {
-                let (t, s) = q.find_min().map(|(t, s)| (t.clone(), s))?;
-                let (part, local) = q.place(s);
-                part.remove(local);
-                Some((t, s))
-            }
-            Self::Heap(q) => q.pop(),
-            Self::Large(q) => q.pop(),
-        }
     }
 }
 
