@@ -180,6 +180,7 @@ impl<S: Scalar> Monitors<S> {
     /// KeyLemma: uⁱ may not drop from ±1 (to 0 or to ∓1) before πⁱ + Tⁱ. `old_u` → `new_u` at
     /// t, `pi` = πⁱ, `hold` = Tⁱ; `cause` names the event.
     #[allow(clippy::too_many_arguments)]
+    #[inline]
     pub fn lemma1(
         &mut self,
         i: usize,
@@ -196,21 +197,39 @@ impl<S: Scalar> Monitors<S> {
         if let Some(pi) = pi {
             let until = pi.clone() + hold.clone();
             if *t < until.clone() - self.tol_time.clone() {
-                let (pi_f, until_f) = (pi.to_f64(), until.to_f64());
-                self.record.push(Claim::Lemma1, t.clone(), Some(i), || {
-                    format!(
-                        "u changes from {old_u} to {new_u} ({cause}) at t = {} < π + T = {until_f} \
-                         (π = {pi_f})",
-                        t.to_f64()
-                    )
-                });
+                self.lemma1_violation(i, old_u, new_u, pi, &until, t, cause);
             }
         }
+    }
+
+    /// [`Self::lemma1`] failed: report it (out of line, with the report's formatting).
+    #[cold]
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn lemma1_violation(
+        &mut self,
+        i: usize,
+        old_u: i8,
+        new_u: i8,
+        pi: &S,
+        until: &S,
+        t: &S,
+        cause: &str,
+    ) {
+        let (pi_f, until_f) = (pi.to_f64(), until.to_f64());
+        self.record.push(Claim::Lemma1, t.clone(), Some(i), || {
+            format!(
+                "u changes from {old_u} to {new_u} ({cause}) at t = {} < π + T = {until_f} \
+                 (π = {pi_f})",
+                t.to_f64()
+            )
+        });
     }
 
     /// eq:res1 at an end t of a linear piece of agent i with uⁱ = `u` ≠ 0, aveⁱ(t) = `ave`,
     /// πⁱ = `pi` and dⁱ = `degree`: uⁱaveⁱ ≥ ε − 2dⁱ(t − πⁱ) and uⁱaveⁱ > 0.
     #[allow(clippy::too_many_arguments)]
+    #[inline]
     pub fn sign_consistency(
         &mut self,
         i: usize,
@@ -228,6 +247,14 @@ impl<S: Scalar> Monitors<S> {
         if ok {
             return;
         }
+        self.sign_violation(i, u, ave, pi, t, ua, bound);
+    }
+
+    /// [`Self::sign_consistency`] failed: report it (out of line, with the report's formatting).
+    #[cold]
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn sign_violation(&mut self, i: usize, u: i8, ave: &S, pi: &S, t: &S, ua: S, bound: S) {
         // One report per agent and instant (a piece end is seen from both sides).
         if let Some(last) = &self.last_sign_violation[i] {
             if last.total_cmp(t) == Ordering::Equal {

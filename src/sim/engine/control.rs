@@ -7,14 +7,14 @@
 //! from the intervals the engine holds (`live`), and the attempt times come from per-agent
 //! streams): such an attempt
 //! changes nothing but agent i's counters, φ̂ⁱ and its draw of tₖ₊₁ (ũ = û = 0, eq:uhat-def),
-//! so only the first attempt that gets through (or the one after `SKIP_CAP` of them) is queued.
+//! so only the first attempt that gets through (or the one after `skip_cap` of them) is queued.
 //!
 //! ```text
 //! ũₖ = φₖ sign_ε(aveⁱ(tₖ))                                     (eq:utilde-def)
 //! ûₖ = ũₖ if ũₖ ≠ 0;  ũₖ₋₁ if ũₖ = 0, tₖ < tₖ₋₁ + T;  0 otherwise   (eq:uhat-def)
 //! t̃ₖ = tₖ + T if ũₖ ≠ 0;  tₖ₋₁ + T if ũₖ = 0, tₖ < tₖ₋₁ + T;  tₖ + T otherwise (eq:ttilde-def)
 //! ```
-use super::{Agent, Engine, EventKind, System, SKIP_CAP};
+use super::{Agent, Engine, EventKind, System};
 use crate::attack::{AttemptContext, FrozenAnswers};
 use crate::exact::Scalar;
 use crate::protocol::{AttemptOutcome, AttemptTimes};
@@ -22,6 +22,7 @@ use crate::sim::queue::Queue;
 use crate::sim::window::Windows;
 
 impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
+    #[inline(always)]
     pub(super) fn attempt(&mut self, i: usize, t: &S) {
         let k = self.agents[i].slot;
         let phi = !self.jammed(i, k, t);
@@ -112,11 +113,12 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     /// but agent i's own counters: ũ = 0, and û = 0 since the previous attempt left ũ = 0
     /// (eq:uhat-def), uⁱ stays 0 (only agent i's attempts and expiries set it), no piece ends
     /// and no check is due; φ = 0 goes into φ̂ⁱ and tₖ₊₁ is drawn from agent i's stream, in
-    /// the order the queue would have drawn it. At most [`SKIP_CAP`] attempts are
+    /// the order the queue would have drawn it. At most `skip_cap` attempts are
     /// taken at once; their times are kept so that the ones after the settling instant can be
     /// taken back out of the counts ([`Self::uncount_skipped_after`]).
-    // Out of line: inlined, it would crowd the attempt path of the attacks that never take it.
-    #[inline(never)]
+    // Inlined at both callers: out of line, its call and setup cost ≈ 50 instructions per
+    // call, against ≈ 70 per attempt it takes (≈ 3.3 per call on the paper's 6 agents).
+    #[inline(always)]
     fn skip_jammed(&mut self, i: usize) {
         let Engine {
             sys,
@@ -128,13 +130,14 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
             events,
             skipped,
             skipped_len,
+            skip_cap,
             live,
             blocked_ahead,
             ahead_form,
             ..
         } = self;
         let a = &mut agents[i];
-        let kept = &mut skipped[i * SKIP_CAP..(i + 1) * SKIP_CAP];
+        let kept = &mut skipped[i * *skip_cap..(i + 1) * *skip_cap];
         let ahead = Ahead {
             i,
             a: &mut *a,
@@ -176,7 +179,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     pub(super) fn uncount_skipped_after(&mut self, t: &S) {
         for i in 0..self.agents.len() {
             let len = usize::from(self.skipped_len[i]);
-            let kept = &self.skipped[i * SKIP_CAP..i * SKIP_CAP + len];
+            let kept = &self.skipped[i * self.skip_cap..i * self.skip_cap + len];
             let after = kept.iter().filter(|s| *s > t).count() as u64;
             self.agents[i].attempts -= after;
             if !self.opts.continue_after_settle {
@@ -276,6 +279,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
 
     /// gⁱ ends at πⁱ + Tⁱ. Under the hypotheses a hold expiry is scheduled at exactly that time
     /// and ends gⁱ too; only otherwise is a separate event needed.
+    #[inline(always)]
     pub(super) fn sync_g_end(&mut self, i: usize) {
         let a = &self.agents[i];
         match (a.pi(), a.g_on) {
@@ -378,7 +382,7 @@ struct Ahead<'a, S, A> {
 }
 
 impl<S: Scalar, A: AttemptTimes<S>> Ahead<'_, S, A> {
-    /// Take agent i's pending attempts while `jammed` says so, at most [`SKIP_CAP`] (their
+    /// Take agent i's pending attempts while `jammed` says so, at most `kept.len()` (their
     /// times go into `kept`); how many were taken.
     #[inline(always)]
     fn take(self, mut jammed: impl FnMut(&S) -> bool) -> usize {
@@ -397,9 +401,10 @@ impl<S: Scalar, A: AttemptTimes<S>> Ahead<'_, S, A> {
         // once, and the pending attempt taken once and put back once (not at every draw).
         let mut draw = times.drawer(i);
         let mut k = a.slot;
+        let cap = kept.len();
         let mut len = 0;
         loop {
-            if len == SKIP_CAP || !jammed(&t) {
+            if len == cap || !jammed(&t) {
                 *pending = Some(t);
                 break;
             }

@@ -87,6 +87,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     }
 
     /// Change uⁱ at t, updating the slopes of aveʲ for j ∈ Nᵢ ∪ {i} and the Lyapunov terms.
+    #[inline(always)]
     pub(super) fn set_u(&mut self, i: usize, new_u: i8, t: &S) {
         let old = self.agents[i].u;
         if old == new_u {

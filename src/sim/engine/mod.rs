@@ -298,10 +298,12 @@ struct Engine<'a, S: Scalar, A, Q> {
     skip_after_expiry: bool,
     /// Does the attack want the jammed times of those attempts ([`Attack::blocked_ahead`])?
     blocked_ahead: bool,
-    /// The times of each agent's last attempts taken ahead, [`SKIP_CAP`] per agent.
+    /// The times of each agent's last attempts taken ahead, `skip_cap` per agent.
     skipped: Vec<S>,
     /// How many of them.
     skipped_len: Vec<u8>,
+    /// The most attempts one agent takes ahead at once ([`skip_cap`]).
+    skip_cap: usize,
     /// The cold head whose state is being requested and the stage reached
     /// ([`Engine::prefetch_cold_head`]; a hint's bookkeeping, read by no value).
     cold_prefetch: std::cell::Cell<(usize, u8)>,
@@ -337,8 +339,24 @@ fn check_piece_of<S: Scalar>(
     monitors.sign_consistency(i, u, ave, pi, degree, &sys.epsilon, t);
 }
 
-/// The most jammed attempts one agent takes ahead of the queue at once.
-const SKIP_CAP: usize = 8;
+/// The most jammed attempts one agent takes ahead of the queue at once ([`skip_cap`]), on
+/// systems of up to [`SKIP_SMALL_UP_TO`] agents: with the attack jamming a fraction p of the
+/// attempts independently, a run of jammed attempts reaches the cap with probability p^cap,
+/// and its next attempt then goes through the queue (p = 0.8: 0.17 at 8, 0.0008 at 32).
+const SKIP_CAP_SMALL: usize = 32;
+/// [`SKIP_CAP_SMALL`] on larger systems, where the kept times are one cache line per agent.
+const SKIP_CAP_LARGE: usize = 8;
+/// The most agents for which the kept times take [`SKIP_CAP_SMALL`] slots each (1 MiB in f64).
+const SKIP_SMALL_UP_TO: usize = 4096;
+
+/// How many jammed attempts each of n agents takes ahead of the queue at once.
+fn skip_cap(n: usize) -> usize {
+    if n <= SKIP_SMALL_UP_TO {
+        SKIP_CAP_SMALL
+    } else {
+        SKIP_CAP_LARGE
+    }
+}
 
 /// How many events ahead the engine requests an attempt's agent state on large systems
 /// (`Engine::prefetch_next`): about a memory latency's worth of events.
@@ -512,11 +530,12 @@ fn run_on<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>>(
         ahead_form: setup.ahead_form,
         blocked_ahead: setup.blocked_ahead,
         skipped: if skip_jammed {
-            vec![S::zero(); n * SKIP_CAP]
+            vec![S::zero(); n * skip_cap(n)]
         } else {
             Vec::new()
         },
         skipped_len: vec![0; if skip_jammed { n } else { 0 }],
+        skip_cap: skip_cap(n),
         cold_prefetch: std::cell::Cell::new((usize::MAX, 0)),
         live: setup.live,
         by_slot: setup.by_slot,
@@ -741,7 +760,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         crate::prefetch::prefetch(&self.agents[j]);
         crate::prefetch::prefetch(&self.pending[j]);
         self.times.prefetch(j);
-        if let Some(kept) = self.skipped.get(j * SKIP_CAP) {
+        if let Some(kept) = self.skipped.get(j * self.skip_cap) {
             crate::prefetch::prefetch(kept);
             crate::prefetch::prefetch(&self.skipped_len[j]);
         }
@@ -796,20 +815,14 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
             }
             if !stale {
                 self.events += 1;
-                if !self.frozen {
-                    match kind {
-                        EventKind::Attempt => self.attempt(i, &t),
-                        EventKind::Expiry => self.expiry(i, &t),
-                        EventKind::GEnd => self.g_end(i, &t),
-                        EventKind::Cross => self.crossing(i, &t),
-                        EventKind::Window => self.window_start(i, &t),
-                    }
-                } else {
-                    match kind {
-                        EventKind::Attempt => self.attempt(i, &t),
-                        EventKind::Window => self.window_start(i, &t),
-                        _ => {}
-                    }
+                // (frozen: only attempts and window starts are handled)
+                match kind {
+                    EventKind::Attempt => self.attempt(i, &t),
+                    EventKind::Window => self.window_start(i, &t),
+                    _ if self.frozen => {}
+                    EventKind::Expiry => self.expiry(i, &t),
+                    EventKind::GEnd => self.g_end(i, &t),
+                    EventKind::Cross => self.crossing(i, &t),
                 }
             }
             if kind == EventKind::Attempt && self.pending[i].is_none() {
@@ -891,6 +904,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     }
 
     /// Sign consistency at an end of a linear piece of agent i.
+    #[inline(always)]
     fn check_piece(&mut self, i: usize, t: &S) {
         if self.agents[i].u == 0 || self.agents[i].pi().is_none() {
             return;
@@ -920,19 +934,29 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         }
     }
 
+    /// At the end of an instant at which something changed: the integrals brought to t and
+    /// checked (eq:integral-ineq), and, once every agent is inside, t_C and t_settle.
+    // Inlined into the event loop: the integrals' update and check are a few operations, and
+    // the call's saved registers cost as much; the rare part is out of line.
+    #[inline(always)]
     fn end_of_instant(&mut self, t: &S) {
         self.advance_integrals(t);
         self.check_integrals(t);
-        let n = self.agents.len();
-        if self.inside == n {
-            if self.t_c.is_none() {
-                self.t_c = Some(t.clone());
-                self.check_consensus_from_x(t, "t_C");
-            }
-            if self.moving == 0 && self.t_settle.is_none() {
-                self.t_settle = Some(t.clone());
-                self.check_consensus_from_x(t, "settle");
-            }
+        if self.inside == self.agents.len() {
+            self.all_inside(t);
+        }
+    }
+
+    /// [`Self::end_of_instant`] with every agent inside: t_C, and t_settle once none moves.
+    #[inline(never)]
+    fn all_inside(&mut self, t: &S) {
+        if self.t_c.is_none() {
+            self.t_c = Some(t.clone());
+            self.check_consensus_from_x(t, "t_C");
+        }
+        if self.moving == 0 && self.t_settle.is_none() {
+            self.t_settle = Some(t.clone());
+            self.check_consensus_from_x(t, "settle");
         }
     }
 
