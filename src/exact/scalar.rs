@@ -186,12 +186,14 @@ impl Scalar for f64 {
     fn argmin_present(keys: &[Self], present: u64) -> usize {
         // The same visit as the default, with the comparison selected rather than branched on
         // (which of the few present slots holds the least time is as random as the times).
+        // (a slot is below 64, its bit's place: `% 64` is the slot, and tells the compiler that
+        // it lies in the queue's array of 64 keys)
         let mut bits = present;
-        let mut best = bits.trailing_zeros() as usize;
+        let mut best = bits.trailing_zeros() as usize % 64;
         let mut best_key = keys[best];
         bits &= bits - 1;
         while bits != 0 {
-            let s = bits.trailing_zeros() as usize;
+            let s = bits.trailing_zeros() as usize % 64;
             bits &= bits - 1;
             let k = keys[s];
             let less = k < best_key;

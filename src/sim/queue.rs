@@ -594,12 +594,22 @@ impl<S: Scalar> SortedDay<S> {
     }
 }
 
+/// The most slots a [`Scan`] holds (one bit each in its mask).
+const SCAN_SLOTS: usize = 64;
+
 /// A flat queue for at most 64 slots: keys in an array, presence in a bit mask, the minimum
 /// cached between updates; absent slots hold [`Scalar::far_future`]. A rescan
 /// ([`Scalar::argmin_present`]) keeps the smallest slot among equal times.
+///
+/// The keys are an array of [`SCAN_SLOTS`] held in the queue itself, read at `slot % 64`:
+/// every slot is below 64 (its bit is in a `u64`), so the remainder is the slot, and the
+/// compiler sees that it lies in the array (no length to load and no bound to check at
+/// each look-up; in a `Vec` of the part's length they were ≈ 1% of a small system's run).
 #[derive(Debug, Clone)]
 pub(crate) struct Scan<S> {
-    keys: Vec<S>,
+    keys: [S; SCAN_SLOTS],
+    /// How many slots are in use (the dense rescan reads these).
+    len: usize,
     present: u64,
     /// The present slot with the least (key, slot), when known.
     min: Option<usize>,
@@ -609,13 +619,28 @@ pub(crate) struct Scan<S> {
 
 impl<S: Scalar> Scan<S> {
     fn new(slots: usize, dense: bool) -> Self {
-        assert!(slots <= 64);
+        assert!(slots <= SCAN_SLOTS);
         Self {
-            keys: vec![S::far_future(); slots],
+            // (the slots beyond `slots` are never read: 0, which costs a rational nothing)
+            keys: std::array::from_fn(|s| {
+                if s < slots {
+                    S::far_future()
+                } else {
+                    S::zero()
+                }
+            }),
+            len: slots,
             present: 0,
             min: None,
             dense,
         }
+    }
+
+    /// The key of `slot` (< [`SCAN_SLOTS`], present or not).
+    #[inline(always)]
+    fn at(&self, slot: usize) -> &S {
+        debug_assert!(slot < self.len, "slot {slot} of {}", self.len);
+        &self.keys[slot % SCAN_SLOTS]
     }
 
     #[inline(always)]
@@ -623,8 +648,8 @@ impl<S: Scalar> Scan<S> {
         match self.min {
             // The minimum moving earlier (or staying) is still the minimum; only a later key
             // forces a rescan.
-            Some(m) if m == slot && t > self.keys[slot] => self.min = None,
-            Some(m) if m != slot && (t < self.keys[m] || (slot < m && t == self.keys[m])) => {
+            Some(m) if m == slot && t > *self.at(slot) => self.min = None,
+            Some(m) if m != slot && (t < *self.at(m) || (slot < m && t == *self.at(m))) => {
                 self.min = Some(slot)
             }
             Some(_) => {}
@@ -632,7 +657,8 @@ impl<S: Scalar> Scan<S> {
             None if self.present == 0 => self.min = Some(slot),
             None => {}
         }
-        self.keys[slot] = t;
+        debug_assert!(slot < self.len, "slot {slot} of {}", self.len);
+        self.keys[slot % SCAN_SLOTS] = t;
         self.present |= 1u64 << slot;
     }
 
@@ -641,7 +667,7 @@ impl<S: Scalar> Scan<S> {
         let bit = 1u64 << slot;
         if self.present & bit != 0 {
             self.present &= !bit;
-            self.keys[slot] = S::far_future();
+            self.keys[slot % SCAN_SLOTS] = S::far_future();
             if self.min == Some(slot) {
                 self.min = None;
             }
@@ -650,7 +676,7 @@ impl<S: Scalar> Scan<S> {
 
     #[inline(always)]
     fn key(&self, slot: usize) -> Option<&S> {
-        (self.present >> slot & 1 == 1).then(|| &self.keys[slot])
+        (self.present >> slot & 1 == 1).then(|| self.at(slot))
     }
 
     #[inline(always)]
@@ -664,7 +690,7 @@ impl<S: Scalar> Scan<S> {
         // Absent slots hold far_future() and event times are finite, so a scan of every key
         // of a dense part finds a present one.
         let best = if self.dense {
-            S::argmin(&self.keys)
+            S::argmin(&self.keys[..self.len])
         } else {
             S::argmin_present(&self.keys, self.present)
         };
@@ -756,10 +782,10 @@ impl<S: Scalar> Split<S> {
         let c = self.cold.find_min();
         match (h, c) {
             (None, None) => None,
-            (Some(h), None) => Some((&self.hot.keys[h], h + self.lo)),
-            (None, Some(c)) => Some((&self.cold.keys[c], self.cold_global(c))),
+            (Some(h), None) => Some((self.hot.at(h), h + self.lo)),
+            (None, Some(c)) => Some((self.cold.at(c), self.cold_global(c))),
             (Some(h), Some(c)) => {
-                let (kh, kc) = (&self.hot.keys[h], &self.cold.keys[c]);
+                let (kh, kc) = (self.hot.at(h), self.cold.at(c));
                 let (gh, gc) = (h + self.lo, self.cold_global(c));
                 if kh < kc || (kh == kc && gh < gc) {
                     Some((kh, gh))
