@@ -598,7 +598,8 @@ impl<S: Scalar> SortedDay<S> {
 const SCAN_SLOTS: usize = 64;
 
 /// A flat queue for at most 64 slots: keys in an array, presence in a bit mask, the minimum
-/// cached between updates; absent slots hold [`Scalar::far_future`]. A rescan
+/// cached between updates; absent slots below `len` hold [`Scalar::far_future`] (those beyond
+/// it hold 0 and are never read). A rescan
 /// ([`Scalar::argmin_present`]) keeps the smallest slot among equal times.
 ///
 /// The keys are an array of [`SCAN_SLOTS`] held in the queue itself, read at `slot % 64`:
@@ -664,6 +665,7 @@ impl<S: Scalar> Scan<S> {
 
     #[inline(always)]
     fn remove(&mut self, slot: usize) {
+        debug_assert!(slot < self.len, "slot {slot} of {}", self.len);
         let bit = 1u64 << slot;
         if self.present & bit != 0 {
             self.present &= !bit;

@@ -117,7 +117,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     /// taken at once; their times are kept so that the ones after the settling instant can be
     /// taken back out of the counts ([`Self::uncount_skipped_after`]).
     // Inlined at both callers: out of line, its call and setup cost ≈ 50 instructions per
-    // call, against ≈ 70 per attempt it takes (≈ 3.3 per call on the paper's 6 agents).
+    // call (measured with at most 8 attempts per call, ≈ 3.3 on the paper's 6 agents).
     #[inline(always)]
     fn skip_jammed(&mut self, i: usize) {
         let Engine {

@@ -59,8 +59,36 @@ impl<S: Scalar> LiveSteps<S> {
 
     /// Move `c` (≥ `start`) to the first step with end ≥ t ≤ `horizon`, fetching intervals
     /// from `src` as needed; `c` is left at the last step if the source ends before t.
-    #[inline]
+    ///
+    /// The walk over the held steps is inlined at every query; only when it reaches their end
+    /// with more to fetch does it go on in [`Self::seek_fetching`] (once per chunk of
+    /// [`LIVE_CHUNK`]). With the fetch in it, the whole seek was a call at every query
+    /// (`paper-deterministic` until settle: 2.2% more instructions).
+    #[inline(always)]
     fn seek(&mut self, src: &mut dyn StepSource<S>, horizon: &S, c: &mut usize, t: &S) {
+        let len = self.steps.len();
+        while *c < len {
+            let passed = passed_ends(&self.ends[*c..*c + LOOKAHEAD], t);
+            *c += passed;
+            if passed < LOOKAHEAD {
+                break;
+            }
+        }
+        if *c < len {
+            return;
+        }
+        if self.done {
+            // (as at the end of `seek_fetching`: the last step answers)
+            *c = len.saturating_sub(1);
+            return;
+        }
+        self.seek_fetching(src, horizon, c, t);
+    }
+
+    /// [`Self::seek`] past the held steps: fetch chunks until a step ends at or after t, or
+    /// the source is done.
+    #[inline(never)]
+    fn seek_fetching(&mut self, src: &mut dyn StepSource<S>, horizon: &S, c: &mut usize, t: &S) {
         loop {
             let len = self.steps.len();
             while *c < len {

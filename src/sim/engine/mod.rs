@@ -344,7 +344,7 @@ fn check_piece_of<S: Scalar>(
 /// attempts independently, a run of jammed attempts reaches the cap with probability p^cap,
 /// and its next attempt then goes through the queue (p = 0.8: 0.17 at 8, 0.0008 at 32).
 const SKIP_CAP_SMALL: usize = 32;
-/// [`SKIP_CAP_SMALL`] on larger systems, where the kept times are one cache line per agent.
+/// [`SKIP_CAP_SMALL`] on larger systems, where the kept times are 64 bytes per agent in f64.
 const SKIP_CAP_LARGE: usize = 8;
 /// The most agents for which the kept times take [`SKIP_CAP_SMALL`] slots each (1 MiB in f64).
 const SKIP_SMALL_UP_TO: usize = 4096;
