@@ -96,7 +96,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         self.advance_integrals(t);
         self.dirty = true;
         let delta = (new_u - old) as i64;
-        let d = self.sys.graph.degree(i) as i64;
+        let d = i64::from(self.agents[i].degree);
         // Lyapunov: P = −Σ uʲ aveʲ, Q = uᵀLu.
         let ave_i = self.ave_at(i, t);
         let ave_i_now = ave_i.clone();
@@ -146,7 +146,16 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         }
     }
 
+    /// V, P and G brought from their last time to t. Nothing to do when they are at t already
+    /// (gⁱ's time `gt` is t after every call, and V's `vt` equals it: each call sets both to
+    /// t, and `recompute_lyapunov` sets `vt` to a t they were just brought to); an instant
+    /// with an input change brings them to it two or three times (its πⁱ, the input, the end
+    /// of the instant).
+    #[inline(always)]
     pub(super) fn advance_integrals(&mut self, t: &S) {
+        if *t == self.gt {
+            return;
+        }
         let s = t.clone() - self.vt.clone();
         if !s.is_zero_value() {
             let q = S::from_i64(self.q);

@@ -205,6 +205,11 @@ struct Agent<S> {
     inside: bool,
     has_cross: bool,
     has_pi: bool,
+    /// dⁱ, the graph's (a simple graph's degree is below n ≤ 2³², the `u32` neighbour
+    /// indices): read by the sign-consistency monitor at every end of a neighbour's piece and
+    /// by `set_u`, here in the line they read anyway rather than in the graph's row index
+    /// (two bounds-checked loads, and on large graphs one more cache line per neighbour).
+    degree: u32,
 }
 
 impl<S> Agent<S> {
@@ -335,8 +340,7 @@ fn check_piece_of<S: Scalar>(
     if u == 0 {
         return;
     }
-    let degree = sys.graph.degree(i);
-    monitors.sign_consistency(i, u, ave, pi, degree, &sys.epsilon, t);
+    monitors.sign_consistency(i, u, ave, pi, a.degree as usize, &sys.epsilon, t);
 }
 
 /// The most jammed attempts one agent takes ahead of the queue at once ([`skip_cap`]), on
@@ -582,6 +586,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
                 attempts: 0,
                 successes: 0,
                 hold: self.sys.holds[i].clone(),
+                degree: u32::try_from(self.sys.graph.degree(i)).unwrap_or(u32::MAX),
             });
         }
         for i in 0..n {
@@ -1080,6 +1085,7 @@ mod layout_tests {
             (offset_of!(Agent<f64>, inside), 1),
             (offset_of!(Agent<f64>, has_cross), 1),
             (offset_of!(Agent<f64>, has_pi), 1),
+            (offset_of!(Agent<f64>, degree), 4),
         ];
         assert!(
             dynamics.iter().all(|&(o, len)| o >= 64 && o + len <= 128),
@@ -1108,6 +1114,7 @@ mod layout_tests {
             inside: false,
             has_cross: false,
             has_pi: false,
+            degree: 0,
         };
         let start = std::ptr::from_ref(&a) as usize;
         assert_eq!(std::ptr::from_ref(a.dynamics_line()) as usize - start, 64);

@@ -117,13 +117,31 @@ const NETWORKS: [&[(usize, usize)]; 9] = [
 
 /// Sort a slot's few times without a branch on their order (which is as random as the attempt
 /// times): up to 8 by a comparator network whose exchanges are selected, more by
-/// `sort_unstable_by`.
+/// `sort_unstable_by`. Each length has its own copy of the network's loop
+/// ([`apply_network`]), which the compiler unrolls: the indices are then constants, with no
+/// bound to check, and the times stay in registers (in `f64`, a `minsd` and a `maxsd` per
+/// comparator; the loop over the table took ≈ 14 instructions per comparator).
 fn sort_slot<S: PartialOrd + Clone>(v: &mut [S]) {
-    let Some(network) = NETWORKS.get(v.len()) else {
-        v.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
-        return;
+    match v.len() {
+        0 | 1 => {}
+        2 => apply_network::<S, 2>(v),
+        3 => apply_network::<S, 3>(v),
+        4 => apply_network::<S, 4>(v),
+        5 => apply_network::<S, 5>(v),
+        6 => apply_network::<S, 6>(v),
+        7 => apply_network::<S, 7>(v),
+        8 => apply_network::<S, 8>(v),
+        _ => v.sort_unstable_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal)),
+    }
+}
+
+/// [`NETWORKS`]`[N]` applied to `v` (of length N).
+#[inline(always)]
+fn apply_network<S: PartialOrd + Clone, const N: usize>(v: &mut [S]) {
+    let Ok(v) = <&mut [S; N]>::try_from(v) else {
+        unreachable!("sort_slot calls it with N elements")
     };
-    for &(i, j) in network.iter() {
+    for &(i, j) in NETWORKS[N] {
         let swap = v[j] < v[i];
         let lo = std::hint::select_unpredictable(swap, &v[j], &v[i]).clone();
         let hi = std::hint::select_unpredictable(swap, &v[i], &v[j]).clone();
