@@ -81,6 +81,43 @@ impl<S> Default for Blocked<S> {
     }
 }
 
+/// The first pending attempt (its time and agent, the lowest agent on a tie) and the last
+/// one's time, of the attempts visited in agent order ([`Extremes::take`]): none visited while
+/// the agent is `usize::MAX`. The first time starts at [`Scalar::far_future`] and the last at
+/// its negative, which every event time lies between (as the queue, whose absent keys are
+/// `far_future`, relies on), so the first visit replaces both.
+struct Extremes<S> {
+    first: S,
+    agent: usize,
+    last: S,
+}
+
+impl<S: Scalar> Extremes<S> {
+    fn new() -> Self {
+        Self {
+            first: S::far_future(),
+            agent: usize::MAX,
+            last: -S::far_future(),
+        }
+    }
+
+    /// Agent i's pending attempt at t, after those of agents below i. Which attempt is first
+    /// or last is as random as the times: selected on the values, not branched on.
+    #[inline(always)]
+    fn take(&mut self, i: usize, t: &S) {
+        let earlier = *t < self.first;
+        let later = *t > self.last;
+        self.first = std::hint::select_unpredictable(earlier, t.clone(), self.first.clone());
+        self.agent = std::hint::select_unpredictable(earlier, i, self.agent);
+        self.last = std::hint::select_unpredictable(later, t.clone(), self.last.clone());
+    }
+
+    /// ((first, its agent), last), if any attempt was visited.
+    fn found(self) -> Option<(S, usize, S)> {
+        (self.agent != usize::MAX).then_some((self.first, self.agent, self.last))
+    }
+}
+
 /// What [`Engine::answer_slot`] needs of the slot being played.
 struct Slot<'a, S> {
     k: u64,
@@ -270,27 +307,27 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
             }
         }
         let window_slot = EventKind::Window.slot(n, 0);
+        // The next slot's first and last attempts, as the slot just played leaves them
+        // (`answer_slot` finds them while it draws; none before the first slot).
+        let mut carried: Option<Extremes<S>> = None;
         let finished = loop {
-            // The slot's first attempt (lowest agent on a tie) and its last, in one pass. Which
-            // attempt is first or last is as random as the times: selected on the values, not
-            // branched on.
-            let mut drawn = self
-                .pending
-                .iter()
-                .enumerate()
-                .filter_map(|(i, p)| p.as_ref().map(|t| (i, t)));
-            let (first, last) = match drawn.next() {
-                None => (None, None),
-                Some((i0, t0)) => {
-                    let (mut f, mut fi, mut m) = (t0.clone(), i0, t0.clone());
-                    for (i, t) in drawn {
-                        let earlier = *t < f;
-                        m = std::hint::select_unpredictable(*t > m, t.clone(), m);
-                        f = std::hint::select_unpredictable(earlier, t.clone(), f);
-                        fi = std::hint::select_unpredictable(earlier, i, fi);
+            // The slot's first attempt (lowest agent on a tie) and its last: left by the slot
+            // before, or found in one pass over the pending attempts.
+            let extremes = match carried.take() {
+                Some(e) => e,
+                None => {
+                    let mut e = Extremes::new();
+                    for (i, p) in self.pending.iter().enumerate() {
+                        if let Some(t) = p {
+                            e.take(i, t);
+                        }
                     }
-                    (Some((f, fi)), Some(m))
+                    e
                 }
+            };
+            let (first, last) = match extremes.found() {
+                None => (None, None),
+                Some((f, fi, m)) => (Some((f, fi)), Some(m)),
             };
             let limit = match &first {
                 Some((f, _)) if *f <= horizon => f.clone(),
@@ -363,11 +400,13 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
                 want_blocked,
             };
             // One loop per kind of slot, so that each leaves out what it does not do.
-            self.events += match (quiet, pass_over) {
+            let (events, next) = match (quiet, pass_over) {
                 (true, _) => self.answer_slot::<true, false>(&slot, &mut blocked),
                 (false, true) => self.answer_slot::<false, true>(&slot, &mut blocked),
                 (false, false) => self.answer_slot::<false, false>(&slot, &mut blocked),
             };
+            self.events += events;
+            carried = Some(next);
             if want_blocked {
                 sort_slot(&mut blocked.times[slot_start..blocked.used]);
                 if blocked.used >= SPAN_ATTEMPTS {
@@ -406,13 +445,15 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     /// Slot k's attempts (those ≤ the horizon) answered a ≤ t ≤ e, in agent order: φ into
     /// φ̂ⁱ, the jammed times into `blocked` (room for n more made by the caller), the next
     /// attempt drawn; with `QUIET`, the counters and (tₖ, ũₖ = 0) too; with `PASS_OVER`, the
-    /// attempts no output reads are not answered. Returns the attempts played (events).
+    /// attempts no output reads are not answered. Returns the attempts played (events), and
+    /// the first and last of the pending attempts it leaves (the next slot's, as the pass at
+    /// the top of `play_slots` would find them: the same values visited in the same order).
     #[inline(always)]
     fn answer_slot<const QUIET: bool, const PASS_OVER: bool>(
         &mut self,
         slot: &Slot<'_, S>,
         blocked: &mut Blocked<S>,
-    ) -> u64 {
+    ) -> (u64, Extremes<S>) {
         let n = self.agents.len();
         let jammed_at = |t: &S| matches!(slot.interval, Some((a, e)) if a <= t && t <= e);
         // Disjoint borrows, one entry of each per agent (no index checks in the loop).
@@ -433,12 +474,15 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
             slot.want_blocked,
         );
         let mut events = 0;
+        let mut extremes = Extremes::new();
         for i in 0..n {
             let (a, p, gamma) = (&mut agents[i], &mut pending[i], gammas[i]);
             let Some(t) = p.clone() else {
                 continue;
             };
             if t > horizon {
+                // (still pending, unchanged)
+                extremes.take(i, &t);
                 continue;
             }
             events += 1;
@@ -464,8 +508,11 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
             }
             *p = times.attempt(i, next);
             a.slot = next;
+            if let Some(tn) = p {
+                extremes.take(i, tn);
+            }
         }
-        events
+        (events, extremes)
     }
 
     /// The jammed times kept so far to the attack (one sorted run), and the buffer emptied.
@@ -484,7 +531,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
 
 #[cfg(test)]
 mod tests {
-    use super::{sort_slot, NETWORKS, SLOTS_PLAYED};
+    use super::{sort_slot, Extremes, NETWORKS, SLOTS_PLAYED};
     use crate::attack::{
         Attack, AttemptContext, Aware, BudgetViolation, FrozenAnswers, SlotAnswers,
     };
@@ -556,6 +603,53 @@ mod tests {
                 sort_slot(&mut v);
                 assert_eq!(v, want, "length {len}");
             }
+        }
+    }
+
+    /// `Extremes` finds what a plain pass finds: the first of the least times (its agent the
+    /// lowest on a tie) and the greatest, on times with many ties, absent entries and ±0; none
+    /// for no time.
+    #[test]
+    fn extremes_are_the_first_least_and_the_greatest() {
+        let mut state = 11u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1442695040888963407);
+            state >> 33
+        };
+        for _ in 0..20_000 {
+            let n = (next() % 9) as usize;
+            let times: Vec<Option<f64>> = (0..n)
+                .map(|_| match next() % 6 {
+                    0 => None,
+                    1 => Some(0.0),
+                    2 => Some(-0.0),
+                    _ => Some((next() % 5) as f64 * 0.5),
+                })
+                .collect();
+            let mut want: Option<(f64, usize, f64)> = None;
+            for (i, t) in times.iter().enumerate() {
+                if let Some(t) = *t {
+                    want = Some(match want {
+                        None => (t, i, t),
+                        Some((f, fi, m)) => {
+                            let (f, fi) = if t < f { (t, i) } else { (f, fi) };
+                            (f, fi, if t > m { t } else { m })
+                        }
+                    });
+                }
+            }
+            let mut e = Extremes::new();
+            for (i, t) in times.iter().enumerate() {
+                if let Some(t) = t {
+                    e.take(i, t);
+                }
+            }
+            let got = e.found();
+            let bits =
+                |x: Option<(f64, usize, f64)>| x.map(|(f, i, m)| (f.to_bits(), i, m.to_bits()));
+            assert_eq!(bits(got), bits(want), "{times:?}");
         }
     }
 
