@@ -40,7 +40,7 @@
 //! the event count adds the same events. `frozen_by_agent_equals_in_order` in this module's
 //! tests runs both on every attack kind and compares the outcomes.
 use super::control::{push_window_bit, window_time};
-use super::live::{passed_ends, LOOKAHEAD};
+use super::live::{ends_before, passed_ends, LOOKAHEAD};
 use super::{Engine, EventKind};
 use crate::attack::{Bucket, FrozenAnswers, JamForm, PureAnswers, Step};
 use crate::exact::Scalar;
@@ -90,13 +90,12 @@ impl<S: Scalar> Oracle<'_, S> {
                 // The first step with end ≥ t (the chunk's last step ends at or after every t
                 // asked, or is the end marker). An agent passes a few steps between attempts,
                 // as randomly as its attempt times: they are counted over a window of the
-                // sorted ends rather than branched on one by one.
-                loop {
-                    let passed = passed_ends(&ends[*c..], t);
-                    *c += passed;
-                    if passed < LOOKAHEAD {
-                        break;
-                    }
+                // sorted ends rather than branched on one by one; past those, after attempts
+                // passed over, by galloping.
+                let passed = passed_ends(&ends[*c..], t);
+                *c += passed;
+                if passed == LOOKAHEAD {
+                    *c += ends_before(&ends[*c..], t);
                 }
                 // Step::jammed on the starts' copy.
                 starts[*c] <= *t
@@ -110,10 +109,14 @@ impl<S: Scalar> Oracle<'_, S> {
     #[inline]
     fn budget(&self, c: &mut usize, t: &S) -> S {
         match self {
-            Self::Steps { steps, bucket, .. } => {
-                while steps[*c].end < *t {
-                    *c += 1;
-                }
+            Self::Steps {
+                steps,
+                ends,
+                bucket,
+                ..
+            } => {
+                // (the first step with end ≥ t: a window start is hundreds of steps on)
+                *c += ends_before(&ends[*c..], t);
                 steps[*c].budget(bucket, t)
             }
             Self::Pure(p, _) => p.budget_at(t),

@@ -28,6 +28,22 @@ pub(super) fn passed_ends<S: PartialOrd>(ends: &[S], t: &S) -> usize {
     (!mask).trailing_zeros() as usize
 }
 
+/// How many of the sorted `ends` are before t (the index of the first end ≥ t, `ends.len()`
+/// if none), by galloping: the ends at 1, 2, 4, … − 1 until one is ≥ t, then a binary search
+/// between the last two probes, O(log d) comparisons for an answer d (a budget query at a
+/// window start, or an answer after attempts passed over, moves hundreds of steps on).
+#[inline]
+pub(super) fn ends_before<S: PartialOrd>(ends: &[S], t: &S) -> usize {
+    let mut hi = 1;
+    while hi <= ends.len() && ends[hi - 1] < *t {
+        hi *= 2;
+    }
+    // ends[lo - 1] < t (lo = hi / 2 ≥ 1), or lo = 0; and ends[hi - 1] ≥ t, or hi > len
+    let lo = hi / 2;
+    let hi = hi.min(ends.len());
+    lo + ends[lo..hi].partition_point(|e| *e < *t)
+}
+
 /// Intervals fetched at once.
 pub(super) const LIVE_CHUNK: usize = 256;
 
@@ -186,9 +202,31 @@ impl<S: Scalar> LiveSteps<S> {
 
 #[cfg(test)]
 mod tests {
-    use super::{LiveSteps, LIVE_CHUNK};
+    use super::{ends_before, LiveSteps, LIVE_CHUNK};
     use crate::attack::{Attack, AttemptContext, FrozenAnswers, Schedule};
     use crate::exact::Scalar;
+
+    /// `ends_before` counts what a linear walk counts: the ends before t, on sorted ends with
+    /// repeats, for t below, between, on and above them, and on no ends at all.
+    #[test]
+    fn galloping_counts_the_ends_before_t() {
+        let mut state = 3u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            state >> 33
+        };
+        for _ in 0..20_000 {
+            let len = (next() % 40) as usize;
+            let mut ends: Vec<f64> = (0..len).map(|_| (next() % 30) as f64).collect();
+            ends.sort_by(f64::total_cmp);
+            let t = (next() % 34) as f64 - 2.0 + 0.5 * (next() % 2) as f64;
+            let want = ends.iter().take_while(|e| **e < t).count();
+            assert_eq!(ends_before(&ends, &t), want, "{ends:?} {t}");
+        }
+        assert_eq!(ends_before::<f64>(&[], &1.0), 0);
+    }
 
     /// A schedule of `count` intervals of 0.3 ms every 0.7 ms (several chunks of them).
     fn intervals(count: usize) -> Vec<(f64, f64)> {

@@ -208,7 +208,8 @@ struct Agent<S> {
     /// dⁱ, the graph's (a simple graph's degree is below n ≤ 2³², the `u32` neighbour
     /// indices): read by the sign-consistency monitor at every end of a neighbour's piece and
     /// by `set_u`, here in the line they read anyway rather than in the graph's row index
-    /// (two bounds-checked loads, and on large graphs one more cache line per neighbour).
+    /// (two bounds-checked loads per neighbour, and a line of the index that is not the
+    /// agent's own unless the neighbour's entry shares it, as on a ring).
     degree: u32,
 }
 
