@@ -175,8 +175,10 @@ fn sort_slot<S: PartialOrd + Clone>(v: &mut [S]) {
 /// [`NETWORKS`]`[N]` applied to `v` (of length N).
 #[inline(always)]
 fn apply_network<S: PartialOrd + Clone, const N: usize>(v: &mut [S]) {
+    // (`sort_slot` calls it with N elements: no other length reaches the return)
+    debug_assert_eq!(v.len(), N);
     let Ok(v) = <&mut [S; N]>::try_from(v) else {
-        unreachable!("sort_slot calls it with N elements")
+        return;
     };
     for &(i, j) in NETWORKS[N] {
         let swap = v[j] < v[i];
