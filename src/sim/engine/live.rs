@@ -210,13 +210,9 @@ mod tests {
     /// repeats, for t below, between, on and above them, and on no ends at all.
     #[test]
     fn galloping_counts_the_ends_before_t() {
-        let mut state = 3u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            state >> 33
-        };
+        use rand::{RngCore, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut next = move || rng.next_u64();
         for _ in 0..20_000 {
             let len = (next() % 40) as usize;
             let mut ends: Vec<f64> = (0..len).map(|_| (next() % 30) as f64).collect();

@@ -327,12 +327,9 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
                     e
                 }
             };
-            let (first, last) = match extremes.found() {
-                None => (None, None),
-                Some((f, fi, m)) => (Some((f, fi)), Some(m)),
-            };
-            let limit = match &first {
-                Some((f, _)) if *f <= horizon => f.clone(),
+            let found = extremes.found();
+            let limit = match &found {
+                Some((f, _, _)) if *f <= horizon => f.clone(),
                 _ => horizon.clone(),
             };
             if self.windows.is_some() {
@@ -344,7 +341,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
                     }
                 }
             }
-            let (Some((f, i0)), Some(m)) = (first, last) else {
+            let Some((f, i0, m)) = found else {
                 break true;
             };
             if f > horizon {
@@ -613,13 +610,9 @@ mod tests {
     /// for no time.
     #[test]
     fn extremes_are_the_first_least_and_the_greatest() {
-        let mut state = 11u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1442695040888963407);
-            state >> 33
-        };
+        use rand::{RngCore, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut next = move || rng.next_u64();
         for _ in 0..20_000 {
             let n = (next() % 9) as usize;
             let times: Vec<Option<f64>> = (0..n)
