@@ -172,15 +172,27 @@ impl Scalar for f64 {
     }
     #[inline]
     fn argmin(keys: &[Self]) -> usize {
-        // Strict < keeps the first of equal keys (cmov, no unpredictable branch).
-        let mut best = 0;
-        let mut best_key = keys[0];
-        for (s, &k) in keys.iter().enumerate().skip(1) {
-            let less = k < best_key;
-            best = std::hint::select_unpredictable(less, s, best);
-            best_key = std::hint::select_unpredictable(less, k, best_key);
+        // The small queue's hot part holds one key per agent: up to 16, a tournament unrolled
+        // for the length (a jump on it, the same at every rescan of a run).
+        match keys.len() {
+            1 => 0,
+            2 => tournament::<2>(keys),
+            3 => tournament::<3>(keys),
+            4 => tournament::<4>(keys),
+            5 => tournament::<5>(keys),
+            6 => tournament::<6>(keys),
+            7 => tournament::<7>(keys),
+            8 => tournament::<8>(keys),
+            9 => tournament::<9>(keys),
+            10 => tournament::<10>(keys),
+            11 => tournament::<11>(keys),
+            12 => tournament::<12>(keys),
+            13 => tournament::<13>(keys),
+            14 => tournament::<14>(keys),
+            15 => tournament::<15>(keys),
+            16 => tournament::<16>(keys),
+            _ => argmin_scan(keys),
         }
-        best
     }
     #[inline]
     fn argmin_present(keys: &[Self], present: u64) -> usize {
@@ -237,6 +249,52 @@ impl Scalar for f64 {
             f64::total_cmp(self, other)
         }
     }
+}
+
+/// f64's [`Scalar::argmin`] as a scan: strict < keeps the first of equal keys (cmov, no
+/// unpredictable branch).
+#[inline]
+fn argmin_scan(keys: &[f64]) -> usize {
+    let mut best = 0;
+    let mut best_key = keys[0];
+    for (s, &k) in keys.iter().enumerate().skip(1) {
+        let less = k < best_key;
+        best = std::hint::select_unpredictable(less, s, best);
+        best_key = std::hint::select_unpredictable(less, k, best_key);
+    }
+    best
+}
+
+/// f64's [`Scalar::argmin`] for N keys (`keys.len()` = N) as a knock-out tournament: adjacent
+/// winners meet, the right one going on only when its key is strictly less, so every match
+/// keeps the first of equal keys, as the scan does (the left side's slots are the lower ones).
+/// With N known the rounds unroll into ⌈log₂N⌉ levels of selects on values in registers,
+/// N − 1 comparisons but a chain of ⌈log₂N⌉ instead of N − 1. On keys without NaN (a queue's
+/// keys are event times or ∞) it returns what the scan returns.
+#[inline(always)]
+fn tournament<const N: usize>(keys: &[f64]) -> usize {
+    let Ok(keys) = <&[f64; N]>::try_from(keys) else {
+        debug_assert_eq!(keys.len(), N, "the caller matched on the length");
+        return argmin_scan(keys);
+    };
+    let mut val = *keys;
+    let mut at: [usize; N] = std::array::from_fn(|s| s);
+    let mut len = N;
+    while len > 1 {
+        let half = len / 2;
+        for j in 0..half {
+            let (l, r) = (2 * j, 2 * j + 1);
+            let less = val[r] < val[l];
+            at[j] = std::hint::select_unpredictable(less, at[r], at[l]);
+            val[j] = std::hint::select_unpredictable(less, val[r], val[l]);
+        }
+        if len % 2 == 1 {
+            at[half] = at[len - 1];
+            val[half] = val[len - 1];
+        }
+        len = half + len % 2;
+    }
+    at[0]
 }
 
 impl Scalar for BigRational {
@@ -445,6 +503,32 @@ mod tests {
         for x in specials {
             let by_order = Scalar::total_cmp(&x, &0.0) == Ordering::Equal;
             assert_eq!(Scalar::is_zero_value(&x), by_order, "{x:?}");
+        }
+    }
+
+    /// f64's `argmin` (a tournament unrolled per length up to 16, a scan beyond) picks what a
+    /// plain scan picks: the first index of a least key, on keys with many ties, ±0 and ∞.
+    #[test]
+    fn f64_argmin_is_the_first_least_key() {
+        use rand::{RngCore, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(6);
+        for _ in 0..40_000 {
+            let len = 1 + (rng.next_u64() % 20) as usize;
+            let keys: Vec<f64> = (0..len)
+                .map(|_| match rng.next_u64() % 5 {
+                    0 => f64::INFINITY,
+                    1 => -0.0,
+                    2 => 0.0,
+                    _ => (rng.next_u64() % 4) as f64 * 0.25,
+                })
+                .collect();
+            let mut want = 0;
+            for s in 1..len {
+                if keys[s] < keys[want] {
+                    want = s;
+                }
+            }
+            assert_eq!(<f64 as Scalar>::argmin(&keys), want, "{keys:?}");
         }
     }
 
