@@ -204,7 +204,17 @@ impl Scalar for f64 {
         let mut best = bits.trailing_zeros() as usize % 64;
         let mut best_key = keys[best];
         bits &= bits - 1;
+        // Two present slots per turn of the loop (the same visits, in the same order).
         while bits != 0 {
+            let s = bits.trailing_zeros() as usize % 64;
+            bits &= bits - 1;
+            let k = keys[s];
+            let less = k < best_key;
+            best = std::hint::select_unpredictable(less, s, best);
+            best_key = std::hint::select_unpredictable(less, k, best_key);
+            if bits == 0 {
+                break;
+            }
             let s = bits.trailing_zeros() as usize % 64;
             bits &= bits - 1;
             let k = keys[s];
