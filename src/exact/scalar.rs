@@ -101,6 +101,13 @@ pub trait Scalar:
         }
         best
     }
+    /// [`Scalar::argmin`] for keys of length `len` (≥ 1), chosen once: the event queue's
+    /// dense part keeps it, so that a rescan need not ask the length again. Default:
+    /// `argmin` itself.
+    fn argmin_of_len(len: usize) -> fn(&[Self]) -> usize {
+        let _ = len;
+        Self::argmin
+    }
     /// `base + slope·(t − t0)`, exactly `base` when `slope` = 0: an affine function of time
     /// (the engine's aveⁱ). `f64` computes both and selects, so the slope's sign pattern costs
     /// no branch misprediction.
@@ -173,7 +180,8 @@ impl Scalar for f64 {
     #[inline]
     fn argmin(keys: &[Self]) -> usize {
         // The small queue's hot part holds one key per agent: up to 16, a tournament unrolled
-        // for the length (a jump on it, the same at every rescan of a run).
+        // for the length (a jump on it; the queue itself takes the function for its length
+        // once, `argmin_of_len`).
         match keys.len() {
             1 => 0,
             2 => tournament::<2>(keys),
@@ -192,6 +200,28 @@ impl Scalar for f64 {
             15 => tournament::<15>(keys),
             16 => tournament::<16>(keys),
             _ => argmin_scan(keys),
+        }
+    }
+    fn argmin_of_len(len: usize) -> fn(&[Self]) -> usize {
+        // (the functions `argmin` jumps to, without the jump)
+        match len {
+            0 | 1 => |_| 0,
+            2 => tournament::<2>,
+            3 => tournament::<3>,
+            4 => tournament::<4>,
+            5 => tournament::<5>,
+            6 => tournament::<6>,
+            7 => tournament::<7>,
+            8 => tournament::<8>,
+            9 => tournament::<9>,
+            10 => tournament::<10>,
+            11 => tournament::<11>,
+            12 => tournament::<12>,
+            13 => tournament::<13>,
+            14 => tournament::<14>,
+            15 => tournament::<15>,
+            16 => tournament::<16>,
+            _ => argmin_scan,
         }
     }
     #[inline]
@@ -516,8 +546,9 @@ mod tests {
         }
     }
 
-    /// f64's `argmin` (a tournament unrolled per length up to 16, a scan beyond) picks what a
-    /// plain scan picks: the first index of a least key, on keys with many ties, ±0 and ∞.
+    /// f64's `argmin` (a tournament unrolled per length up to 16, a scan beyond), and the one
+    /// `argmin_of_len` chooses for the length, pick what a plain scan picks: the first index of
+    /// a least key, on keys with many ties, ±0 and ∞.
     #[test]
     fn f64_argmin_is_the_first_least_key() {
         use rand::{RngCore, SeedableRng};
@@ -539,6 +570,7 @@ mod tests {
                 }
             }
             assert_eq!(<f64 as Scalar>::argmin(&keys), want, "{keys:?}");
+            assert_eq!(<f64 as Scalar>::argmin_of_len(len)(&keys), want, "{keys:?}");
         }
     }
 

@@ -616,6 +616,8 @@ pub(crate) struct Scan<S> {
     min: Option<usize>,
     /// Most slots are present (the attempts): rescan every key rather than the present ones.
     dense: bool,
+    /// The dense rescan, for `len` keys ([`Scalar::argmin_of_len`]).
+    argmin: fn(&[S]) -> usize,
 }
 
 impl<S: Scalar> Scan<S> {
@@ -634,6 +636,7 @@ impl<S: Scalar> Scan<S> {
             present: 0,
             min: None,
             dense,
+            argmin: S::argmin_of_len(slots),
         }
     }
 
@@ -692,7 +695,7 @@ impl<S: Scalar> Scan<S> {
         // Absent slots hold far_future() and event times are finite, so a scan of every key
         // of a dense part finds a present one.
         let best = if self.dense {
-            S::argmin(&self.keys[..self.len])
+            (self.argmin)(&self.keys[..self.len])
         } else {
             S::argmin_present(&self.keys, self.present)
         };
