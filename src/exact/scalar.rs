@@ -234,23 +234,23 @@ impl Scalar for f64 {
         let mut best = bits.trailing_zeros() as usize % 64;
         let mut best_key = keys[best];
         bits &= bits - 1;
-        // Two present slots per turn of the loop (the same visits, in the same order).
-        while bits != 0 {
+        // The lowest slot left in `bits`, visited and taken out.
+        let mut visit = |bits: &mut u64| {
             let s = bits.trailing_zeros() as usize % 64;
-            bits &= bits - 1;
+            *bits &= *bits - 1;
             let k = keys[s];
             let less = k < best_key;
             best = std::hint::select_unpredictable(less, s, best);
             best_key = std::hint::select_unpredictable(less, k, best_key);
+        };
+        // Two present slots per turn of the loop (the same visits, in the same order): one
+        // per turn, the loop copied the least key and the bits between registers each time.
+        while bits != 0 {
+            visit(&mut bits);
             if bits == 0 {
                 break;
             }
-            let s = bits.trailing_zeros() as usize % 64;
-            bits &= bits - 1;
-            let k = keys[s];
-            let less = k < best_key;
-            best = std::hint::select_unpredictable(less, s, best);
-            best_key = std::hint::select_unpredictable(less, k, best_key);
+            visit(&mut bits);
         }
         best
     }
