@@ -89,8 +89,9 @@ pub trait Scalar:
         best
     }
     /// The first index of a least key of `keys` (non-empty): the event queue's rescan of a
-    /// dense part, whose absent slots hold [`Scalar::far_future`]. `f64` scans without
-    /// unpredictable branches.
+    /// dense part, whose absent slots hold [`Scalar::far_future`]. `f64` finds it without
+    /// unpredictable branches: a tournament of selects unrolled for lengths up to 16, a scan
+    /// beyond.
     #[inline]
     fn argmin(keys: &[Self]) -> usize {
         let mut best = 0;
