@@ -43,7 +43,7 @@
 //! first slot that cannot be played, the queue takes over (quiet slots are tried again at a
 //! later slot).
 use super::control::push_window_bit;
-use super::{Engine, EventKind};
+use super::{Agent, Engine, EventKind};
 use crate::attack::{AttemptContext, FrozenAnswers};
 use crate::exact::Scalar;
 use crate::protocol::AttemptTimes;
@@ -78,6 +78,79 @@ impl<S> Default for Blocked<S> {
             used: 0,
             loud: Vec::new(),
         }
+    }
+}
+
+impl<S> Blocked<S> {
+    /// A slot's attempt at t: written always, kept when jammed (which is as random as the
+    /// attempt times); the caller made room for it.
+    #[inline(always)]
+    fn keep(&mut self, t: S, jammed: bool) {
+        self.times[self.used] = t;
+        self.used += usize::from(jammed);
+    }
+}
+
+/// The agents' entries [`Engine::answer_slot`] reads and writes, one of each per agent.
+struct Agents<'a, S, A> {
+    agents: &'a mut [Agent<S>],
+    pending: &'a mut [Option<S>],
+    gammas: &'a [u64],
+    times: &'a mut A,
+}
+
+impl<S: Scalar, A: AttemptTimes<S>> Agents<'_, S, A> {
+    /// [`Engine::answer_slot`]'s loop over the agents, with `bit` recording φ into φ̂ⁱ and
+    /// `keep` the attempt's time (and whether it was jammed), each a no-op when not recorded.
+    #[inline(always)]
+    fn answer<const QUIET: bool, const PASS_OVER: bool>(
+        self,
+        horizon: &S,
+        next: u64,
+        jammed_at: impl Fn(&S) -> bool,
+        mut bit: impl FnMut(&mut Agent<S>, usize, u64, bool),
+        mut keep: impl FnMut(S, bool),
+    ) -> (u64, Extremes<S>) {
+        let Agents {
+            agents,
+            pending,
+            gammas,
+            times,
+        } = self;
+        let mut events = 0;
+        let mut extremes = Extremes::new();
+        for i in 0..agents.len().min(pending.len()).min(gammas.len()) {
+            let (a, p, gamma) = (&mut agents[i], &mut pending[i], gammas[i]);
+            let Some(t) = p.clone() else {
+                continue;
+            };
+            if t > *horizon {
+                // (still pending, unchanged)
+                extremes.take(i, &t);
+                continue;
+            }
+            events += 1;
+            let unread = PASS_OVER && a.phi_acc && a.window_left > 1;
+            // (an unread attempt goes into φ̂ⁱ as a success: φ̂ⁱ is 1 already, and the window
+            // does not close at it)
+            let jammed = !unread & jammed_at(&t);
+            #[cfg(test)]
+            super::frozen::PASSED_OVER.with(|c| c.set(c.get() + u64::from(unread)));
+            if QUIET {
+                // `attempt` with ũₖ = ûₖ = 0 and uⁱ = 0 kept: the counters and tₖ, ũₖ.
+                a.attempts += 1;
+                a.successes += u64::from(!jammed);
+                a.set_prev(t.clone(), 0);
+            }
+            bit(a, i, gamma, !jammed);
+            keep(t, jammed);
+            *p = times.attempt(i, next);
+            a.slot = next;
+            if let Some(tn) = p {
+                extremes.take(i, tn);
+            }
+        }
+        (events, extremes)
     }
 }
 
@@ -464,54 +537,46 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
             sys,
             ..
         } = self;
-        let (agents, pending, gammas) = (&mut agents[..n], &mut pending[..n], &sys.gammas[..n]);
+        let agents = Agents {
+            agents: &mut agents[..n],
+            pending: &mut pending[..n],
+            gammas: &sys.gammas[..n],
+            times,
+        };
         // The slot's constants in locals, read once.
-        let (mut windows, horizon, next, want_blocked) = (
-            windows.as_mut(),
-            slot.horizon.clone(),
-            slot.k + 1,
-            slot.want_blocked,
-        );
-        let mut events = 0;
-        let mut extremes = Extremes::new();
-        for i in 0..n {
-            let (a, p, gamma) = (&mut agents[i], &mut pending[i], gammas[i]);
-            let Some(t) = p.clone() else {
-                continue;
-            };
-            if t > horizon {
-                // (still pending, unchanged)
-                extremes.take(i, &t);
-                continue;
-            }
-            events += 1;
-            let unread = PASS_OVER && a.phi_acc && a.window_left > 1;
-            // (an unread attempt goes into φ̂ⁱ as a success: φ̂ⁱ is 1 already, and the window
-            // does not close at it)
-            let jammed = !unread & jammed_at(&t);
-            #[cfg(test)]
-            super::frozen::PASSED_OVER.with(|c| c.set(c.get() + u64::from(unread)));
-            if QUIET {
-                // `attempt` with ũₖ = ûₖ = 0 and uⁱ = 0 kept: the counters and tₖ, ũₖ.
-                a.attempts += 1;
-                a.successes += u64::from(!jammed);
-                a.set_prev(t.clone(), 0);
-            }
-            if let Some(w) = windows.as_deref_mut() {
-                push_window_bit(a, w, gamma, i, !jammed);
-            }
-            if want_blocked {
-                // Written always, kept when jammed (as random as the attempt times).
-                blocked.times[blocked.used] = t;
-                blocked.used += usize::from(jammed);
-            }
-            *p = times.attempt(i, next);
-            a.slot = next;
-            if let Some(tn) = p {
-                extremes.take(i, tn);
-            }
+        let (horizon, next) = (slot.horizon.clone(), slot.k + 1);
+        // One loop for each of what is recorded (φ̂ⁱ, the jammed times), so that none tests
+        // at every agent what it records.
+        match (windows.as_mut(), slot.want_blocked) {
+            (Some(w), true) => agents.answer::<QUIET, PASS_OVER>(
+                &horizon,
+                next,
+                jammed_at,
+                |a, i, gamma, phi| push_window_bit(a, w, gamma, i, phi),
+                |t, jammed| blocked.keep(t, jammed),
+            ),
+            (Some(w), false) => agents.answer::<QUIET, PASS_OVER>(
+                &horizon,
+                next,
+                jammed_at,
+                |a, i, gamma, phi| push_window_bit(a, w, gamma, i, phi),
+                |_, _| {},
+            ),
+            (None, true) => agents.answer::<QUIET, PASS_OVER>(
+                &horizon,
+                next,
+                jammed_at,
+                |_, _, _, _| {},
+                |t, jammed| blocked.keep(t, jammed),
+            ),
+            (None, false) => agents.answer::<QUIET, PASS_OVER>(
+                &horizon,
+                next,
+                jammed_at,
+                |_, _, _, _| {},
+                |_, _| {},
+            ),
         }
-        (events, extremes)
     }
 
     /// The jammed times kept so far to the attack (one sorted run), and the buffer emptied.
