@@ -181,30 +181,10 @@ impl Scalar for f64 {
     #[inline]
     fn argmin(keys: &[Self]) -> usize {
         // The small queue's hot part holds one key per agent: up to 16, a tournament unrolled
-        // for the length (a jump on it; the queue itself takes the function for its length
-        // once, `argmin_of_len`).
-        match keys.len() {
-            1 => 0,
-            2 => tournament::<2>(keys),
-            3 => tournament::<3>(keys),
-            4 => tournament::<4>(keys),
-            5 => tournament::<5>(keys),
-            6 => tournament::<6>(keys),
-            7 => tournament::<7>(keys),
-            8 => tournament::<8>(keys),
-            9 => tournament::<9>(keys),
-            10 => tournament::<10>(keys),
-            11 => tournament::<11>(keys),
-            12 => tournament::<12>(keys),
-            13 => tournament::<13>(keys),
-            14 => tournament::<14>(keys),
-            15 => tournament::<15>(keys),
-            16 => tournament::<16>(keys),
-            _ => argmin_scan(keys),
-        }
+        // for the length (the queue itself takes the function for its length once).
+        Self::argmin_of_len(keys.len())(keys)
     }
     fn argmin_of_len(len: usize) -> fn(&[Self]) -> usize {
-        // (the functions `argmin` jumps to, without the jump)
         match len {
             0 | 1 => |_| 0,
             2 => tournament::<2>,
