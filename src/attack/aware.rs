@@ -75,19 +75,36 @@ impl<S: Scalar> Aware<S> {
 
     /// Enter slot ctx.slot if no attempt of it (or of a later slot) has asked yet: the only
     /// place where [`Attack::jammed`] changes the attacker.
-    /// `latest`: the latest of `ctx.pending`'s times, when the caller knows it.
+    /// `latest`: the latest of `ctx.pending`'s times, when the caller knows it. `INLINE`: the
+    /// entry inlined ([`Self::enter`]) rather than called ([`Self::enter_slot`]).
     #[inline(always)]
-    fn enter_if_new(&mut self, t: &S, ctx: &AttemptContext<'_, S>, latest: Option<&S>) {
+    fn enter_if_new<const INLINE: bool>(
+        &mut self,
+        t: &S,
+        ctx: &AttemptContext<'_, S>,
+        latest: Option<&S>,
+    ) {
         if !matches!(self.slot, Some(s) if ctx.slot <= s) {
-            self.enter_slot(t, ctx, latest);
+            if INLINE {
+                self.enter(t, ctx, latest);
+            } else {
+                self.enter_slot(t, ctx, latest);
+            }
         }
     }
 
-    /// The first attempt of a new slot (ctx.slot): finish the previous slot's interval and
-    /// compute this one's from the pending attempts (out of line: once per slot, while every
-    /// attempt asks [`Attack::jammed`]).
+    /// [`Self::enter`] out of line, for [`Attack::jammed`]: every attempt asks it, and only a
+    /// slot's first enters.
     #[inline(never)]
     fn enter_slot(&mut self, t: &S, ctx: &AttemptContext<'_, S>, latest: Option<&S>) {
+        self.enter(t, ctx, latest);
+    }
+
+    /// The first attempt of a new slot (ctx.slot): finish the previous slot's interval and
+    /// compute this one's from the pending attempts. Inlined where it is asked once per slot
+    /// (the slot-by-slot path's [`SlotAnswers::jammed_interval_knowing`]).
+    #[inline(always)]
+    fn enter(&mut self, t: &S, ctx: &AttemptContext<'_, S>, latest: Option<&S>) {
         let start = S::from_i64(ctx.slot as i64) * self.delta.clone();
         self.pass(&start, false);
         if let Some((a, e, b_a)) = self.current.take() {
@@ -120,16 +137,16 @@ impl<S: Scalar> Aware<S> {
         self.slot = Some(ctx.slot);
     }
 
-    /// Enter ctx.slot if it is new (`latest`: as [`Self::enter_if_new`]) and return its
-    /// interval [a, e] ([`SlotAnswers`]).
+    /// Enter ctx.slot if it is new (`latest`, `INLINE`: as [`Self::enter_if_new`]) and return
+    /// its interval [a, e] ([`SlotAnswers`]).
     #[inline(always)]
-    fn slot_interval_entered(
+    fn slot_interval_entered<const INLINE: bool>(
         &mut self,
         t: &S,
         ctx: &AttemptContext<'_, S>,
         latest: Option<&S>,
     ) -> Option<(S, S)> {
-        self.enter_if_new(t, ctx, latest);
+        self.enter_if_new::<INLINE>(t, ctx, latest);
         self.current
             .as_ref()
             .map(|(a, e, _)| (a.clone(), e.clone()))
@@ -195,7 +212,7 @@ impl<S: Scalar> Attack<S> for Aware<S> {
         "aware"
     }
     fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
-        self.enter_if_new(t, ctx, None);
+        self.enter_if_new::<false>(t, ctx, None);
         matches!(&self.current, Some((a, e, _)) if a <= t && t <= e)
     }
     fn budget(&mut self, t: &S) -> S {
@@ -235,7 +252,7 @@ impl<S: Scalar> SlotAnswers<S> for Aware<S> {
     /// [`Attack::jammed`]'s slot entry; the slot's interval is [kΔ, kΔ + s̲ₖ], and `jammed`
     /// answers a ≤ t ≤ e from it until the next slot (or until `budget` finishes it past e).
     fn jammed_interval(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> Option<(S, S)> {
-        self.slot_interval_entered(t, ctx, None)
+        self.slot_interval_entered::<false>(t, ctx, None)
     }
     fn jammed_interval_knowing(
         &mut self,
@@ -243,6 +260,6 @@ impl<S: Scalar> SlotAnswers<S> for Aware<S> {
         ctx: &AttemptContext<'_, S>,
         latest: &S,
     ) -> Option<(S, S)> {
-        self.slot_interval_entered(t, ctx, Some(latest))
+        self.slot_interval_entered::<true>(t, ctx, Some(latest))
     }
 }
