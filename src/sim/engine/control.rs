@@ -244,12 +244,41 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
                 return j;
             }
         }
+        if self.slot_answers {
+            return self.jammed_by_slot(i, k, t);
+        }
         let ctx = AttemptContext {
             agent: i,
             slot: k,
             pending: &self.pending,
         };
         self.attack.jammed(t, &ctx)
+    }
+
+    /// [`Self::jammed`] for an attack that fixes a slot's answers at its first attempt
+    /// ([`FrozenAnswers::Slots`], the communication-aware attack of eq:wiser-h-tau-1): asked
+    /// at the first attempt of each slot (`SlotAnswers::jammed_interval`, which does to the
+    /// attacker what `jammed` does), the slot's later attempts answered a ≤ t ≤ e by the
+    /// engine. In time order that is what `jammed` answers: the attacker's interval changes
+    /// only on entering a later slot, or ends (`budget`, `finish`) at a time past e, after
+    /// which no attempt is in [a, e] anyway. (Only for an attacker that wants no jammed time:
+    /// `jammed` is where a recording wrapper records them.)
+    #[inline]
+    fn jammed_by_slot(&mut self, i: usize, k: u64, t: &S) -> bool {
+        if !matches!(&self.entered, Some((s, _)) if k <= *s) {
+            let ctx = AttemptContext {
+                agent: i,
+                slot: k,
+                pending: &self.pending,
+            };
+            let interval = match self.attack.frozen_answers() {
+                FrozenAnswers::Slots(s) => s.jammed_interval(t, &ctx),
+                // (`slot_answers` is set only for `Slots`)
+                _ => return self.attack.jammed(t, &ctx),
+            };
+            self.entered = Some((k, interval));
+        }
+        matches!(&self.entered, Some((_, Some((a, e)))) if a <= t && t <= e)
     }
 
     /// Draw tₖ₊₁ after attempt k at t with outcome φₖ (and aveⁱ(tₖ), read only by a protocol

@@ -320,6 +320,13 @@ struct Engine<'a, S: Scalar, A, Q> {
     by_slot: bool,
     /// The first slot `slots::play_quiet_slots` may try next.
     quiet_from: u64,
+    /// Does the attack fix each slot's answers at the slot's first attempt
+    /// ([`FrozenAnswers::Slots`]), with no jammed time wanted? Then the queue's attempts ask
+    /// it once per slot (`control::jammed_by_slot`).
+    slot_answers: bool,
+    /// The slot the queue's attempts last asked the attack about and its interval [a, e]
+    /// (`SlotAnswers::jammed_interval`); none after the slot-by-slot path has asked it.
+    entered: Option<(u64, Option<(S, S)>)>,
     /// The slot-by-slot phases' buffer of jammed times.
     slot_blocked: slots::Blocked<S>,
 }
@@ -445,6 +452,11 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         FrozenAnswers::Pure(p) if skip_jammed => p.jam_form(),
         _ => None,
     };
+    // (the plain loop asks the attacker at every attempt, and so does an attacker that wants
+    // the jammed times: `check`'s recording, whose queue path is short)
+    let slot_answers = fast
+        && !attack.wants_blocked()
+        && matches!(attack.frozen_answers(), FrozenAnswers::Slots(_));
     let queue = EventQueue::new(
         EventKind::ALL.len() * n,
         EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n),
@@ -462,6 +474,7 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         live,
         queue_form,
         ahead_form,
+        slot_answers,
     };
     // The small queue is the engine's own type (its operations ask no layout); the others go
     // through the enum.
@@ -485,6 +498,7 @@ struct Setup<'a, S: Scalar, A> {
     live: Option<live::LiveSteps<S>>,
     queue_form: Option<JamForm<S>>,
     ahead_form: Option<JamForm<S>>,
+    slot_answers: bool,
 }
 
 /// Build the engine on `queue` and run it.
@@ -546,6 +560,8 @@ fn run_on<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>>(
         by_slot: setup.by_slot,
         quiet_from: 0,
         slot_blocked: slots::Blocked::default(),
+        slot_answers: setup.slot_answers,
+        entered: None,
     };
     e.by_slot &= e.queue.reschedules_cheaply();
     e.skip_after_expiry = e.skip_jammed && e.queue.reschedules_cheaply();

@@ -364,6 +364,9 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     /// Also returns that slot.
     fn play_slots(&mut self, mut k: u64, quiet: bool) -> (u64, bool) {
         let n = self.agents.len();
+        // The attacker is asked here: the queue's next attempt asks it again
+        // (`Engine::jammed_by_slot`).
+        self.entered = None;
         let horizon = self.sys.horizon.clone();
         let want_blocked = self.attack.wants_blocked();
         // After settling, the attempts whose φ no output reads are drawn, since the attack reads
@@ -825,6 +828,9 @@ mod tests {
         if disorder {
             disorder_at(21_000);
         }
+        // An attempt at the start of slot 1002, which the queue plays: a = kΔ is in the
+        // closed interval [kΔ, kΔ + s̲ₖ] (`Engine::jammed_by_slot` answers it).
+        times[0][1002] = 1002.0 * delta;
         if let Some(end) = ends_at {
             times[2].truncate(end);
         }
@@ -885,6 +891,13 @@ mod tests {
                 2897,
                 "quiet slots again after the disorder"
             );
+            // Unrecorded, the queue asks the attack once per slot (`Engine::jammed_by_slot`).
+            let runs = both_with(&early, planted(false, None), make.as_ref(), &opts, false);
+            assert!(
+                runs[0].0.contains("successes: [0, 0, 1, 0, 0, 0]"),
+                "one success, not recorded"
+            );
+            assert_same("to 2.9, not recorded", runs);
         }
         assert_eq!(slots[1], slots[0] - 9000, "left at the disorder");
         assert_eq!(slots[2], slots[0] - 5001, "left where a list ends");
