@@ -102,7 +102,7 @@ impl<S: Scalar> Aware<S> {
 
     /// The first attempt of a new slot (ctx.slot): finish the previous slot's interval and
     /// compute this one's from the pending attempts. Inlined where it is asked once per slot
-    /// (the slot-by-slot path's [`SlotAnswers::jammed_interval_knowing`]).
+    /// ([`SlotAnswers`]: the slot-by-slot path, and the queue's first attempt of each slot).
     #[inline(always)]
     fn enter(&mut self, t: &S, ctx: &AttemptContext<'_, S>, latest: Option<&S>) {
         let start = S::from_i64(ctx.slot as i64) * self.delta.clone();
@@ -252,7 +252,7 @@ impl<S: Scalar> SlotAnswers<S> for Aware<S> {
     /// [`Attack::jammed`]'s slot entry; the slot's interval is [kΔ, kΔ + s̲ₖ], and `jammed`
     /// answers a ≤ t ≤ e from it until the next slot (or until `budget` finishes it past e).
     fn jammed_interval(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> Option<(S, S)> {
-        self.slot_interval_entered::<false>(t, ctx, None)
+        self.slot_interval_entered::<true>(t, ctx, None)
     }
     fn jammed_interval_knowing(
         &mut self,
