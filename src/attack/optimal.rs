@@ -236,18 +236,26 @@ impl JamTable {
         let (cells, levels, refill, cost, capacity) =
             (sh.cells, sh.capacity + 1, sh.refill, sh.cost, sh.capacity);
         debug_assert!(slot < sh.gamma && end <= cells && bucket <= capacity);
-        while cell < end {
-            let i = ((((slot * cells + cell) * levels + bucket) << 1)
-                | u64::from(cell >= seen_from)) as usize;
-            if (self.bits[i / 64] >> (i % 64) & 1 == 1) != jam {
-                break;
+        // The index of (slot, cell, level 0, not seen), [`Self::index`], moved on by one cell
+        // (`levels` levels of two bits) at each step instead of computed again; the cells
+        // before `seen_from` (the attempt not seen) and from it (seen) in two loops, each with
+        // its bit fixed.
+        let mut row = ((slot * cells + cell) * levels) << 1;
+        let step = levels << 1;
+        for (upto, seen) in [(end.min(seen_from.max(cell)), 0), (end, 1)] {
+            while cell < upto {
+                let i = ((row + (bucket << 1)) | seen) as usize;
+                if (self.bits[i / 64] >> (i % 64) & 1 == 1) != jam {
+                    return (cell, bucket);
+                }
+                bucket = if jam {
+                    (bucket + refill).saturating_sub(cost)
+                } else {
+                    (bucket + refill).min(capacity)
+                };
+                cell += 1;
+                row += step;
             }
-            bucket = if jam {
-                (bucket + refill).saturating_sub(cost)
-            } else {
-                (bucket + refill).min(capacity)
-            };
-            cell += 1;
         }
         (cell, bucket)
     }
