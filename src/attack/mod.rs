@@ -304,6 +304,13 @@ pub trait Attack<S: Scalar>: Send {
     fn frozen_blocked(&mut self, times: &[S]) {
         let _ = times;
     }
+    /// One jammed attempt at t that the engine answered from its slot's interval
+    /// ([`FrozenAnswers::Slots`], asked at the slot's first attempt), in time order with those
+    /// [`Attack::jammed`] answers, when [`Attack::wants_blocked`]: what `jammed` would have
+    /// seen as `true`. Default: [`Attack::frozen_blocked`] of the one time.
+    fn answered_blocked(&mut self, t: &S) {
+        self.frozen_blocked(std::slice::from_ref(t));
+    }
     /// Whether, after settling, [`Attack::frozen_blocked`] (or [`Attack::frozen_blocked_runs`])
     /// must see the jammed time of every attempt, also of those whose outcome no output reads:
     /// once a Δ̂ⁱ-window has a success, φ̂ⁱ = 1 whatever its next attempts give

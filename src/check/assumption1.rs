@@ -286,6 +286,8 @@ pub struct Recording<S: Scalar> {
     run_starts: Vec<usize>,
     /// Times taken ahead were appended last: the next time-ordered one starts a run.
     after_ahead: bool,
+    /// The inner attacker's [`Attack::wants_blocked`], asked once.
+    inner_wants_blocked: bool,
 }
 
 impl<S: Scalar> Recording<S> {
@@ -312,12 +314,22 @@ impl<S: Scalar> Recording<S> {
         inner.record_into(intervals);
         buffer.clear();
         Self {
+            inner_wants_blocked: inner.wants_blocked(),
             inner,
             blocked: buffer,
             runs: false,
             run_starts: Vec::new(),
             after_ahead: false,
         }
+    }
+
+    /// A time-ordered jammed attempt at t (after times taken ahead, it starts a run).
+    fn push_time_ordered(&mut self, t: &S) {
+        if self.after_ahead {
+            self.after_ahead = false;
+            self.run_starts.push(self.blocked.len());
+        }
+        self.blocked.push(t.clone());
     }
 
     /// Take the frozen phase's jammed times as the agents' sorted runs
@@ -357,11 +369,7 @@ impl<S: Scalar> Attack<S> for Recording<S> {
     fn jammed(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> bool {
         let j = self.inner.jammed(t, ctx);
         if j {
-            if self.after_ahead {
-                self.after_ahead = false;
-                self.run_starts.push(self.blocked.len());
-            }
-            self.blocked.push(t.clone());
+            self.push_time_ordered(t);
         }
         j
     }
@@ -397,6 +405,14 @@ impl<S: Scalar> Attack<S> for Recording<S> {
     }
     fn wants_blocked(&self) -> bool {
         true
+    }
+    /// As [`Attack::jammed`] records a jammed attempt (and the inner attacker, if it wants
+    /// the jammed times, is told as `jammed` would have told it).
+    fn answered_blocked(&mut self, t: &S) {
+        self.push_time_ordered(t);
+        if self.inner_wants_blocked {
+            self.inner.answered_blocked(t);
+        }
     }
     fn frozen_blocked(&mut self, times: &[S]) {
         if self.after_ahead && !times.is_empty() {

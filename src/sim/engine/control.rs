@@ -261,8 +261,9 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     /// attacker what `jammed` does), the slot's later attempts answered a ≤ t ≤ e by the
     /// engine. In time order that is what `jammed` answers: the attacker's interval changes
     /// only on entering a later slot, or ends (`budget`, `finish`) at a time past e, after
-    /// which no attempt is in [a, e] anyway. (Only for an attacker that wants no jammed time:
-    /// `jammed` is where a recording wrapper records them.)
+    /// which no attempt is in [a, e] anyway. An attacker that wants the jammed times (`check`'s
+    /// recording, which takes them in `jammed`) gets each as `jammed` would have seen it
+    /// (`Attack::answered_blocked`).
     #[inline]
     fn jammed_by_slot(&mut self, i: usize, k: u64, t: &S) -> bool {
         if !matches!(&self.entered, Some((s, _)) if k <= *s) {
@@ -278,7 +279,11 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
             };
             self.entered = Some((k, interval));
         }
-        matches!(&self.entered, Some((_, Some((a, e)))) if a <= t && t <= e)
+        let jammed = matches!(&self.entered, Some((_, Some((a, e)))) if a <= t && t <= e);
+        if jammed && self.blocked_to_attack {
+            self.attack.answered_blocked(t);
+        }
+        jammed
     }
 
     /// Draw tₖ₊₁ after attempt k at t with outcome φₖ (and aveⁱ(tₖ), read only by a protocol

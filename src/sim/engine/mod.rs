@@ -321,9 +321,11 @@ struct Engine<'a, S: Scalar, A, Q> {
     /// The first slot `slots::play_quiet_slots` may try next.
     quiet_from: u64,
     /// Does the attack fix each slot's answers at the slot's first attempt
-    /// ([`FrozenAnswers::Slots`]), with no jammed time wanted? Then the queue's attempts ask
-    /// it once per slot (`control::jammed_by_slot`).
+    /// ([`FrozenAnswers::Slots`])? Then the queue's attempts ask it once per slot
+    /// (`control::jammed_by_slot`).
     slot_answers: bool,
+    /// [`Attack::wants_blocked`]: the jammed attempts the engine answers go to the attack.
+    blocked_to_attack: bool,
     /// The slot the queue's attempts last asked the attack about and its interval [a, e]
     /// (`SlotAnswers::jammed_interval`); none after the slot-by-slot path has asked it.
     entered: Option<(u64, Option<(S, S)>)>,
@@ -452,11 +454,8 @@ fn simulate_with<S: Scalar, A: AttemptTimes<S>>(
         FrozenAnswers::Pure(p) if skip_jammed => p.jam_form(),
         _ => None,
     };
-    // (the plain loop asks the attacker at every attempt, and so does an attacker that wants
-    // the jammed times: `check`'s recording, whose queue path is short)
-    let slot_answers = fast
-        && !attack.wants_blocked()
-        && matches!(attack.frozen_answers(), FrozenAnswers::Slots(_));
+    // (the plain loop asks the attacker at every attempt)
+    let slot_answers = fast && matches!(attack.frozen_answers(), FrozenAnswers::Slots(_));
     let queue = EventQueue::new(
         EventKind::ALL.len() * n,
         EventKind::Attempt.slot(n, 0)..EventKind::Attempt.slot(n, n),
@@ -562,7 +561,9 @@ fn run_on<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>>(
         slot_blocked: slots::Blocked::default(),
         slot_answers: setup.slot_answers,
         entered: None,
+        blocked_to_attack: false,
     };
+    e.blocked_to_attack = e.attack.wants_blocked();
     e.by_slot &= e.queue.reschedules_cheaply();
     e.skip_after_expiry = e.skip_jammed && e.queue.reschedules_cheaply();
     e.init();
