@@ -137,16 +137,16 @@ impl<S: Scalar> Aware<S> {
         self.slot = Some(ctx.slot);
     }
 
-    /// Enter ctx.slot if it is new (`latest`, `INLINE`: as [`Self::enter_if_new`]) and return
-    /// its interval [a, e] ([`SlotAnswers`]).
+    /// Enter ctx.slot if it is new (`latest`: as [`Self::enter_if_new`]; the entry inlined,
+    /// [`SlotAnswers`] being asked once per slot) and return its interval [a, e].
     #[inline(always)]
-    fn slot_interval_entered<const INLINE: bool>(
+    fn slot_interval_entered(
         &mut self,
         t: &S,
         ctx: &AttemptContext<'_, S>,
         latest: Option<&S>,
     ) -> Option<(S, S)> {
-        self.enter_if_new::<INLINE>(t, ctx, latest);
+        self.enter_if_new::<true>(t, ctx, latest);
         self.current
             .as_ref()
             .map(|(a, e, _)| (a.clone(), e.clone()))
@@ -252,7 +252,7 @@ impl<S: Scalar> SlotAnswers<S> for Aware<S> {
     /// [`Attack::jammed`]'s slot entry; the slot's interval is [kΔ, kΔ + s̲ₖ], and `jammed`
     /// answers a ≤ t ≤ e from it until the next slot (or until `budget` finishes it past e).
     fn jammed_interval(&mut self, t: &S, ctx: &AttemptContext<'_, S>) -> Option<(S, S)> {
-        self.slot_interval_entered::<true>(t, ctx, None)
+        self.slot_interval_entered(t, ctx, None)
     }
     fn jammed_interval_knowing(
         &mut self,
@@ -260,6 +260,6 @@ impl<S: Scalar> SlotAnswers<S> for Aware<S> {
         ctx: &AttemptContext<'_, S>,
         latest: &S,
     ) -> Option<(S, S)> {
-        self.slot_interval_entered::<true>(t, ctx, Some(latest))
+        self.slot_interval_entered(t, ctx, Some(latest))
     }
 }
