@@ -155,6 +155,17 @@ pub struct Monitors<S> {
     last_sign_violation: Vec<Option<S>>,
     /// (V(0), α, V(0)/α + tol): the active-time threshold for the last V(0) and α > 0 seen.
     g_bound: Option<(S, S, S)>,
+    /// The run's own V(0) and α, fixed once ([`Monitors::fix_integrals`]).
+    fixed: Option<FixedIntegrals<S>>,
+}
+
+/// V(0) and α of a run, given once, with the active-time threshold V(0)/α + tol when α > 0:
+/// what [`Monitors::integrals_fixed`] checks against at every instant.
+#[derive(Debug, Clone)]
+struct FixedIntegrals<S> {
+    v0: S,
+    alpha: S,
+    g_max: Option<S>,
 }
 
 impl<S: Scalar> Monitors<S> {
@@ -168,6 +179,7 @@ impl<S: Scalar> Monitors<S> {
             tol_time: S::tolerance(tolerance::TIME_ABS),
             last_sign_violation: vec![None; n],
             g_bound: None,
+            fixed: None,
         }
     }
 
@@ -292,6 +304,37 @@ impl<S: Scalar> Monitors<S> {
         self.integrals_slow(v, v0, alpha, g, t, rhs);
     }
 
+    /// Fix the run's V(0) = `v0` and α = `alpha` for [`Self::integrals_fixed`] (and scale the
+    /// Lyapunov tolerance to V(0), as [`Self::set_v0`] does).
+    pub fn fix_integrals(&mut self, v0: &S, alpha: &S) {
+        self.set_v0(v0);
+        let g_max =
+            (*alpha > S::zero()).then(|| v0.clone() / alpha.clone() + self.tol_lyap.clone());
+        self.fixed = Some(FixedIntegrals {
+            v0: v0.clone(),
+            alpha: alpha.clone(),
+            g_max,
+        });
+    }
+
+    /// [`Self::integrals`] with the V(0) and α given to [`Self::fix_integrals`] (the
+    /// engine's, which do not change during a run): the same checks, the same values, without
+    /// asking at every instant whether the active-time threshold is still the one for them.
+    /// Before `fix_integrals` there is nothing to check against, and nothing is checked.
+    #[inline]
+    pub fn integrals_fixed(&mut self, v: &S, g: &S, t: &S) {
+        let Some(c) = &self.fixed else {
+            return;
+        };
+        let rhs = c.v0.clone() - c.alpha.clone() * g.clone();
+        let v_ok = *v <= rhs.clone() + self.tol_lyap.clone();
+        if v_ok && matches!(&c.g_max, Some(b) if *g <= *b) {
+            return;
+        }
+        let (v0, alpha) = (c.v0.clone(), c.alpha.clone());
+        self.integrals_slow(v, &v0, &alpha, g, t, rhs);
+    }
+
     /// Whether ∫Σg ≤ V(0)/α + tol by the bound cached for these V(0) and α > 0 (otherwise
     /// `integrals_slow` does the check in full).
     #[inline]
@@ -414,6 +457,75 @@ mod tests {
         let rec = m.into_record();
         assert_eq!(rec.count(Claim::Lyapunov), 3);
         assert_eq!(rec.count(Claim::ActiveTime), 2);
+    }
+
+    /// The engine's check of eq:integral-ineq and eq:epsilon-integral, with V(0) and α fixed
+    /// once: quiet at and below V(0)/α, firing above it and when V exceeds V(0) − αG; with
+    /// α = 0 only eq:integral-ineq is checked; before `fix_integrals` nothing is.
+    #[test]
+    fn fixed_integrals_monitor_fires_and_stays_quiet() {
+        let (v0, alpha) = (r(1, 1), r(1, 10));
+        let mut m = Monitors::<BigRational>::new(1, 10);
+        m.integrals_fixed(&r(5, 1), &r(50, 1), &r(1, 1));
+        assert_eq!(m.clone().into_record().total(), 0, "nothing fixed yet");
+        m.fix_integrals(&v0, &alpha);
+        // V(0)/α = 10; V = 0 ≤ V(0) − αG = 1 − G/10 while G ≤ 10.
+        m.integrals_fixed(&r(0, 1), &r(9, 1), &r(1, 1));
+        m.integrals_fixed(&r(0, 1), &r(10, 1), &r(2, 1));
+        assert_eq!(m.clone().into_record().total(), 0);
+        // G = 11 > 10 breaks both (V = 0 > 1 − 11/10).
+        m.integrals_fixed(&r(0, 1), &r(11, 1), &r(3, 1));
+        let rec = m.clone().into_record();
+        assert_eq!(rec.count(Claim::ActiveTime), 1);
+        assert_eq!(rec.count(Claim::Lyapunov), 1);
+        // V = 1/2 > V(0) − αG = 1 − 6/10 = 2/5 breaks eq:integral-ineq alone.
+        m.integrals_fixed(&r(1, 2), &r(6, 1), &r(4, 1));
+        // G = 12 > 10 with V = −1 ≤ 1 − 12/10 breaks eq:epsilon-integral alone.
+        m.integrals_fixed(&r(-1, 1), &r(12, 1), &r(5, 1));
+        let rec = m.into_record();
+        assert_eq!(rec.count(Claim::ActiveTime), 2);
+        assert_eq!(rec.count(Claim::Lyapunov), 2);
+        // α = 0: no active-time threshold; V > V(0) still breaks eq:integral-ineq.
+        let mut m = Monitors::<BigRational>::new(1, 10);
+        m.fix_integrals(&v0, &r(0, 1));
+        m.integrals_fixed(&r(1, 1), &r(1000, 1), &r(1, 1));
+        assert_eq!(m.clone().into_record().total(), 0);
+        m.integrals_fixed(&r(2, 1), &r(1000, 1), &r(2, 1));
+        let rec = m.into_record();
+        assert_eq!(rec.count(Claim::Lyapunov), 1);
+        assert_eq!(rec.count(Claim::ActiveTime), 0);
+    }
+
+    /// With the same V(0) and α, the fixed check records what the general one does, in f64
+    /// near the tolerance too (the same expressions in the same order).
+    #[test]
+    fn fixed_integrals_monitor_equals_the_general_one() {
+        let (v0, alpha) = (4.955, 0.011089108910891089);
+        let (mut general, mut fixed) = (Monitors::<f64>::new(1, 100), Monitors::<f64>::new(1, 100));
+        general.set_v0(&v0);
+        fixed.fix_integrals(&v0, &alpha);
+        let g_max = v0 / alpha;
+        let mut t = 0.0;
+        for k in 0..400 {
+            // G around V(0)/α and V around V(0) − αG, on both sides of the tolerances.
+            let g = g_max * (0.99 + 0.0001 * f64::from(k % 200));
+            let off = [-1e-3, -1e-9, 0.0, 1e-13, 1e-9, 1e-3][k as usize % 6];
+            let v = v0 - alpha * g + off;
+            t += 0.5;
+            general.integrals(&v, &v0, &alpha, &g, &t);
+            fixed.integrals_fixed(&v, &g, &t);
+        }
+        let (a, b) = (general.into_record(), fixed.into_record());
+        assert!(a.count(Claim::ActiveTime) > 0 && a.count(Claim::Lyapunov) > 0);
+        assert_eq!(a.count(Claim::ActiveTime), b.count(Claim::ActiveTime));
+        assert_eq!(a.count(Claim::Lyapunov), b.count(Claim::Lyapunov));
+        let times = |r: &Record<f64>| {
+            r.violations()
+                .iter()
+                .map(|v| (v.time, v.claim, v.detail.clone()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(times(&a), times(&b));
     }
 
     /// The float tolerance keeps a rounding-size excess quiet in f64 but not a real one.

@@ -623,7 +623,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         }
         self.recompute_lyapunov(&zero);
         self.v0 = self.v.clone();
-        self.monitors.set_v0(&self.v0);
+        self.monitors.fix_integrals(&self.v0, &self.alpha);
         self.end_of_instant(&zero);
     }
 
@@ -943,8 +943,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     }
 
     fn check_integrals(&mut self, t: &S) {
-        self.monitors
-            .integrals(&self.v, &self.v0, &self.alpha, &self.g, t);
+        self.monitors.integrals_fixed(&self.v, &self.g, t);
     }
 
     fn check_consensus_from_x(&mut self, t: &S, what: &str) {
