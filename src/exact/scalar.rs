@@ -110,8 +110,10 @@ pub trait Scalar:
         Self::argmin
     }
     /// `base + slope·(t − t0)`, exactly `base` when `slope` = 0: an affine function of time
-    /// (the engine's aveⁱ). `f64` computes both and selects, so the slope's sign pattern costs
-    /// no branch misprediction.
+    /// (the engine's aveⁱ). `f64` computes both and takes one with `select_unpredictable`; on
+    /// baseline x86-64, which has no conditional move for floats, LLVM still makes that a
+    /// branch on the slope, and the branch-free forms measured cost more instructions than
+    /// their fewer mispredictions save (benches/PERFORMANCE.md, rounds 20 and 27).
     #[inline]
     fn affine(base: &Self, slope: i64, t: &Self, t0: &Self) -> Self {
         if slope == 0 {
