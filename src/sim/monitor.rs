@@ -153,14 +153,12 @@ pub struct Monitors<S> {
     tol_time: S,
     /// Per agent, the instant of the last sign-consistency report (one per agent and instant).
     last_sign_violation: Vec<Option<S>>,
-    /// (V(0), α, V(0)/α + tol): the active-time threshold for the last V(0) and α > 0 seen.
-    g_bound: Option<(S, S, S)>,
-    /// The run's own V(0) and α, fixed once ([`Monitors::fix_integrals`]).
+    /// The run's V(0) and α ([`Monitors::fix_integrals`]).
     fixed: Option<FixedIntegrals<S>>,
 }
 
 /// V(0) and α of a run, given once, with the active-time threshold V(0)/α + tol when α > 0:
-/// what [`Monitors::integrals_fixed`] checks against at every instant.
+/// what [`Monitors::integrals`] checks against at every instant.
 #[derive(Debug, Clone)]
 struct FixedIntegrals<S> {
     v0: S,
@@ -170,7 +168,7 @@ struct FixedIntegrals<S> {
 
 impl<S: Scalar> Monitors<S> {
     /// Monitors for `n` agents, keeping at most `cap` violations per claim. The Lyapunov
-    /// tolerance is set by [`Monitors::set_v0`] once V(x(0)) is known.
+    /// tolerance is set by [`Monitors::fix_integrals`] once V(x(0)) is known.
     pub fn new(n: usize, cap: usize) -> Self {
         Self {
             record: Record::new(cap),
@@ -178,15 +176,8 @@ impl<S: Scalar> Monitors<S> {
             tol_lyap: S::zero(),
             tol_time: S::tolerance(tolerance::TIME_ABS),
             last_sign_violation: vec![None; n],
-            g_bound: None,
             fixed: None,
         }
-    }
-
-    /// Scale the Lyapunov tolerance to V(x(0)).
-    pub fn set_v0(&mut self, v0: &S) {
-        self.tol_lyap = S::tolerance(tolerance::LYAPUNOV_REL) * (S::one() + v0.clone());
-        self.g_bound = None;
     }
 
     /// KeyLemma: uⁱ may not drop from ±1 (to 0 or to ∓1) before πⁱ + Tⁱ. `old_u` → `new_u` at
@@ -293,21 +284,10 @@ impl<S: Scalar> Monitors<S> {
         }
     }
 
-    /// eq:integral-ineq V ≤ V(0) − αG and eq:epsilon-integral G ≤ V(0)/α at t.
-    #[inline]
-    pub fn integrals(&mut self, v: &S, v0: &S, alpha: &S, g: &S, t: &S) {
-        let rhs = v0.clone() - alpha.clone() * g.clone();
-        let v_ok = *v <= rhs.clone() + self.tol_lyap.clone();
-        if v_ok && self.g_below_bound(g, v0, alpha) {
-            return;
-        }
-        self.integrals_slow(v, v0, alpha, g, t, rhs);
-    }
-
-    /// Fix the run's V(0) = `v0` and α = `alpha` for [`Self::integrals_fixed`] (and scale the
-    /// Lyapunov tolerance to V(0), as [`Self::set_v0`] does).
+    /// Fix the run's V(0) = `v0` and α = `alpha` for [`Self::integrals`] (they do not change
+    /// during a run; a later call replaces them), and scale the Lyapunov tolerance to V(0).
     pub fn fix_integrals(&mut self, v0: &S, alpha: &S) {
-        self.set_v0(v0);
+        self.tol_lyap = S::tolerance(tolerance::LYAPUNOV_REL) * (S::one() + v0.clone());
         let g_max =
             (*alpha > S::zero()).then(|| v0.clone() / alpha.clone() + self.tol_lyap.clone());
         self.fixed = Some(FixedIntegrals {
@@ -317,12 +297,11 @@ impl<S: Scalar> Monitors<S> {
         });
     }
 
-    /// [`Self::integrals`] with the V(0) and α given to [`Self::fix_integrals`] (the
-    /// engine's, which do not change during a run): the same checks, the same values, without
-    /// asking at every instant whether the active-time threshold is still the one for them.
-    /// Before `fix_integrals` there is nothing to check against, and nothing is checked.
+    /// eq:integral-ineq V ≤ V(0) − αG and eq:epsilon-integral G ≤ V(0)/α at t, with the V(0)
+    /// and α given to [`Self::fix_integrals`] (eq:epsilon-integral only when α > 0). Before
+    /// `fix_integrals` there is nothing to check against, and nothing is checked.
     #[inline]
-    pub fn integrals_fixed(&mut self, v: &S, g: &S, t: &S) {
+    pub fn integrals(&mut self, v: &S, g: &S, t: &S) {
         let Some(c) = &self.fixed else {
             return;
         };
@@ -335,19 +314,8 @@ impl<S: Scalar> Monitors<S> {
         self.integrals_slow(v, &v0, &alpha, g, t, rhs);
     }
 
-    /// Whether ∫Σg ≤ V(0)/α + tol by the bound cached for these V(0) and α > 0 (otherwise
-    /// `integrals_slow` does the check in full).
-    #[inline]
-    fn g_below_bound(&self, g: &S, v0: &S, alpha: &S) -> bool {
-        matches!(&self.g_bound, Some((v, a, b)) if v == v0 && a == alpha && *g <= *b)
-    }
-
     #[cold]
     fn integrals_slow(&mut self, v: &S, v0: &S, alpha: &S, g: &S, t: &S, rhs: S) {
-        if *alpha > S::zero() {
-            let b = v0.clone() / alpha.clone() + self.tol_lyap.clone();
-            self.g_bound = Some((v0.clone(), alpha.clone(), b));
-        }
         if *v > rhs.clone() + self.tol_lyap.clone() {
             let (v, r, g) = (v.to_f64(), rhs.to_f64(), g.to_f64());
             self.record.push(Claim::Lyapunov, t.clone(), None, || {
@@ -431,101 +399,88 @@ mod tests {
         );
     }
 
-    /// The `active_time` check (eq:epsilon-integral, ∫Σg ≤ V(0)/α) through its cached bound:
-    /// quiet below V(0)/α, firing above it on a later call (the cached path), and following a
-    /// new (V(0), α) instead of the cached one; the `lyapunov` check (eq:integral-ineq) beside it.
-    #[test]
-    fn active_time_monitor_fires_through_its_cached_bound() {
-        let mut m = Monitors::<BigRational>::new(1, 10);
-        let (v0, alpha) = (r(1, 1), r(1, 10));
-        m.set_v0(&v0);
-        // V(0)/α = 10 (and V = 0 ≤ V(0) − αG while G ≤ 10).
-        m.integrals(&r(0, 1), &v0, &alpha, &r(9, 1), &r(1, 1));
-        m.integrals(&r(0, 1), &v0, &alpha, &r(10, 1), &r(2, 1));
-        assert_eq!(m.clone().into_record().total(), 0);
-        m.integrals(&r(0, 1), &v0, &alpha, &r(11, 1), &r(3, 1));
-        assert_eq!(m.clone().into_record().count(Claim::ActiveTime), 1);
-        // α = 1/20 gives V(0)/α = 20: g = 11 is fine, g = 21 is not.
-        let alpha2 = r(1, 20);
-        m.integrals(&r(0, 1), &v0, &alpha2, &r(11, 1), &r(4, 1));
-        assert_eq!(m.clone().into_record().count(Claim::ActiveTime), 1);
-        m.integrals(&r(0, 1), &v0, &alpha2, &r(21, 1), &r(5, 1));
-        assert_eq!(m.clone().into_record().count(Claim::ActiveTime), 2);
-        // V = 1 > V(0) − αG = 1 − 1/20 breaks eq:integral-ineq alone (G = 1 < 20); so did
-        // V = 0 > V(0) − αG < 0 at G = 11 (α = 1/10) and G = 21 (α = 1/20).
-        m.integrals(&r(1, 1), &v0, &alpha2, &r(1, 1), &r(6, 1));
-        let rec = m.into_record();
-        assert_eq!(rec.count(Claim::Lyapunov), 3);
-        assert_eq!(rec.count(Claim::ActiveTime), 2);
-    }
-
     /// The engine's check of eq:integral-ineq and eq:epsilon-integral, with V(0) and α fixed
-    /// once: quiet at and below V(0)/α, firing above it and when V exceeds V(0) − αG; with
-    /// α = 0 only eq:integral-ineq is checked; before `fix_integrals` nothing is.
+    /// once: quiet at and below V(0)/α, firing above it and when V exceeds V(0) − αG; a later
+    /// `fix_integrals` replaces the threshold; with α = 0 only eq:integral-ineq is checked;
+    /// before `fix_integrals` nothing is.
     #[test]
-    fn fixed_integrals_monitor_fires_and_stays_quiet() {
+    fn integrals_monitor_fires_and_stays_quiet() {
         let (v0, alpha) = (r(1, 1), r(1, 10));
         let mut m = Monitors::<BigRational>::new(1, 10);
-        m.integrals_fixed(&r(5, 1), &r(50, 1), &r(1, 1));
+        m.integrals(&r(5, 1), &r(50, 1), &r(1, 1));
         assert_eq!(m.clone().into_record().total(), 0, "nothing fixed yet");
         m.fix_integrals(&v0, &alpha);
         // V(0)/α = 10; V = 0 ≤ V(0) − αG = 1 − G/10 while G ≤ 10.
-        m.integrals_fixed(&r(0, 1), &r(9, 1), &r(1, 1));
-        m.integrals_fixed(&r(0, 1), &r(10, 1), &r(2, 1));
+        m.integrals(&r(0, 1), &r(9, 1), &r(1, 1));
+        m.integrals(&r(0, 1), &r(10, 1), &r(2, 1));
         assert_eq!(m.clone().into_record().total(), 0);
         // G = 11 > 10 breaks both (V = 0 > 1 − 11/10).
-        m.integrals_fixed(&r(0, 1), &r(11, 1), &r(3, 1));
+        m.integrals(&r(0, 1), &r(11, 1), &r(3, 1));
         let rec = m.clone().into_record();
         assert_eq!(rec.count(Claim::ActiveTime), 1);
         assert_eq!(rec.count(Claim::Lyapunov), 1);
         // V = 1/2 > V(0) − αG = 1 − 6/10 = 2/5 breaks eq:integral-ineq alone.
-        m.integrals_fixed(&r(1, 2), &r(6, 1), &r(4, 1));
+        m.integrals(&r(1, 2), &r(6, 1), &r(4, 1));
         // G = 12 > 10 with V = −1 ≤ 1 − 12/10 breaks eq:epsilon-integral alone.
-        m.integrals_fixed(&r(-1, 1), &r(12, 1), &r(5, 1));
-        let rec = m.into_record();
+        m.integrals(&r(-1, 1), &r(12, 1), &r(5, 1));
+        let rec = m.clone().into_record();
         assert_eq!(rec.count(Claim::ActiveTime), 2);
+        assert_eq!(rec.count(Claim::Lyapunov), 2);
+        // α = 1/20 gives V(0)/α = 20: G = 11 is fine now (V = −1 ≤ 1 − 11/20), G = 21 is not.
+        m.fix_integrals(&v0, &r(1, 20));
+        m.integrals(&r(-1, 1), &r(11, 1), &r(6, 1));
+        assert_eq!(m.clone().into_record().count(Claim::ActiveTime), 2);
+        m.integrals(&r(-1, 1), &r(21, 1), &r(7, 1));
+        let rec = m.into_record();
+        assert_eq!(rec.count(Claim::ActiveTime), 3);
         assert_eq!(rec.count(Claim::Lyapunov), 2);
         // α = 0: no active-time threshold; V > V(0) still breaks eq:integral-ineq.
         let mut m = Monitors::<BigRational>::new(1, 10);
         m.fix_integrals(&v0, &r(0, 1));
-        m.integrals_fixed(&r(1, 1), &r(1000, 1), &r(1, 1));
+        m.integrals(&r(1, 1), &r(1000, 1), &r(1, 1));
         assert_eq!(m.clone().into_record().total(), 0);
-        m.integrals_fixed(&r(2, 1), &r(1000, 1), &r(2, 1));
+        m.integrals(&r(2, 1), &r(1000, 1), &r(2, 1));
         let rec = m.into_record();
         assert_eq!(rec.count(Claim::Lyapunov), 1);
         assert_eq!(rec.count(Claim::ActiveTime), 0);
     }
 
-    /// With the same V(0) and α, the fixed check records what the general one does, in f64
-    /// near the tolerance too (the same expressions in the same order).
+    /// In f64 near both thresholds and tolerances, the check reports exactly where the two
+    /// inequalities, evaluated here as written (V > V(0) − αG + tol, G > V(0)/α + tol with
+    /// tol = LYAPUNOV_REL·(1 + V(0))), fail.
     #[test]
-    fn fixed_integrals_monitor_equals_the_general_one() {
+    fn integrals_monitor_reports_where_the_inequalities_fail() {
         let (v0, alpha) = (4.955, 0.011089108910891089);
-        let (mut general, mut fixed) = (Monitors::<f64>::new(1, 100), Monitors::<f64>::new(1, 100));
-        general.set_v0(&v0);
-        fixed.fix_integrals(&v0, &alpha);
+        let mut m = Monitors::<f64>::new(1, 1000);
+        m.fix_integrals(&v0, &alpha);
+        let tol = tolerance::LYAPUNOV_REL * (1.0 + v0);
         let g_max = v0 / alpha;
+        let (mut lyapunov, mut active) = (Vec::new(), Vec::new());
         let mut t = 0.0;
         for k in 0..400 {
-            // G around V(0)/α and V around V(0) − αG, on both sides of the tolerances.
             let g = g_max * (0.99 + 0.0001 * f64::from(k % 200));
             let off = [-1e-3, -1e-9, 0.0, 1e-13, 1e-9, 1e-3][k as usize % 6];
             let v = v0 - alpha * g + off;
             t += 0.5;
-            general.integrals(&v, &v0, &alpha, &g, &t);
-            fixed.integrals_fixed(&v, &g, &t);
+            m.integrals(&v, &g, &t);
+            if v > v0 - alpha * g + tol {
+                lyapunov.push(t);
+            }
+            if g > g_max + tol {
+                active.push(t);
+            }
         }
-        let (a, b) = (general.into_record(), fixed.into_record());
-        assert!(a.count(Claim::ActiveTime) > 0 && a.count(Claim::Lyapunov) > 0);
-        assert_eq!(a.count(Claim::ActiveTime), b.count(Claim::ActiveTime));
-        assert_eq!(a.count(Claim::Lyapunov), b.count(Claim::Lyapunov));
-        let times = |r: &Record<f64>| {
-            r.violations()
+        assert!(!lyapunov.is_empty() && !active.is_empty() && lyapunov.len() < 400);
+        let rec = m.into_record();
+        let at = |c: Claim| {
+            rec.violations()
                 .iter()
-                .map(|v| (v.time, v.claim, v.detail.clone()))
+                .filter(|v| v.claim == c)
+                .map(|v| v.time)
                 .collect::<Vec<_>>()
         };
-        assert_eq!(times(&a), times(&b));
+        assert_eq!(at(Claim::Lyapunov), lyapunov);
+        assert_eq!(at(Claim::ActiveTime), active);
     }
 
     /// The float tolerance keeps a rounding-size excess quiet in f64 but not a real one.

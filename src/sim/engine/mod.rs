@@ -943,7 +943,7 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     }
 
     fn check_integrals(&mut self, t: &S) {
-        self.monitors.integrals_fixed(&self.v, &self.g, t);
+        self.monitors.integrals(&self.v, &self.g, t);
     }
 
     fn check_consensus_from_x(&mut self, t: &S, what: &str) {
