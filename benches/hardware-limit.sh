@@ -1,43 +1,107 @@
 #!/usr/bin/env bash
-# The measures of "Simulator at the hardware limit", side by side for one or more release
-# binaries (e.g. an old build and the current one), in one run:
+# The five measures of "Simulator at the hardware limit", side by side for one or more release
+# binaries (e.g. an old build and the current one), in one run, each against its target:
 #
 #   benches/hardware-limit.sh target/release/jamcheck [/path/to/older/jamcheck ...]
 #
-# Every figure is a wall-clock time of a whole process (best of REPS, default 3), so it includes
-# the process start. The cost per attempt on large graphs is measured by
-# `cargo run --release --example scaling` (engine only, set-up excluded). Nothing is asserted:
-# the figures are for the issue note and the README, never for tests.
+# Every figure but the last is a wall-clock time of a whole process (best of REPS rounds,
+# default 3, which interleave the binaries), so it includes the process start; the user CPU
+# time of that best run and the range over the rounds are printed beside it, since on a shared
+# machine the wall time moves with the machine's phase. The last, the cost
+# per attempt on large graphs against n = 10², is measured once, for this checkout, by
+# `examples/scaling.rs` (engine only, set-up excluded, best of REPS, at equal slots; built here
+# with cargo; SCALING=0 leaves it out). Nothing is asserted: the figures are for the issue note
+# and the README, never for tests.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 reps=${REPS:-3}
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 
-# best-of-$reps wall seconds of a command
-best() {
-  local best=""
-  for _ in $(seq "$reps"); do
-    local s e d
-    s=$(date +%s.%N)
-    "$@" > /dev/null 2>&1 || true
-    e=$(date +%s.%N)
-    d=$(echo "$e - $s" | bc -l)
-    if [ -z "$best" ] || [ "$(echo "$d < $best" | bc -l)" = 1 ]; then best=$d; fi
-  done
-  echo "$best"
+# wall and user seconds of one run of a command ("WALL USER"; bash's `time`, 3 decimals)
+timed() {
+  { TIMEFORMAT='%3R %3U'; time "$@" > /dev/null 2>&1 || true; } 2>&1 | tail -n 1
 }
 
+# "met" or "not met": whether $1 $2 $3 holds (bc's comparison, e.g. 0.31 "<=" 0.3)
+verdict() {
+  if [ "$(echo "$1 $2 $3" | bc -l)" = 1 ]; then echo "met"; else echo "not met"; fi
+}
+
+# The least wall time of a measure's rounds, its user time, and the range of the wall times:
+# "BEST USER LO HI".
+summary() {
+  sort -g "$1" | awk 'NR == 1 {b = $1; u = $2} {w[NR] = $1} END {print b, u, w[1], w[NR]}'
+}
+
+runs=1000
+measures=(settle paperdet check2 check1 repro)
+command_of() { # measure binary
+  case $1 in
+    settle) echo "$2 simulate --scenario $here/data/periodic-1e5.toml --runs $runs --json" ;;
+    paperdet) echo "$2 simulate --preset paper-deterministic --runs $runs --json" ;;
+    check2) echo "$2 check --quiet --threads 2" ;;
+    check1) echo "$2 check --quiet --threads 1" ;;
+    repro) echo "$2 reproduce all --runs 50 --out $scratch/repro" ;;
+  esac
+}
+
+# The rounds interleave the binaries (round 1: every measure of each binary, then round 2, ...),
+# so that a drift of the machine's speed reaches all of them alike.
+for round in $(seq "$reps"); do
+  k=0
+  for bin in "$@"; do
+    for m in "${measures[@]}"; do
+      # (the paths have no spaces: word splitting of the command is intended)
+      # shellcheck disable=SC2046
+      timed $(command_of "$m" "$bin") >> "$scratch/$k.$m"
+    done
+    k=$((k + 1))
+    echo "  (round $round of $reps: $bin done)" >&2
+  done
+done
+
+echo "best of $reps interleaved rounds (wall seconds; user seconds of that run; range of the rounds)"
+k=0
 for bin in "$@"; do
   echo "== $bin"
-  runs=1000
-  t=$(best "$bin" simulate --scenario "$here/data/periodic-1e5.toml" --runs $runs --json)
-  printf '  until-settle, periodic sigma=1e5 (%d runs, all cores): %.3f ms per run\n' $runs "$(echo "$t * 1000 / $runs" | bc -l)"
-  t=$(best "$bin" simulate --preset paper-deterministic --runs $runs --json)
-  printf '  until-settle, preset paper-deterministic (%d runs, all cores): %.3f ms per run\n' $runs "$(echo "$t * 1000 / $runs" | bc -l)"
-  t2=$(best "$bin" check --quiet --threads 2)
-  t1=$(best "$bin" check --quiet --threads 1)
-  printf '  check (default suite): %.2f s on 2 threads, %.2f s on 1, speed-up %.2fx\n' "$t2" "$t1" "$(echo "$t1 / $t2" | bc -l)"
-  t=$(best "$bin" reproduce all --runs 50 --out "$scratch/repro")
-  printf '  reproduce all --runs 50: %.2f s\n' "$t"
+  read -r t u lo hi < <(summary "$scratch/$k.settle")
+  ms=$(echo "$t * 1000 / $runs" | bc -l)
+  printf '  until settle, periodic-1e5.toml (%d runs, all cores): %.3f ms per run (user %.2f s; %.3f-%.3f) [target <= 0.3 ms: %s]\n' \
+    $runs "$ms" "$u" "$(echo "$lo / $runs * 1000" | bc -l)" "$(echo "$hi / $runs * 1000" | bc -l)" \
+    "$(verdict "$ms" "<=" 0.3)"
+  read -r t u lo hi < <(summary "$scratch/$k.paperdet")
+  printf '  until settle, preset paper-deterministic (%d runs, all cores): %.3f ms per run (user %.2f s; %.3f-%.3f)\n' \
+    $runs "$(echo "$t * 1000 / $runs" | bc -l)" "$u" "$(echo "$lo / $runs * 1000" | bc -l)" \
+    "$(echo "$hi / $runs * 1000" | bc -l)"
+  read -r t2 u2 lo2 hi2 < <(summary "$scratch/$k.check2")
+  read -r t1 u1 lo1 hi1 < <(summary "$scratch/$k.check1")
+  up=$(echo "$t1 / $t2" | bc -l)
+  # the speed-up of each round, from its own two runs
+  ups=$(paste -d ' ' "$scratch/$k.check1" "$scratch/$k.check2" | awk '{print $1 / $3}' | sort -g |
+    awk 'NR == 1 {lo = $1} {hi = $1} END {printf "%.2f-%.2f", lo, hi}')
+  printf '  check (default suite), 2 threads: %.2f s (user %.2f s; %.2f-%.2f) [target <= 0.8 s: %s]\n' \
+    "$t2" "$u2" "$lo2" "$hi2" "$(verdict "$t2" "<=" 0.8)"
+  printf '  check (default suite), 1 thread: %.2f s (user %.2f s; %.2f-%.2f)\n' "$t1" "$u1" "$lo1" "$hi1"
+  printf '  speed-up of check, best against best: %.2fx (rounds %s) [target >= 1.9: %s]\n' \
+    "$up" "$ups" "$(verdict "$up" ">=" 1.9)"
+  read -r t u lo hi < <(summary "$scratch/$k.repro")
+  printf '  reproduce all --runs 50: %.2f s (user %.2f s; %.2f-%.2f) [target <= 0.5 s: %s]\n' \
+    "$t" "$u" "$lo" "$hi" "$(verdict "$t" "<=" 0.5)"
+  k=$((k + 1))
 done
+
+if [ "${SCALING:-1}" != 0 ]; then
+  echo "== this checkout: ns per attempt at equal slots (examples/scaling.rs, best of $reps)"
+  (cd "$here/.." && cargo build --release --quiet --example scaling)
+  "$here/../target/release/examples/scaling" 2000000 "$reps" ring:100 ring:1000000 grid:100 grid:1000000 \
+    > "$scratch/scaling"
+  # columns: family n attempts whole marginal equal_slots
+  for family in ring grid; do
+    small=$(awk -v f=$family '$1 == f && $2 == 100 {print $6}' "$scratch/scaling")
+    large=$(awk -v f=$family '$1 == f && $2 == 1000000 {print $6}' "$scratch/scaling")
+    ratio=$(echo "$large / $small" | bc -l)
+    printf '  %s: n = 10^2 %s ns, n = 10^6 %s ns, ratio %.1fx [target <= 2x: %s]\n' \
+      "$family" "$small" "$large" "$ratio" "$(verdict "$ratio" "<=" 2)"
+  done
+fi

@@ -83,15 +83,59 @@ fn time(sys: &System<f64>, repeats: usize) -> (f64, u64) {
     time_runs(&[(sys, 1)], repeats)
 }
 
-/// (best seconds, attempts) of `runs` runs to the horizon `slots`·Δ (seeds 0, 1, …, for x(0)
-/// and the attempt times), over `repeats` tries.
-fn time_slots(graph: &Graph, slots: u64, runs: u64, repeats: usize) -> (f64, u64) {
+/// The systems of `runs` runs to the horizon `slots`·Δ (seeds 0, 1, …, for x(0) and the attempt
+/// times), each with its attempt-time seed.
+fn slot_systems(graph: &Graph, slots: u64, runs: u64) -> Vec<(System<f64>, u64)> {
     let n = graph.n() as u64;
-    let systems: Vec<System<f64>> = (0..runs)
-        .map(|r| system_seeded(graph.clone(), slots * n, r))
-        .collect();
-    let runs: Vec<(&System<f64>, u64)> = systems.iter().zip(0..).collect();
-    time_runs(&runs, repeats)
+    (0..runs)
+        .map(|r| (system_seeded(graph.clone(), slots * n, r), r))
+        .collect()
+}
+
+/// The runs of `slot_systems` as `time_runs` takes them.
+fn as_runs(v: &[(System<f64>, u64)]) -> Vec<(&System<f64>, u64)> {
+    v.iter().map(|(s, r)| (s, *r)).collect()
+}
+
+/// The cost per attempt of the slots between `early` and `late` (see `equal_slots` in the
+/// output's header): for each of `repeats` tries, the runs to `late`·Δ and the runs to
+/// `early`·Δ right after each other (the order alternating from try to try), and the median
+/// over the tries of the differences of their CPU times, per extra attempt. A difference of
+/// two back-to-back runs follows a drift of the machine's speed less than a difference of
+/// two best-of-N times taken one after the other.
+fn equal_slots(graph: &Graph, early: u64, late: u64, runs: u64, repeats: usize) -> String {
+    let early = slot_systems(graph, early, runs);
+    let late = slot_systems(graph, late, runs);
+    let (early, late) = (as_runs(&early), as_runs(&late));
+    let mut diffs = Vec::with_capacity(repeats);
+    let mut extra = 0;
+    for k in 0..repeats {
+        let ((te, ae), (tl, al)) = if k % 2 == 0 {
+            let l = time_runs(&late, 1);
+            (time_runs(&early, 1), l)
+        } else {
+            let e = time_runs(&early, 1);
+            (e, time_runs(&late, 1))
+        };
+        if al <= ae {
+            return "settled".to_string();
+        }
+        extra = al - ae;
+        diffs.push(tl - te);
+    }
+    diffs.sort_by(f64::total_cmp);
+    let m = diffs.len();
+    let median = if m % 2 == 1 {
+        diffs[m / 2]
+    } else {
+        (diffs[m / 2 - 1] + diffs[m / 2]) / 2.0
+    };
+    if median <= 0.0 {
+        // The thread's CPU time moves by scheduler ticks: too short a run to tell.
+        "below-resolution".to_string()
+    } else {
+        format!("{:.0}", median * 1e9 / extra as f64)
+    }
 }
 
 /// (best seconds, total attempts) of every (system, attempt-time seed) run in turn, over
@@ -301,14 +345,15 @@ fn main() {
     );
     println!(
         "# equal_slots: the cost per attempt of slots {EARLY}..{LATE} of every agent (runs to \
-         {LATE}·Δ minus runs to {EARLY}·Δ), as many runs (seeds 0, 1, …, at most {MAX_RUNS}) as \
+         {LATE}·Δ minus runs to {EARLY}·Δ, back to back, the median of the REPEATS \
+         differences), as many runs (seeds 0, 1, …, at most {MAX_RUNS}) as \
          make ≈ ATTEMPTS: \
          every n in the same phase of the dynamics (the marginal compares a settled small \
          system with a large one still converging)"
     );
     println!(
         "family n attempts whole_ns_per_attempt marginal_ns_per_attempt equal_slots_ns_per_attempt \
-         (best of {repeats})"
+         (whole, marginal: best of {repeats}; equal_slots: median of {repeats})"
     );
     for (case, graph) in cases.iter().zip(graphs) {
         let family = case.split_once(':').map_or(case.as_str(), |(f, _)| f);
@@ -317,9 +362,7 @@ fn main() {
         let marginal = per_extra_attempt((t1, a1), (t3, a3));
         // (at most MAX_RUNS systems are built at once: ATTEMPTS may be up to 10¹²)
         let runs = (total / (LATE * graph.n() as u64)).clamp(1, MAX_RUNS);
-        let (s1, b1) = time_slots(&graph, EARLY, runs, repeats);
-        let (s2, b2) = time_slots(&graph, LATE, runs, repeats);
-        let equal = per_extra_attempt((s1, b1), (s2, b2));
+        let equal = equal_slots(&graph, EARLY, LATE, runs, repeats);
         println!(
             "{family} {} {a1} {:.0} {marginal} {equal}",
             graph.n(),
