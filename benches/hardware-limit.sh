@@ -7,11 +7,12 @@
 # Every figure but the last is a wall-clock time of a whole process (best of REPS rounds,
 # default 3, which interleave the binaries), so it includes the process start; the user CPU
 # time of that best run and the range over the rounds are printed beside it, since on a shared
-# machine the wall time moves with the machine's phase. The last, the cost
-# per attempt on large graphs against n = 10², is measured once, for this checkout, by
-# `examples/scaling.rs` (engine only, set-up excluded, best of REPS, at equal slots; built here
-# with cargo; SCALING=0 leaves it out). Nothing is asserted: the figures are for the issue note
-# and the README, never for tests.
+# machine the wall time moves with the machine's phase. The speed-up is the median over the
+# rounds of each round's 1-thread time over its 2-thread time. The last figure, the cost per
+# attempt on large graphs against n = 10², is measured once, for this checkout, by
+# `examples/scaling.rs` (engine only, set-up excluded, at equal slots: the median of REPS
+# differences of back-to-back runs; built here with cargo; SCALING=0 leaves it out). Nothing
+# is asserted: the figures are for the issue note and the README, never for tests.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 reps=${REPS:-3}
@@ -76,15 +77,17 @@ for bin in "$@"; do
     "$(echo "$hi / $runs * 1000" | bc -l)"
   read -r t2 u2 lo2 hi2 < <(summary "$scratch/$k.check2")
   read -r t1 u1 lo1 hi1 < <(summary "$scratch/$k.check1")
-  up=$(echo "$t1 / $t2" | bc -l)
-  # the speed-up of each round, from its own two runs
-  ups=$(paste -d ' ' "$scratch/$k.check1" "$scratch/$k.check2" | awk '{print $1 / $3}' | sort -g |
-    awk 'NR == 1 {lo = $1} {hi = $1} END {printf "%.2f-%.2f", lo, hi}')
+  best_up=$(echo "$t1 / $t2" | bc -l)
+  # the speed-up of each round, from its own two runs, one right after the other: their median
+  # and range (best against best can pair runs of different phases of the machine)
+  paste -d ' ' "$scratch/$k.check1" "$scratch/$k.check2" | awk '{print $1 / $3}' | sort -g > "$scratch/$k.up"
+  up=$(awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}' "$scratch/$k.up")
+  ups=$(awk 'NR == 1 {lo = $1} {hi = $1} END {printf "%.2f-%.2f", lo, hi}' "$scratch/$k.up")
   printf '  check (default suite), 2 threads: %.2f s (user %.2f s; %.2f-%.2f) [target <= 0.8 s: %s]\n' \
     "$t2" "$u2" "$lo2" "$hi2" "$(verdict "$t2" "<=" 0.8)"
   printf '  check (default suite), 1 thread: %.2f s (user %.2f s; %.2f-%.2f)\n' "$t1" "$u1" "$lo1" "$hi1"
-  printf '  speed-up of check, best against best: %.2fx (rounds %s) [target >= 1.9: %s]\n' \
-    "$up" "$ups" "$(verdict "$up" ">=" 1.9)"
+  printf '  speed-up of check, median of the rounds: %.2fx (rounds %s; best against best %.2fx) [target >= 1.9: %s]\n' \
+    "$up" "$ups" "$best_up" "$(verdict "$up" ">=" 1.9)"
   read -r t u lo hi < <(summary "$scratch/$k.repro")
   printf '  reproduce all --runs 50: %.2f s (user %.2f s; %.2f-%.2f) [target <= 0.5 s: %s]\n' \
     "$t" "$u" "$lo" "$hi" "$(verdict "$t" "<=" 0.5)"
@@ -92,7 +95,7 @@ for bin in "$@"; do
 done
 
 if [ "${SCALING:-1}" != 0 ]; then
-  echo "== this checkout: ns per attempt at equal slots (examples/scaling.rs, best of $reps)"
+  echo "== this checkout: ns per attempt at equal slots (examples/scaling.rs, median of $reps)"
   (cd "$here/.." && cargo build --release --quiet --example scaling)
   "$here/../target/release/examples/scaling" 2000000 "$reps" ring:100 ring:1000000 grid:100 grid:1000000 \
     > "$scratch/scaling"
