@@ -2,9 +2,11 @@
 use super::{recorded_until, recorded_until_owned, Bucket, BudgetViolation, Step};
 use crate::exact::{tolerance, Scalar};
 
-/// Produces the next interval [a, end] (a > previous end) given the budget so far.
+/// Produces the next interval [a, end] (a > previous end) given the budget so far, with b(a),
+/// which must be `bucket.at(&a)` (computed once, where a generator that caps the interval by
+/// the budget needs it anyway).
 pub(crate) trait IntervalGen<S>: Send {
-    fn next(&mut self, bucket: &Bucket<S>) -> Option<(S, S)>;
+    fn next(&mut self, bucket: &Bucket<S>) -> Option<(S, S, S)>;
 }
 
 pub(crate) struct Lazy<S, G> {
@@ -42,8 +44,7 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
         if self.current.is_none() && !self.exhausted {
             match self.gen.next(&self.bucket) {
                 None => self.exhausted = true,
-                Some((a, e)) => {
-                    let b_a = self.bucket.at(&a);
+                Some((a, e, b_a)) => {
                     if self.recording {
                         self.recorded.push((a.clone(), e.clone()));
                     }
@@ -54,11 +55,12 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
         self.current.as_ref()
     }
 
-    /// Pass the current interval [a, e]: the bucket drains over it and Assumption 1 is checked
-    /// at its end.
+    /// Pass the current interval [a, e], with b(a) = `b_a`: the bucket drains over it and
+    /// Assumption 1 is checked at its end. (`b_a` is `bucket.at(&a)` as the interval was made:
+    /// the bucket changes only here, after it, so [`Bucket::jam`] would compute the same.)
     #[inline]
-    fn pass_current(&mut self, a: S, e: S) {
-        let b = self.bucket.jam(&a, &e);
+    fn pass_current(&mut self, a: S, e: S, b_a: &S) {
+        let b = self.bucket.jam_from(b_a, &a, &e);
         if b < -self.tol.clone() {
             self.violations.push(BudgetViolation {
                 time: e,
@@ -72,13 +74,15 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
 
     /// Pass every interval that ends before `t` (or at `t` when `inclusive`).
     fn advance(&mut self, t: &S, inclusive: bool) {
-        while let Some((a, e, _)) = self.ensure_current() {
+        while let Some((_, e, _)) = self.ensure_current() {
             let passed = if inclusive { e <= t } else { e < t };
             if !passed {
                 return;
             }
-            let (a, e) = (a.clone(), e.clone());
-            self.pass_current(a, e);
+            let Some((a, e, b_a)) = self.current.take() else {
+                return;
+            };
+            self.pass_current(a, e, &b_a);
         }
     }
 
@@ -101,11 +105,11 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
                 ));
                 return true;
             };
-            out.push(Step::after(&self.bucket, a.clone(), e.clone(), b_a));
+            out.push(Step::after(&self.bucket, a.clone(), e.clone(), b_a.clone()));
             if e > *until {
                 return true;
             }
-            self.pass_current(a, e);
+            self.pass_current(a, e, &b_a);
         }
         false
     }

@@ -45,16 +45,17 @@ impl<S> OnOffGen<S> {
 }
 
 impl<S: Scalar> IntervalGen<S> for OnOffGen<S> {
-    fn next(&mut self, bucket: &Bucket<S>) -> Option<(S, S)> {
+    fn next(&mut self, bucket: &Bucket<S>) -> Option<(S, S, S)> {
         if self.end_ticks >= MAX_TICKS {
             return None;
         }
         let off = self.exp_ticks(self.mean_off).max(1);
         let a_ticks = (self.end_ticks + off).min(MAX_TICKS);
         let a = S::from_dyadic(a_ticks, GRID_BITS);
+        let b_a = bucket.at(&a);
         let mut on = self.exp_ticks(self.mean_on);
         if self.clip {
-            let cap = (bucket.at(&a) / self.one_minus_rho.clone()).max_of(S::zero());
+            let cap = (b_a.clone() / self.one_minus_rho.clone()).max_of(S::zero());
             // cap ≥ 0, so the floor is a truncation (NaN cannot occur: cap is finite).
             let mut m = (cap.to_f64() * GRID).clamp(0.0, MAX_TICKS as f64) as i64;
             // The nearest f64 of an exact cap can overshoot ⌊cap·2⁴⁰⌋ by a step (never for an
@@ -69,7 +70,7 @@ impl<S: Scalar> IntervalGen<S> for OnOffGen<S> {
             on = on.min(m);
         }
         self.end_ticks = (a_ticks + on).min(MAX_TICKS);
-        Some((a, S::from_dyadic(self.end_ticks, GRID_BITS)))
+        Some((a, S::from_dyadic(self.end_ticks, GRID_BITS), b_a))
     }
 }
 
@@ -180,6 +181,41 @@ mod tests {
         let (n, duty) = count_in(&mut RandomOnOff::new(0.2, 0.8, 1587.0, 0.8, 1), 5.0);
         assert!((7500..=8400).contains(&n), "{n}");
         assert!(duty > 0.6 && duty <= 0.81, "{duty}");
+    }
+
+    #[test]
+    fn the_generator_gives_the_budget_at_each_start() {
+        // IntervalGen's contract: b(a) is the bucket's own b(a) when the interval is made (the
+        // cursor passes it to Bucket::jam_from instead of computing it again), in f64 and in
+        // exact rationals alike; the budget-capped durations keep b ≥ 0 (the cap of the module
+        // docs), so every interval here leaves a non-negative budget.
+        fn walk<S: Scalar>(kappa: S, rho: S) {
+            // (as RandomOnOff::new makes it: 50 intervals per unit time, 90% jammed)
+            let mut gen = OnOffGen {
+                rng: attacker_rng(7),
+                mean_off: 0.1 / 50.0,
+                mean_on: 0.9 / 50.0,
+                end_ticks: 0,
+                one_minus_rho: S::one() - rho.clone(),
+                clip: true,
+            };
+            let mut bucket = Bucket::new(kappa, rho);
+            let mut capped = 0;
+            for _ in 0..500 {
+                let (a, e, b_a) = gen.next(&bucket).expect("an interval");
+                assert!(b_a == bucket.at(&a));
+                let b = bucket.jam(&a, &e);
+                assert!(b >= -S::tolerance(crate::exact::tolerance::BUDGET_ABS));
+                capped += usize::from(b.to_f64() < 1e-9);
+            }
+            // (the cap is reached: the budget runs out at the end of some intervals)
+            assert!(capped > 0);
+        }
+        walk(0.2, 0.8);
+        walk(
+            BigRational::new(1.into(), 5.into()),
+            BigRational::new(4.into(), 5.into()),
+        );
     }
 
     #[test]

@@ -118,8 +118,10 @@ struct ListGen<S> {
 }
 
 impl<S: Scalar> IntervalGen<S> for ListGen<S> {
-    fn next(&mut self, _: &super::Bucket<S>) -> Option<(S, S)> {
-        self.items.next()
+    fn next(&mut self, bucket: &super::Bucket<S>) -> Option<(S, S, S)> {
+        let (a, e) = self.items.next()?;
+        let b_a = bucket.at(&a);
+        Some((a, e, b_a))
     }
 }
 
@@ -194,6 +196,32 @@ mod tests {
 
     fn r(p: i64, q: i64) -> BigRational {
         BigRational::new(p.into(), q.into())
+    }
+
+    #[test]
+    fn the_generator_gives_the_budget_at_each_start() {
+        // IntervalGen's contract: b(a) is the bucket's own b(a) when the interval is made (the
+        // cursor passes it to Bucket::jam_from instead of computing it again). κ = 1/5, ρ = 4/5.
+        let iv = vec![
+            (r(0, 1), r(1, 2)),
+            (r(11, 20), r(1, 1)),
+            (r(21, 20), r(11, 10)),
+        ];
+        let mut gen = ListGen {
+            items: iv.clone().into_iter(),
+        };
+        let mut bucket = super::super::Bucket::new(r(1, 5), r(4, 5));
+        // b(0) = 1/5; b(1/2) = 1/5 − (1/5)(1/2) = 1/10, b(11/20) = 1/10 + (4/5)(1/20) = 7/50;
+        // b(1) = 7/50 − (1/5)(9/20) = 1/20, b(21/20) = 1/20 + (4/5)(1/20) = 9/100.
+        let expected = [r(1, 5), r(7, 50), r(9, 100)];
+        for ((a, e), want) in iv.iter().zip(expected) {
+            let (ga, ge, b_a) = gen.next(&bucket).expect("an interval");
+            assert_eq!((&ga, &ge), (a, e));
+            assert_eq!(b_a, bucket.at(a));
+            assert_eq!(b_a, want);
+            bucket.jam(a, e);
+        }
+        assert!(gen.next(&bucket).is_none());
     }
 
     #[test]
