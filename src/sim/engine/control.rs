@@ -78,14 +78,17 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         // expiry is at πⁱ + Tⁱ; a redundant end-of-g event would be harmless).
         let fast = u_tilde == 0 && u_hat == self.agents[i].u;
         if !fast {
+            // aveⁱ(tₖ): as computed above on a success (nothing since has moved agent i's
+            // aveⁱ, its slope or its time), else now.
+            let ave_i = if phi { ave } else { self.ave_at(i, t) };
             // End of the current piece of agent i (old u, old π).
-            self.check_piece(i, t);
+            self.check_piece_with(i, &ave_i, t);
             if u_tilde != 0 {
                 self.k_attempt(i, t);
             } else {
                 self.lemma1_check(i, u_hat, t, "attempt");
             }
-            self.set_u(i, u_hat, t);
+            self.set_u(i, u_hat, t, ave_i);
             self.check_piece(i, t);
         }
         self.agents[i].set_prev(t.clone(), u_tilde);
@@ -333,13 +336,16 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
     }
 
     pub(super) fn expiry(&mut self, i: usize, t: &S) {
-        self.check_piece(i, t);
+        // aveⁱ(t), for the end of agent i's piece and the input change (the monitors and the
+        // end of gⁱ between them do not move it).
+        let ave_i = self.ave_at(i, t);
+        self.check_piece_with(i, &ave_i, t);
         self.lemma1_check(i, 0, t, "hold expiry");
         let a = &self.agents[i];
         if a.g_on && matches!(a.pi(), Some(pi) if pi.clone() + a.hold.clone() == *t) {
             self.g_end(i, t);
         }
-        self.set_u(i, 0, t);
+        self.set_u(i, 0, t, ave_i);
         self.sync_g_end(i);
         // Now uⁱ = 0 with no hold pending, and agent i's queued attempt tₖ is after t (an
         // expiry is queued only before it): its next attempts, while jammed, are taken ahead as

@@ -86,9 +86,11 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         self.refresh_status(i, t);
     }
 
-    /// Change uⁱ at t, updating the slopes of aveʲ for j ∈ Nᵢ ∪ {i} and the Lyapunov terms.
+    /// Change uⁱ at t, updating the slopes of aveʲ for j ∈ Nᵢ ∪ {i} and the Lyapunov terms;
+    /// `ave_i` is aveⁱ(t) ([`Self::ave_at`], which both callers have computed already for the
+    /// end of agent i's piece).
     #[inline(always)]
-    pub(super) fn set_u(&mut self, i: usize, new_u: i8, t: &S) {
+    pub(super) fn set_u(&mut self, i: usize, new_u: i8, t: &S, ave_i: S) {
         let old = self.agents[i].u;
         if old == new_u {
             return;
@@ -98,7 +100,6 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         let delta = (new_u - old) as i64;
         let d = i64::from(self.agents[i].degree);
         // Lyapunov: P = −Σ uʲ aveʲ, Q = uᵀLu.
-        let ave_i = self.ave_at(i, t);
         let ave_i_now = ave_i.clone();
         self.p = self.p.clone() - S::from_i64(delta) * ave_i;
         self.q += -2 * delta * self.agents[i].m + delta * delta * d;

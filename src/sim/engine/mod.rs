@@ -936,7 +936,18 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         self.check_piece_at(i, &ave, t);
     }
 
-    /// [`Self::check_piece`] with aveⁱ(t) already known.
+    /// [`Self::check_piece`] with aveⁱ(t) already known, and the same test of whether a
+    /// piece ends.
+    #[inline(always)]
+    fn check_piece_with(&mut self, i: usize, ave: &S, t: &S) {
+        if self.agents[i].u == 0 || self.agents[i].pi().is_none() {
+            return;
+        }
+        self.check_piece_at(i, ave, t);
+    }
+
+    /// [`Self::check_piece`] with aveⁱ(t) already known, once a piece of agent i is known to
+    /// end.
     #[inline]
     fn check_piece_at(&mut self, i: usize, ave: &S, t: &S) {
         check_piece_of(&mut self.monitors, self.sys, &self.agents[i], i, ave, t);
