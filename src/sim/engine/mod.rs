@@ -926,24 +926,28 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
         self.monitors.lemma1(i, a.u, new_u, a.pi(), hold, t, cause);
     }
 
+    /// Whether agent i is on a linear piece whose end the sign-consistency monitor checks
+    /// (uⁱ ≠ 0 since a success with |aveⁱ| ≥ ε).
+    #[inline(always)]
+    fn piece_checked(&self, i: usize) -> bool {
+        self.agents[i].u != 0 && self.agents[i].pi().is_some()
+    }
+
     /// Sign consistency at an end of a linear piece of agent i.
     #[inline(always)]
     fn check_piece(&mut self, i: usize, t: &S) {
-        if self.agents[i].u == 0 || self.agents[i].pi().is_none() {
-            return;
+        if self.piece_checked(i) {
+            let ave = self.ave_at(i, t);
+            self.check_piece_at(i, &ave, t);
         }
-        let ave = self.ave_at(i, t);
-        self.check_piece_at(i, &ave, t);
     }
 
-    /// [`Self::check_piece`] with aveⁱ(t) already known, and the same test of whether a
-    /// piece ends.
+    /// [`Self::check_piece`] with aveⁱ(t) already known.
     #[inline(always)]
     fn check_piece_with(&mut self, i: usize, ave: &S, t: &S) {
-        if self.agents[i].u == 0 || self.agents[i].pi().is_none() {
-            return;
+        if self.piece_checked(i) {
+            self.check_piece_at(i, ave, t);
         }
-        self.check_piece_at(i, ave, t);
     }
 
     /// [`Self::check_piece`] with aveⁱ(t) already known, once a piece of agent i is known to
