@@ -19,7 +19,8 @@ wall-clock figures blanked; a command that takes more
 than 120 s counts as differing (a hang). Scenarios go to OUTDIR (default /tmp/difffuzz), with
 both outputs of every differing command. Prints each difference and a count per
 (attack, command, exit status); needs only Python 3. Nothing here is a test: the engine's own
-differential test is `sim::engine::differential` (shortcuts against the plain loop).
+differential test is `sim::engine::differential` (shortcuts against the plain loop), and
+`benches/identity.sh OLD NEW` compares a fixed set of 235 outputs the same way.
 """
 import os, random, re, subprocess, sys
 

@@ -11,8 +11,9 @@
 # rounds of each round's 1-thread time over its 2-thread time. The last figure, the cost per
 # attempt on large graphs against n = 10², is measured once, for this checkout, by
 # `examples/scaling.rs` (engine only, set-up excluded, at equal slots: the median of REPS
-# differences of back-to-back runs; built here with cargo; SCALING=0 leaves it out). Nothing
-# is asserted: the figures are for the issue note and the README, never for tests.
+# differences of back-to-back runs; built here with cargo; SCALING=0 leaves it out), followed
+# by what a random cache line of 512 MiB costs the machine in that phase (`scaling memory`).
+# Nothing is asserted: the figures are for the issue note and the README, never for tests.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 reps=${REPS:-3}
@@ -107,4 +108,7 @@ if [ "${SCALING:-1}" != 0 ]; then
     printf '  %s: n = 10^2 %s ns, n = 10^6 %s ns, ratio %.1fx [target <= 2x: %s]\n' \
       "$family" "$small" "$large" "$ratio" "$(verdict "$ratio" "<=" 2)"
   done
+  # The machine's memory in the same phase: at n = 10^6 an attempt's lines are out of cache,
+  # so the ratio moves with what a random line costs (`scaling memory`, 512 MiB, best of REPS).
+  "$here/../target/release/examples/scaling" memory 512 "$reps" | sed 's/^/  /'
 fi
