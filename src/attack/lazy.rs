@@ -41,18 +41,28 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
     /// (a, e, b(a)), or `None` when the generator is exhausted.
     #[inline]
     fn ensure_current(&mut self) -> Option<&(S, S, S)> {
-        if self.current.is_none() && !self.exhausted {
-            match self.gen.next(&self.bucket) {
-                None => self.exhausted = true,
-                Some((a, e, b_a)) => {
-                    if self.recording {
-                        self.recorded.push((a.clone(), e.clone()));
-                    }
-                    self.current = Some((a, e, b_a));
-                }
-            }
+        if self.current.is_none() {
+            self.current = self.generate();
         }
         self.current.as_ref()
+    }
+
+    /// The next interval from the generator (recorded when recording), or `None` once it is
+    /// exhausted. Inlined at both callers: in [`Self::next_steps`], where `check`'s random
+    /// attack makes its intervals (≈ 10⁷ of them in the default suite), the generator then
+    /// runs in the loop instead of behind a call (benches/PERFORMANCE.md, round 29).
+    #[inline(always)]
+    fn generate(&mut self) -> Option<(S, S, S)> {
+        if self.exhausted {
+            return None;
+        }
+        let next = self.gen.next(&self.bucket);
+        match &next {
+            None => self.exhausted = true,
+            Some((a, e, _)) if self.recording => self.recorded.push((a.clone(), e.clone())),
+            Some(_) => {}
+        }
+        next
     }
 
     /// Pass the current interval [a, e], with b(a) = `b_a`: the bucket drains over it and
@@ -95,7 +105,14 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
         // steps it has not passed: bounding the length instead left it none to add, for ever).
         let limit = out.len() + max;
         while out.len() < limit {
-            let Some((a, e, b_a)) = self.ensure_current().cloned() else {
+            // The current interval, or the next one generated: what `ensure_current` gives,
+            // taken out of `current` rather than copied (every interval but the last pushed
+            // is passed at once; that one goes back).
+            let next = match self.current.take() {
+                Some(c) => Some(c),
+                None => self.generate(),
+            };
+            let Some((a, e, b_a)) = next else {
                 let kappa = self.bucket.kappa().clone();
                 out.push(Step::after(
                     &self.bucket,
@@ -107,6 +124,7 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
             };
             out.push(Step::after(&self.bucket, a.clone(), e.clone(), b_a.clone()));
             if e > *until {
+                self.current = Some((a, e, b_a));
                 return true;
             }
             self.pass_current(a, e, &b_a);

@@ -45,6 +45,9 @@ impl<S> OnOffGen<S> {
 }
 
 impl<S: Scalar> IntervalGen<S> for OnOffGen<S> {
+    // Inlined into `Lazy`'s generation: in `check` it runs once per interval, ≈ 10⁷ times, and
+    // out of line its call and saved registers were ≈ 1.4% of the default suite (round 29).
+    #[inline(always)]
     fn next(&mut self, bucket: &Bucket<S>) -> Option<(S, S, S)> {
         if self.end_ticks >= MAX_TICKS {
             return None;
@@ -216,6 +219,56 @@ mod tests {
             BigRational::new(1.into(), 5.into()),
             BigRational::new(4.into(), 5.into()),
         );
+    }
+
+    #[test]
+    fn next_steps_leave_the_attacker_as_the_queries_would() {
+        // StepSource's contract: after the chunks up to `until`, the attacker is where
+        // time-ordered queries up to each step's end leave it. So the budget, the answers, the
+        // recorded intervals and the violations after `until` (inside the last step, whose
+        // interval ends past `until`, and beyond it) are the queried attacker's.
+        let ctx = AttemptContext {
+            agent: 0,
+            slot: 0,
+            pending: &[],
+        };
+        for (seed, until) in [(1, 0.3), (2, 0.45), (3, 0.61)] {
+            // (50 intervals per unit time, 90% jammed: the budget cap is reached)
+            let mut chunked = RandomOnOff::<f64>::new(0.2, 0.8, 50.0, 0.9, seed);
+            let mut queried = RandomOnOff::<f64>::new(0.2, 0.8, 50.0, 0.9, seed);
+            chunked.record();
+            queried.record();
+            let mut steps = Vec::new();
+            // (chunks of 4, as the engine asks: each call pushes at most `max` more)
+            while !chunked.next_steps(&until, 4, &mut steps) {}
+            let last = steps.last().expect("a step").clone();
+            // (more than one chunk)
+            assert!(last.end > until && steps.len() > 4, "{} steps", steps.len());
+            for s in &steps {
+                assert!(queried.budget(&s.a.min(until)) >= 0.0);
+            }
+            let inside = (last.a.max(until) + last.end) / 2.0;
+            let mut after = [until, inside, last.end, last.end + 0.01, until + 0.5];
+            after.sort_by(f64::total_cmp);
+            for t in after {
+                assert_eq!(
+                    chunked.budget(&t),
+                    queried.budget(&t),
+                    "b({t}), seed {seed}"
+                );
+                assert_eq!(chunked.jammed(&t, &ctx), queried.jammed(&t, &ctx), "{t}");
+            }
+            chunked.finish(&(until + 1.0));
+            queried.finish(&(until + 1.0));
+            let recorded = chunked.intervals(&(until + 1.0), usize::MAX);
+            assert_eq!(recorded, queried.intervals(&(until + 1.0), usize::MAX));
+            // (the steps' intervals are the first recorded ones)
+            assert!(recorded.len() > steps.len());
+            for (s, r) in steps.iter().zip(&recorded) {
+                assert_eq!((s.a, s.end), *r);
+            }
+            assert_eq!(chunked.take_violations(), queried.take_violations());
+        }
     }
 
     #[test]
