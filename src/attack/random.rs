@@ -244,6 +244,7 @@ mod tests {
             let last = steps.last().expect("a step").clone();
             // (more than one chunk)
             assert!(last.end > until && steps.len() > 4, "{} steps", steps.len());
+            // (the other attacker queried at the steps' starts up to `until`, in time order)
             for s in &steps {
                 assert!(queried.budget(&s.a.min(until)) >= 0.0);
             }
