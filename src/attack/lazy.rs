@@ -108,11 +108,7 @@ impl<S: Scalar, G: IntervalGen<S>> Lazy<S, G> {
             // The current interval, or the next one generated: what `ensure_current` gives,
             // taken out of `current` rather than copied (every interval but the last pushed
             // is passed at once; that one goes back).
-            let next = match self.current.take() {
-                Some(c) => Some(c),
-                None => self.generate(),
-            };
-            let Some((a, e, b_a)) = next else {
+            let Some((a, e, b_a)) = self.current.take().or_else(|| self.generate()) else {
                 let kappa = self.bucket.kappa().clone();
                 out.push(Step::after(
                     &self.bucket,
