@@ -715,7 +715,7 @@ pub(crate) struct Split<S> {
 }
 
 impl<S: Scalar> Split<S> {
-    #[inline(always)]
+    #[cfg(test)]
     fn place(&mut self, slot: usize) -> (&mut Scan<S>, usize) {
         if slot >= self.lo && slot < self.hi {
             (&mut self.hot, slot - self.lo)
@@ -1605,8 +1605,14 @@ pub(crate) trait Queue<S: Scalar> {
     fn key(&self, slot: usize) -> Option<&S>;
     /// The earliest (time, slot).
     fn peek(&mut self) -> Option<(S, usize)>;
-    /// Remove and return the earliest slot.
+    /// Remove and return the earliest slot (the engine, which has always read the head
+    /// first, uses [`Queue::pop_head`]).
+    #[cfg(test)]
     fn pop(&mut self) -> Option<(S, usize)>;
+    /// Remove the earliest slot, which the caller has just read with [`Queue::peek`] as `slot`
+    /// (lying in `part`) and has changed nothing since: the small queue removes it where it
+    /// is, without looking for the minimum again; the others pop.
+    fn pop_head(&mut self, part: Part, slot: usize);
     /// Whether the queue is large enough for the engine to prefetch (from [`PREFETCH_FROM`]
     /// hot slots; the smaller queues' data is in cache anyway).
     fn prefetches(&self) -> bool;
@@ -1650,12 +1656,17 @@ impl<S: Scalar> Queue<S> for Split<S> {
     fn peek(&mut self) -> Option<(S, usize)> {
         self.find_min().map(|(t, s)| (t.clone(), s))
     }
-    #[inline(always)]
+    #[cfg(test)]
     fn pop(&mut self) -> Option<(S, usize)> {
         let (t, s) = self.find_min().map(|(t, s)| (t.clone(), s))?;
         let (part, local) = self.place(s);
         part.remove(local);
         Some((t, s))
+    }
+    #[inline(always)]
+    fn pop_head(&mut self, part: Part, slot: usize) {
+        debug_assert_eq!(self.find_min().map(|(_, s)| s), Some(slot), "not the head");
+        self.remove_in(part, slot);
     }
     #[inline(always)]
     fn prefetches(&self) -> bool {
@@ -1722,12 +1733,26 @@ impl<S: Scalar> Queue<S> for EventQueue<S> {
             Self::Large(q) => q.head().map(|(t, s, _)| (t.clone(), s)),
         }
     }
-    #[inline(always)]
+    #[cfg(test)]
     fn pop(&mut self) -> Option<(S, usize)> {
         match self {
             Self::Split(q) => Queue::pop(q),
             Self::Heap(q) => q.pop(),
             Self::Large(q) => q.pop(),
+        }
+    }
+    #[inline(always)]
+    fn pop_head(&mut self, part: Part, slot: usize) {
+        match self {
+            Self::Split(q) => q.pop_head(part, slot),
+            Self::Heap(q) => {
+                let popped = q.pop();
+                debug_assert_eq!(popped.map(|(_, s)| s), Some(slot), "not the head");
+            }
+            Self::Large(q) => {
+                let popped = q.pop();
+                debug_assert_eq!(popped.map(|(_, s)| s), Some(slot), "not the head");
+            }
         }
     }
     #[inline(always)]
@@ -2316,9 +2341,10 @@ mod tests {
     }
 
     /// The small queue as the engine's own type (`Queue for Split`, whose operations repeat
-    /// `EventQueue`'s `Split` case) and that case itself against the indexed heap through
-    /// `EventQueue`, under random operations on every slot given with their parts, ties
-    /// included: the same keys, heads and pops at every step.
+    /// `EventQueue`'s `Split` case), that case itself and the large layout against the indexed
+    /// heap through `EventQueue`, under random operations on every slot given with their
+    /// parts, ties included, and the head removed as the engine removes it
+    /// (`Queue::pop_head`): the same keys, heads and pops at every step.
     #[test]
     fn small_queue_as_its_own_type_agrees_with_the_indexed_heap() {
         use rand::{Rng, SeedableRng};
@@ -2333,6 +2359,7 @@ mod tests {
                 panic!("{slots} slots, hot {hot:?}: not the small layout");
             };
             let mut via_enum = EventQueue::<f64>::new(slots, hot.clone());
+            let mut large = EventQueue::Large(Box::new(Large::new(slots, hot.clone())));
             let mut heap = EventQueue::Heap(Heap::new(slots));
             let part = |s: usize| {
                 if s < hot.start {
@@ -2353,17 +2380,30 @@ mod tests {
                         let t = rng.random_range(0..40) as f64 * 0.25;
                         Queue::set_in(&mut small, part(s), s, t);
                         Queue::set_in(&mut via_enum, part(s), s, t);
+                        Queue::set_in(&mut large, part(s), s, t);
                         Queue::set_in(&mut heap, part(s), s, t);
                     }
                     4 => {
                         Queue::remove_in(&mut small, part(s), s);
                         Queue::remove_in(&mut via_enum, part(s), s);
+                        Queue::remove_in(&mut large, part(s), s);
                         Queue::remove_in(&mut heap, part(s), s);
                     }
                     5 => {
                         let popped = Queue::pop(&mut heap);
                         assert_eq!(Queue::pop(&mut small), popped, "step {step}");
                         assert_eq!(Queue::pop(&mut via_enum), popped, "step {step}");
+                        assert_eq!(Queue::pop(&mut large), popped, "step {step}");
+                    }
+                    6 => {
+                        // The engine's way: the head read, then removed as the known slot
+                        // (the heads were compared after the step before).
+                        if let Some((_, h)) = Queue::peek(&mut heap) {
+                            for q in [&mut via_enum, &mut large, &mut heap] {
+                                Queue::pop_head(q, part(h), h);
+                            }
+                            Queue::pop_head(&mut small, part(h), h);
+                        }
                     }
                     _ => {}
                 }
@@ -2388,13 +2428,20 @@ mod tests {
                     Queue::peek(&mut heap),
                     "step {step}"
                 );
+                assert_eq!(
+                    Queue::peek(&mut large),
+                    Queue::peek(&mut heap),
+                    "step {step}"
+                );
             }
             while let Some(p) = Queue::pop(&mut heap) {
                 assert_eq!(Queue::pop(&mut small), Some(p));
                 assert_eq!(Queue::pop(&mut via_enum), Some(p));
+                assert_eq!(Queue::pop(&mut large), Some(p));
             }
             assert_eq!(Queue::pop(&mut small), None);
             assert_eq!(Queue::pop(&mut via_enum), None);
+            assert_eq!(Queue::pop(&mut large), None);
         }
     }
 

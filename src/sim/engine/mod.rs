@@ -818,8 +818,10 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
             let (kind, i) = if slot >= attempts.start && slot < attempts.end {
                 (EventKind::Attempt, slot - attempts.start)
             } else {
-                self.queue.pop();
-                (EventKind::ALL[slot / n], slot % n)
+                // (the head read by the last peek: nothing has changed the queue since)
+                let kind = EventKind::ALL[slot / n];
+                self.queue.pop_head(kind.part(), slot);
+                (kind, slot % n)
             };
             // A crossing that was moved or cancelled by another event of this instant is
             // stale: skip its handler, but still fall through to the end-of-instant block
@@ -899,8 +901,8 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
                 self.frozen_attempt(i, &t);
                 continue;
             }
-            self.queue.pop();
             let (kind, i) = (EventKind::ALL[slot / n], slot % n);
+            self.queue.pop_head(kind.part(), slot);
             match kind {
                 EventKind::Cross => match self.agents[i].cross() {
                     None => {}
