@@ -715,15 +715,10 @@ pub(crate) struct Split<S> {
 }
 
 impl<S: Scalar> Split<S> {
+    /// The part holding `slot` and its place there (the tests' operations without a part).
     #[cfg(test)]
     fn place(&mut self, slot: usize) -> (&mut Scan<S>, usize) {
-        if slot >= self.lo && slot < self.hi {
-            (&mut self.hot, slot - self.lo)
-        } else if slot < self.lo {
-            (&mut self.cold, slot)
-        } else {
-            (&mut self.cold, slot - (self.hi - self.lo))
-        }
+        self.place_in(self.part_of(slot), slot)
     }
 
     /// Where `slot` lies against the hot range.
