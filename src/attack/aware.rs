@@ -246,6 +246,15 @@ impl<S: Scalar> Attack<S> for Aware<S> {
     fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
         FrozenAnswers::Slots(self)
     }
+    /// What the default asks of [`SlotAnswers`], without the enum in between.
+    fn slot_jammed_interval(
+        &mut self,
+        t: &S,
+        ctx: &AttemptContext<'_, S>,
+        latest: Option<&S>,
+    ) -> Option<Option<(S, S)>> {
+        Some(self.slot_interval_entered(t, ctx, latest))
+    }
 }
 
 impl<S: Scalar> SlotAnswers<S> for Aware<S> {
@@ -261,5 +270,89 @@ impl<S: Scalar> SlotAnswers<S> for Aware<S> {
         latest: &S,
     ) -> Option<(S, S)> {
         self.slot_interval_entered(t, ctx, Some(latest))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::check::assumption1::Recording;
+    use rand::{Rng, SeedableRng};
+
+    /// The slot interval asked in one call (`Attack::slot_jammed_interval`, which the engine asks once
+    /// per slot) is what `frozen_answers`' `SlotAnswers` give, with and without `latest`, for the
+    /// attacker itself and through `check`'s recording wrapper, and leaves the attacker as they
+    /// do (the budget and the recorded intervals after each slot are the same).
+    #[test]
+    fn slot_interval_in_one_call_is_what_the_slot_answers_give() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+        let delta = 0.001;
+        for targets in [None, Some(vec![0, 2])] {
+            let make = || {
+                let a = Aware::new(0.2, 0.7, delta);
+                match &targets {
+                    Some(t) => a.with_targets(t.clone()),
+                    None => a,
+                }
+            };
+            let mut by_enum = make();
+            by_enum.record();
+            let mut direct = make();
+            direct.record();
+            let mut wrapped = Recording::new(Box::new(make()));
+            let mut jammed_slots = 0;
+            for k in 0..400u64 {
+                // Four agents' attempts of slot k (one sometimes makes no more).
+                let pending: Vec<Option<f64>> = (0..4)
+                    .map(|_| {
+                        (rng.random::<f64>() > 0.05)
+                            .then(|| (k as f64 + rng.random::<f64>()) * delta)
+                    })
+                    .collect();
+                let Some((agent, t)) = pending
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, p)| p.map(|p| (i, p)))
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+                else {
+                    continue;
+                };
+                let latest = pending.iter().flatten().fold(t, |m, &p| m.max(p));
+                let ctx = AttemptContext {
+                    agent,
+                    slot: k,
+                    pending: &pending,
+                };
+                let knowing = k % 2 == 0;
+                let want = match by_enum.frozen_answers() {
+                    FrozenAnswers::Slots(s) if knowing => {
+                        s.jammed_interval_knowing(&t, &ctx, &latest)
+                    }
+                    FrozenAnswers::Slots(s) => s.jammed_interval(&t, &ctx),
+                    _ => panic!("the aware attack answers by slot"),
+                };
+                let latest = knowing.then_some(&latest);
+                assert_eq!(
+                    direct.slot_jammed_interval(&t, &ctx, latest),
+                    Some(want),
+                    "slot {k}"
+                );
+                assert_eq!(
+                    wrapped.slot_jammed_interval(&t, &ctx, latest),
+                    Some(want),
+                    "slot {k}"
+                );
+                jammed_slots += usize::from(want.is_some_and(|(a, e)| a < e));
+                let after = t + 0.5 * delta;
+                let b = by_enum.budget(&after);
+                assert_eq!(direct.budget(&after), b, "slot {k}");
+                assert_eq!(wrapped.budget(&after), b, "slot {k}");
+            }
+            assert!(jammed_slots > 100, "the slots are jammed: {jammed_slots}");
+            let until = 400.0 * delta;
+            let recorded = by_enum.intervals(&until, usize::MAX);
+            assert_eq!(direct.intervals(&until, usize::MAX), recorded);
+            assert_eq!(wrapped.intervals(&until, usize::MAX), recorded);
+        }
     }
 }

@@ -262,6 +262,25 @@ pub trait Attack<S: Scalar>: Send {
     fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
         FrozenAnswers::InOrder
     }
+    /// For [`FrozenAnswers::Slots`]: [`SlotAnswers::jammed_interval_knowing`] with `latest`
+    /// given, else [`SlotAnswers::jammed_interval`], asked in one call (the engine asks once
+    /// per slot; a wrapper forwards it to the attacker it wraps, and the attacker answers it
+    /// itself, without building the enum). `None` for the other kinds, with nothing asked.
+    /// Default: through [`Attack::frozen_answers`], always the same answer.
+    fn slot_jammed_interval(
+        &mut self,
+        t: &S,
+        ctx: &AttemptContext<'_, S>,
+        latest: Option<&S>,
+    ) -> Option<Option<(S, S)>> {
+        match self.frozen_answers() {
+            FrozenAnswers::Slots(s) => Some(match latest {
+                Some(latest) => s.jammed_interval_knowing(t, ctx, latest),
+                None => s.jammed_interval(t, ctx),
+            }),
+            _ => None,
+        }
+    }
     /// For an attacker answered in time order ([`FrozenAnswers::InOrder`]) whose intervals
     /// depend on the attempts of one agent alone (the window-optimal attacker's target,
     /// [`optimal`]): that agent (0-based), when [`Attack::drive_frozen`] to `horizon` with

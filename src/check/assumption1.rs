@@ -206,10 +206,23 @@ pub fn monitor_runs<S: Scalar>(
             if limit.is_some_and(|l| t > l) {
                 continue;
             }
-            // Forward only: a run is sorted (and the test is the search's first step).
+            // Forward only: a run is sorted. Interval c ends before t, so the next one is the
+            // first candidate: mostly the answer (one blocked time per period of a periodic
+            // attack with σΔ ≫ 1), its widened end computed once for the test and for `w`.
             if matches!(&w, Some((_, hi)) if hi < t) {
-                c = first_not_before(m, c, t, tol);
-                w = widened(c);
+                c += 1;
+                w = match m.get(c) {
+                    Some((a, e)) => {
+                        let hi = e.clone() + tol.clone();
+                        if hi < *t {
+                            c = first_not_before(m, c, t, tol);
+                            widened(c)
+                        } else {
+                            Some((a.clone() - tol.clone(), hi))
+                        }
+                    }
+                    None => None,
+                };
             }
             let inside = matches!(&w, Some((lo, _)) if lo <= t);
             uncovered += usize::from(!inside);
@@ -396,6 +409,14 @@ impl<S: Scalar> Attack<S> for Recording<S> {
     }
     fn frozen_answers(&mut self) -> FrozenAnswers<'_, S> {
         self.inner.frozen_answers()
+    }
+    fn slot_jammed_interval(
+        &mut self,
+        t: &S,
+        ctx: &AttemptContext<'_, S>,
+        latest: Option<&S>,
+    ) -> Option<Option<(S, S)>> {
+        self.inner.slot_jammed_interval(t, ctx, latest)
     }
     fn frozen_target(&self, horizon: &S, at_horizon: bool) -> Option<usize> {
         self.inner.frozen_target(horizon, at_horizon)

@@ -1,5 +1,6 @@
 //! Slot by slot, for an attack that decides each slot at its first attempt
-//! ([`FrozenAnswers::Slots`]: the communication-aware attack of eq:wiser-h-tau-1, which jams
+//! ([`FrozenAnswers::Slots`](crate::attack::FrozenAnswers::Slots): the communication-aware
+//! attack of eq:wiser-h-tau-1, which jams
 //! [kΔ, kΔ + s̲ₖ] with s̲ₖ = min(t̄ₖ − kΔ, sₖ) and t̄ₖ the slot's last attempt): the frozen
 //! phase after settling, and before it the *quiet* slots, in which every uⁱ = 0 and no attempt
 //! changes an input.
@@ -44,7 +45,7 @@
 //! later slot).
 use super::control::push_window_bit;
 use super::{Agent, Engine, EventKind};
-use crate::attack::{AttemptContext, FrozenAnswers};
+use crate::attack::AttemptContext;
 use crate::exact::Scalar;
 use crate::protocol::AttemptTimes;
 use crate::sim::queue::Queue;
@@ -263,7 +264,8 @@ fn apply_network<S: PartialOrd + Clone, const N: usize>(v: &mut [S]) {
 }
 
 impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
-    /// The frozen phase of an attack with [`FrozenAnswers::Slots`] (see the module docs).
+    /// The frozen phase of an attack with
+    /// [`FrozenAnswers::Slots`](crate::attack::FrozenAnswers::Slots) (see the module docs).
     pub(super) fn run_frozen_by_slot(&mut self) {
         let n = self.agents.len();
         let k0 = (0..n)
@@ -442,10 +444,9 @@ impl<S: Scalar, A: AttemptTimes<S>, Q: Queue<S>> Engine<'_, S, A, Q> {
                 slot: k,
                 pending: &self.pending,
             };
-            let interval = match self.attack.frozen_answers() {
-                // m, the slot's last attempt, is the latest pending time (`first`/`last` above).
-                FrozenAnswers::Slots(s) => s.jammed_interval_knowing(&f, &ctx, &m),
-                _ => unreachable!("checked by run_frozen"),
+            // m, the slot's last attempt, is the latest pending time (`first`/`last` above).
+            let Some(interval) = self.attack.slot_jammed_interval(&f, &ctx, Some(&m)) else {
+                unreachable!("checked by run_frozen")
             };
             let jammed_at = |t: &S| matches!(&interval, Some((a, e)) if a <= t && t <= e);
             // Before settling, a slot is played only if no attempt of it changes an input: a
