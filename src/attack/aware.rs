@@ -279,10 +279,11 @@ mod tests {
     use crate::check::assumption1::Recording;
     use rand::{Rng, SeedableRng};
 
-    /// The slot interval asked in one call (`Attack::slot_jammed_interval`, which the engine asks once
-    /// per slot) is what `frozen_answers`' `SlotAnswers` give, with and without `latest`, for the
-    /// attacker itself and through `check`'s recording wrapper, and leaves the attacker as they
-    /// do (the budget and the recorded intervals after each slot are the same).
+    /// The slot interval asked in one call (`Attack::slot_jammed_interval`, which the engine
+    /// asks once per slot) is what `frozen_answers`' `SlotAnswers` give, with and without
+    /// `latest`, for the attacker itself and through `check`'s recording wrapper, and leaves
+    /// the attacker as they do (the budget and the recorded intervals after each slot are the
+    /// same).
     #[test]
     fn slot_interval_in_one_call_is_what_the_slot_answers_give() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);

@@ -1,9 +1,8 @@
 //! Slot by slot, for an attack that decides each slot at its first attempt
 //! ([`FrozenAnswers::Slots`](crate::attack::FrozenAnswers::Slots): the communication-aware
-//! attack of eq:wiser-h-tau-1, which jams
-//! [kΔ, kΔ + s̲ₖ] with s̲ₖ = min(t̄ₖ − kΔ, sₖ) and t̄ₖ the slot's last attempt): the frozen
-//! phase after settling, and before it the *quiet* slots, in which every uⁱ = 0 and no attempt
-//! changes an input.
+//! attack of eq:wiser-h-tau-1, which jams [kΔ, kΔ + s̲ₖ] with s̲ₖ = min(t̄ₖ − kΔ, sₖ) and t̄ₖ
+//! the slot's last attempt): the frozen phase after settling, and before it the *quiet* slots,
+//! in which every uⁱ = 0 and no attempt changes an input.
 //!
 //! ```text
 //! in time order (the queue) until every pending attempt is of one slot K; then for k = K, K+1, …:
